@@ -166,10 +166,23 @@ def kernel_from_params(poles, bases, theta) -> PoleResidueKernel:
 
 
 def _stack(design: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Real-split weighted rows; ``weights`` (ns, ne) complex = (real-row, imaginary-row) weights."""
-    d = design.reshape(-1, design.shape[-1])
-    w = np.asarray(weights, complex).reshape(-1)
-    return np.vstack([w.real[:, None] * d.real, w.imag[:, None] * d.imag])
+    """Real-split weighted rows of ``design`` (ns, ne, P) or of a response (ns, ne).
+
+    ``weights`` is either (ns, ne) complex, the weights of the real rows (real part) and of the
+    imaginary rows (imaginary part) of each entry, or (ns, nr, ne) complex, a linear map W(s)
+    of the entries to nr complex residuals per frequency whose real and imaginary parts are
+    the rows (a response metric: the motion errors an error of K^ causes).
+    """
+    w = np.asarray(weights, complex)
+    x = design if design.ndim == 3 else design[..., None]
+    if w.ndim == 3:
+        y = np.einsum("sre,sep->srp", w, x).reshape(-1, x.shape[-1])
+        out = np.vstack([y.real, y.imag])
+    else:
+        d = x.reshape(-1, x.shape[-1])
+        wf = w.reshape(-1)
+        out = np.vstack([wf.real[:, None] * d.real, wf.imag[:, None] * d.imag])
+    return out if design.ndim == 3 else out[:, 0]
 
 
 def refit(s: np.ndarray, response: np.ndarray, weights: np.ndarray, poles: np.ndarray,
@@ -182,15 +195,14 @@ def refit(s: np.ndarray, response: np.ndarray, weights: np.ndarray, poles: np.nd
     s : ndarray (ns,) complex
     response : ndarray (ns, ne) complex
         Target upper-triangle entries.
-    weights : ndarray (ns, ne) complex
-        Weights of the real rows (real part) and of the imaginary rows (imaginary part).
+    weights : ndarray (ns, ne) or (ns, nr, ne) complex
+        Per-entry weights of the real and imaginary rows, or a response metric (:func:`_stack`).
     """
     design = design_matrix(s, poles, bases, entries)
     dc = design_matrix(np.zeros(1, complex), poles, bases, entries)[0].real   # (ne, P)
     null = scipy.linalg.null_space(dc, rcond=1e-10)
     m = _stack(design, weights) @ null
-    w = np.asarray(weights, complex)
-    rhs = np.concatenate([(w.real * response.real).ravel(), (w.imag * response.imag).ravel()])
+    rhs = _stack(np.asarray(response, complex), weights)
     q = np.linalg.lstsq(m, rhs, rcond=None)[0]
     theta = null @ q
     return kernel_from_params(poles, bases, theta), {"design": design, "null": null, "theta": theta}
