@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..case import Case
 from ..hydro.database import HydroDB
 from ..results import update
@@ -69,6 +71,18 @@ def build_case_connectors(case: Case, db: HydroDB) -> Any:
     from ..connectors import build_connectors
 
     return build_connectors(specs, db)
+
+
+def case_system_matrices(case: Case, db: HydroDB) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(mass, damping, stiffness) (n, n) the case adds to the bodies of ``db``: its connectors
+    (:func:`build_case_connectors`) and extra damping (:func:`extra_damping`)."""
+    n = db.n_dof
+    conn = build_case_connectors(case, db)
+    zero = np.zeros((n, n))
+    damp = getattr(conn, "damping", None) if conn is not None else None
+    return (zero if conn is None else np.asarray(conn.mass, dtype=float),
+            extra_damping(case, db, conn) + (zero if damp is None else np.asarray(damp, dtype=float)),
+            zero if conn is None else np.asarray(conn.stiffness, dtype=float))
 
 
 def _write_connectors(group: Any, conn: Any) -> None:

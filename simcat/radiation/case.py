@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..casefile import Table
-from .fit import RadiationSpec
+from .fit import WEIGHTINGS, RadiationSpec
 
 
 def parse_radiation(table: Table | list, case: Any) -> RadiationSpec:
@@ -29,6 +29,8 @@ def parse_radiation(table: Table | list, case: Any) -> RadiationSpec:
         tail_fraction=table.float("tail_fraction", d.tail_fraction, positive=True, max=1.0),
         spread_warning=table.float("spread_warning", d.spread_warning, positive=True),
         tail_weight=table.float("tail_weight", d.tail_weight, min=0.0),
+        weighting=table.str("weighting", d.weighting, choices=WEIGHTINGS),
+        motion_accuracy=table.float("motion_accuracy", d.motion_accuracy, positive=True, max=0.5),
         passivity_poles=tuple(float(v) for v in np.atleast_1d(table.array(
             "passivity_poles", np.array(d.passivity_poles), positive=True))),
     )

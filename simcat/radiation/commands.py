@@ -36,7 +36,12 @@ def run_fit(case: Any, results_path: Path, *, plots: bool = True):
 
     db = _hydrodb(case, results_path)
     spec = case.stages.get("radiation") or RadiationSpec()
-    fit = fit_radiation(db, spec)
+    system = None
+    if spec.weighting == "response":   # the motions it weighs see the connectors too
+        from ..freqdomain.commands import case_system_matrices
+
+        system = case_system_matrices(case, db)
+    fit = fit_radiation(db, spec, system=system)
     with results.update(results_path, case_text=case.text) as f:
         write_radiation(f, fit)
     if plots:

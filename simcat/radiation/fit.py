@@ -41,6 +41,11 @@ radiation damping, far below any viscous damping (seen: 4e-8 on the mating case'
 1.1e-6 on its 6 m mesh)."""
 
 
+RESPONSE_ENTRY_WEIGHT = 0.1
+"""With the response weighting, the share of the per-entry (peak-relative) error kept in the
+objective of the final refit and of the passivity repair beside the motion errors."""
+
+
 @dataclass(frozen=True)
 class RadiationSpec:
     """Options of the fit (the ``[radiation]`` case table; see docs/radiation.md).
@@ -72,6 +77,13 @@ class RadiationSpec:
     tail_weight : float
         Weight of B ~ beta / omega^2 target points beyond the band in the fit (0: none; the
         fit then extrapolates on its own and K^(t) may differ from the tail K(t) assumes).
+    weighting : str
+        ``"peak"``: every step weighs each entry by 1 / its peak; ``"response"``: the balanced
+        reduction is chosen by, the cores refitted for, and the passivity repair made in the
+        metric of the motions (:func:`response_metric`).
+    motion_accuracy : float
+        With ``"response"``: target of the largest RMS over the band of a motion's relative
+        error (the reduction keeps the fewest states within 0.8 of it).
     """
 
     accuracy: float = 0.02
@@ -85,6 +97,11 @@ class RadiationSpec:
     spread_warning: float = 0.05
     tail_weight: float = 0.0
     passivity_poles: tuple[float, ...] = (1.5, 4.0)
+    weighting: str = "peak"
+    motion_accuracy: float = 0.01
+
+
+WEIGHTINGS = ("peak", "response")
 
 
 @dataclass(frozen=True)
@@ -129,6 +146,12 @@ class RadiationReport:
     damping_psd_change : float
         Largest change of an entry (same scale) by projecting the symmetrised B(omega) onto the
         positive semi-definite cone at each frequency.
+    weighting : str
+        ``"peak"`` or ``"response"`` (:class:`RadiationSpec`).
+    motion_error, motion_error_max : float
+        The fit's error as the motions see it (:func:`response_metric`, linearised): the
+        largest RMS over the band of a motion's relative error (every heading and DOF of the
+        database, with the connectors the fit was given), and the largest single value.
     """
 
     order: int
@@ -153,6 +176,9 @@ class RadiationReport:
     warnings: tuple[str, ...] = ()
     damping_asymmetry: float = 0.0
     damping_psd_change: float = 0.0
+    weighting: str = "peak"
+    motion_error: float = float("nan")
+    motion_error_max: float = float("nan")
 
     def summary(self) -> str:
         """A few lines for the terminal."""
@@ -161,6 +187,8 @@ class RadiationReport:
                  f"  significant entries {int(sig.sum())}/{len(sig)}: max error "
                  f"{100 * self.frequency_error[sig].max():.2f}% (frequency), "
                  f"{100 * self.time_error[sig].max():.2f}% (time); target {100 * self.accuracy:.1f}%",
+                 f"  motion error ({self.weighting} weighting): {100 * self.motion_error:.2f}% "
+                 f"RMS over the band, {100 * self.motion_error_max:.1f}% at worst",
                  f"  passivity margin {self.passivity_margin:.3g} (raw fit {self.passivity_margin_raw:.3g},"
                  f" enforcement moved the fit {100 * self.passivity_change:.2f}%)",
                  f"  A_inf ({self.added_mass_inf_source}): Ogilvie spread max "
@@ -222,7 +250,8 @@ class RadiationFit:
         return self.kernel.frequency_response(1j * np.asarray(omega, float))
 
 
-def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None) -> RadiationFit:
+def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None, *,
+                  system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> RadiationFit:
     """Fit the radiation memory of ``db``: K(t), A_inf check, passive state-space model.
 
     Parameters
@@ -231,6 +260,10 @@ def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None) -> RadiationFi
         Needs ``added_mass`` and ``radiation_damping`` on at least 8 frequencies and
         preferably ``added_mass_inf`` (else Ogilvie's estimate is used, with a warning).
     spec : RadiationSpec, optional
+    system : (mass, damping, stiffness), optional
+        Matrices (n, n) the bodies carry beside their own mass, hydrostatics and radiation
+        (connectors, moorings, extra damping) [kg..., kg/s..., N/m...]: they enter the impedance
+        the ``"impedance"`` weighting measures the fit's error against.
 
     Returns
     -------
@@ -244,10 +277,54 @@ def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None) -> RadiationFi
     # the matrices here are small (at most a few thousand rows): threaded BLAS only contends
     # for the cores (measured 150x slower least squares on a loaded 2-core machine)
     with threadpool_limits(limits=1, user_api="blas"):
-        return _fit_radiation(db, spec or RadiationSpec())
+        return _fit_radiation(db, spec or RadiationSpec(), system)
 
 
-def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
+def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damping: np.ndarray,
+                    system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
+                    floor: float = 0.05) -> np.ndarray:
+    """W(omega) (nw, nh n, ne): the relative motion errors an error of K^ causes, linearised.
+
+    With H = [-omega^2 (M + A) - i omega B + C]^-1 (``system`` added) and the motions
+    x_h = H F_h for each heading of the database (a unit force in each DOF instead when the
+    database has no excitation), an error dK (symmetric) of the kernel
+    K(i omega) changes them by dx = i omega H conj(dK) x; so |dx_hi| = |sum_e W_hi,e dK_e| with
+    W_hi,e = -i omega conj(H_ij x_k + H_ik x_j) / s_hi over the upper-triangle entries
+    e = (j, k) (one term when j = k). s_hi = max(|x_hi|, ``floor`` x the largest motion of its
+    kind at that frequency and heading), translations and rotations times an arm (the largest
+    distance of a body from the origin, >= 10 m) being one kind: the error of each significant
+    motion relative to itself, of a small one relative to the large ones.
+    """
+    n = db.n_dof
+    m = np.asarray(db.mass_matrix, float)
+    c = np.asarray(db.hydrostatic_stiffness, float)
+    b = np.zeros((n, n))
+    if system is not None:
+        m, b, c = m + system[0], b + system[1], c + system[2]
+    w = np.asarray(omega, float)[:, None, None]
+    z = -w**2 * (m + added_mass) - 1j * w * (b + damping) + c
+    h = np.linalg.inv(z)                                          # (nw, n, n)
+    force = db.excitation_force
+    if force is None or np.shape(force)[0] == 0:    # no excitation: a unit force in each DOF
+        force = np.broadcast_to(np.eye(n)[:, None, :], (n, len(omega), n))
+    x = np.einsum("wij,hwj->whi", h, force)                       # (nw, nh, n)
+    arm = max([10.0, *(float(np.linalg.norm(bd.reference_point)) for bd in db.bodies)])
+    rot = np.array([nm.rsplit(".", 1)[-1] in ("roll", "pitch", "yaw") for nm in db.dof_names])
+    size = np.abs(x) * np.where(rot, arm, 1.0)
+    top = size.max(axis=2, keepdims=True)
+    scale = np.maximum(size, floor * top).clip(1e-300) / np.where(rot, arm, 1.0)
+    iu, ju = np.triu_indices(n)
+    coef = h[:, None, :, iu] * x[:, :, None, ju]                  # H_ij x_k  (nw, nh, n, ne)
+    off = iu != ju
+    coef[..., off] += h[:, None, :, ju[off]] * x[:, :, None, iu[off]]
+    out = -1j * np.asarray(omega, float)[:, None, None, None] * coef.conj() / scale[..., None]
+    return out.reshape(len(omega), -1, len(iu))
+
+
+def _fit_radiation(db: HydroDB, spec: RadiationSpec,
+                   system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> RadiationFit:
+    if spec.weighting not in WEIGHTINGS:
+        raise ValueError(f"radiation weighting {spec.weighting!r} is not one of {WEIGHTINGS}")
     start = time.perf_counter()
     warnings: list[str] = []
     omega = np.asarray(db.omega, float)
@@ -328,7 +405,19 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
                          + ", ".join(nm for nm, v in zip(names, dof_scale, strict=True) if v <= 0))
     ref = spec.significance * np.sqrt(dof_scale[iu] * dof_scale[ju])
     significant = scale >= ref
-    weights = 1.0 / np.maximum(scale, ref)
+    weights = 1.0 / np.maximum(scale, ref)          # (ne,): the reported error's measure
+    wband = np.broadcast_to(weights, resp.shape)
+    metric = objective = None
+    if spec.weighting == "response":
+        if spec.tail_weight > 0:
+            raise ValueError("radiation weighting 'response' takes no tail_weight (the motions "
+                             "beyond the band are not known)")
+        metric = response_metric(omega, db, am, bd, system)
+        # the refit and the passivity repair minimise the motion errors, plus a tenth of the
+        # per-entry error so that entries the motions hardly see stay near the BEM
+        diag = np.zeros((len(omega), len(iu), len(iu)), complex)
+        diag[:, np.arange(len(iu)), np.arange(len(iu))] = RESPONSE_ENTRY_WEIGHT * weights
+        objective = np.concatenate([metric, diag], axis=1)
     s = 1j * omega
     # beyond the band the fit follows the same tail K(t) assumes: B ~ beta / omega^2, and
     # so K^(t) and K(t) agree on what the BEM grid does not know
@@ -340,12 +429,12 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
     resp_fit = np.vstack([resp, resp_tail])
     # complex weights: real part weighs the rows of Re K (B), imaginary part those of Im K;
     # the tail constrains B only (A - A_inf beyond the band is not known well enough)
-    w_fit = np.vstack([np.broadcast_to(weights * (1 + 1j), resp.shape),
-                       np.broadcast_to(weights * (spec.tail_weight + 0j), resp_tail.shape)])
+    w_fit = np.vstack([wband * (1 + 1j),
+                       np.broadcast_to(wband[-1] * (spec.tail_weight + 0j), resp_tail.shape)])
     # the poles come from the band (and K(0) = 0) only; the tail enters the residue refit
     s0 = np.concatenate([[0.0], s])
     resp0 = np.vstack([np.zeros((1, len(iu))), resp])
-    w0 = np.broadcast_to(weights * (1 + 1j), resp0.shape)
+    w0 = np.vstack([wband[:1], wband]) * (1 + 1j)
 
     def errors(model: PoleResidueKernel) -> tuple[np.ndarray, np.ndarray]:
         fr = model.frequency_response(s)[:, iu, ju]
@@ -355,6 +444,11 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
         kscale = np.maximum(np.abs(kd).max(axis=0), ref * 1e-300 + 1e-300)
         te = np.sqrt(np.mean((kt - kd) ** 2, axis=0)) / kscale
         return fe, te
+
+    def motion_error(model: PoleResidueKernel, *, worst: bool = False) -> float:
+        """The largest RMS over the band of a motion's relative error (or the largest value)."""
+        dx = np.abs(np.einsum("sre,se->sr", metric, model.frequency_response(s)[:, iu, ju] - resp))
+        return float(dx.max() if worst else np.sqrt(np.mean(dx**2, axis=0)).max())
 
     def worst(fe, te):
         return float(max(fe[significant].max(), te[significant].max()))
@@ -401,11 +495,14 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
         m = _drop_unused(m, len(p_r) - len(extra), dof_scale)
         fe, te = errors(m)
         f_err, t_err = float(fe[significant].max()), float(te[significant].max())
+        if metric is not None:   # response weighting: the motions decide, cores refitted for them
+            m, _ = refit(s, resp, objective, m.poles, m.bases, entries)
+            f_err = motion_error(m)
         log.debug("balanced order %d: %d states, errors %.4f (frequency) %.4f (time)", r,
                   m.n_states, f_err, t_err)
         return m, f_err, t_err
 
-    goal = 0.8 * spec.accuracy
+    goal = 0.8 * (spec.accuracy if metric is None else spec.motion_accuracy)
     best_model, best_err, best_r = None, np.inf, r
     lo = 0                       # largest order known to miss the goal
     while True:
@@ -431,7 +528,8 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
 
     # 4. passivity
     def make_passive(model: PoleResidueKernel):
-        margin_raw, _ = passivity_margin(model, omega_dense, dof_scale)
+        grid = _with_pole_points(omega_dense, model.poles)
+        margin_raw, _ = passivity_margin(model, grid, dof_scale)
         before = model.frequency_response(s)[:, iu, ju]
         iterations = 0
         if margin_raw < 0:
@@ -444,14 +542,17 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
                 poles=np.concatenate([model.poles, extra.astype(complex)]),
                 bases=model.bases + tuple(np.eye(n) for _ in extra),
                 cores=model.cores + tuple(np.zeros((n, n)) for _ in extra))
-            trial, iterations = enforce_passivity(trial, s_fit, w_fit, entries, omega_dense,
-                                                  dof_scale)
+            trial, iterations = enforce_passivity(
+                trial, *((s_fit, w_fit) if objective is None else (s, objective)), entries,
+                grid, dof_scale)
             model = _drop_unused(trial, len(model.poles), dof_scale)
-        margin, _ = passivity_margin(model, omega_dense, dof_scale)
+        margin, _ = passivity_margin(model, _with_pole_points(omega_dense, model.poles), dof_scale)
         change = float((np.sqrt(np.mean(np.abs(model.frequency_response(s)[:, iu, ju] - before)
                                         ** 2, axis=0)) * weights).max())
         return model, float(margin_raw), float(margin), iterations, change
 
+    if metric is not None:
+        log.debug("response refit: motion error %.4f (before passivity)", motion_error(model))
     model, margin_raw, margin, iterations, change = make_passive(model)
     # a small residual violation left by the enforcement (its target is a 1e-7 margin) is closed
     # by a constant damping D = |margin| x the DOF scales (S (K + D) S = S K S + |margin| I)
@@ -470,6 +571,8 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
     if np.any(eig.real >= 0):
         raise FitError(f"unstable radiation model: max Re(pole) = {eig.real.max():.3g}")
     fe, te = errors(model)
+    if metric is None:
+        metric = response_metric(omega, db, am, bd, system)
     failing = tuple(nm for nm, f, t, sg in zip(entry_names, fe, te, significant, strict=True)
                     if sg and max(f, t) > spec.accuracy)
     if failing:
@@ -483,7 +586,9 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec) -> RadiationFit:
         passivity_margin=float(margin), passivity_change=change, passivity_iterations=iterations,
         added_mass_inf_source=source, added_mass_inf_spread=spread, spread_dofs=spread_dofs,
         peaks=peaks, t_trusted=t_trusted, fit_time=time.perf_counter() - start,
-        warnings=tuple(warnings), damping_asymmetry=asymmetry, damping_psd_change=psd_change)
+        warnings=tuple(warnings), damping_asymmetry=asymmetry, damping_psd_change=psd_change,
+        weighting=spec.weighting, motion_error=motion_error(model),
+        motion_error_max=motion_error(model, worst=True))
     for w in warnings:
         log.warning(w)
     return RadiationFit(A=A, B=B, C=C, D=np.diag(d_floor), added_mass_inf=a_inf, dof_names=names,
@@ -536,6 +641,20 @@ def _drop_unused(kernel: PoleResidueKernel, keep: int, dof_scale: np.ndarray) ->
             bases.append(vec[:, big])
             cores.append(np.diag(lam[big]))
     return PoleResidueKernel(poles=np.array(poles), bases=tuple(bases), cores=tuple(cores))
+
+
+def _with_pole_points(grid: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """The grid with points across each lightly damped pole's resonance: at |Im p| and
+    |Im p| +/- (0.5, 1, 2) |Re p| (a log-spaced grid can step over a peak of half-width
+    |Re p|, and a non-passive peak between its points would go unseen)."""
+    p = np.asarray(poles)
+    p = p[np.abs(p.imag) > 0]
+    w0, d = np.abs(p.imag), np.abs(p.real)
+    light = d < 0.05 * w0            # broader peaks are resolved by the log grid anyway
+    k = np.array([-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0])
+    extra = (w0[light, None] + k[None] * d[light, None]).ravel()
+    extra = extra[(extra > grid[0]) & (extra < grid[-1])]
+    return np.unique(np.concatenate([grid, extra]))
 
 
 def _dense_grid(omega: np.ndarray, spec: RadiationSpec) -> np.ndarray:

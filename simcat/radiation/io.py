@@ -22,7 +22,8 @@ def write_radiation(root: h5py.Group, fit: RadiationFit) -> None:
 
     The report goes into attributes: ``order``, ``n_states``, ``passivity_margin``,
     ``passivity_margin_raw``, ``passivity_change``, ``accuracy``, ``accuracy_met``,
-    ``fit_time``, ``t_trusted``, ``warnings`` (JSON list), and datasets
+    ``fit_time``, ``t_trusted``, ``weighting``, ``motion_error``, ``motion_error_max``,
+    ``warnings`` (JSON list), and datasets
     ``entry_names``, ``frequency_error``, ``time_error``, ``significant``,
     ``added_mass_inf_spread``.
     """
@@ -45,7 +46,7 @@ def write_radiation(root: h5py.Group, fit: RadiationFit) -> None:
     write_dataset(g, "added_mass_inf_spread", r.added_mass_inf_spread, "1")
     for key in ("order", "n_states", "passivity_margin", "passivity_margin_raw", "passivity_change",
                 "accuracy", "fit_time", "t_trusted", "passivity_iterations", "damping_asymmetry",
-                "damping_psd_change"):
+                "damping_psd_change", "weighting", "motion_error", "motion_error_max"):
         g.attrs[key] = getattr(r, key)
     g.attrs["accuracy_met"] = bool(r.accuracy_met)
     g.attrs["added_mass_inf_source"] = r.added_mass_inf_source

@@ -1,0 +1,109 @@
+"""The response weighting of the radiation fit: its linear algebra and its motion metric.
+
+The metric W(omega) of :func:`simcat.radiation.fit.response_metric` claims that an error dK of
+the kernel changes the motions by W dK (relative, conjugated); checked here against the
+motions solved with the perturbed coefficients. The per-entry and per-frequency weights of the
+residue fit are checked against separate single-entry fits, and the metric form of the
+least-squares rows against the diagonal-weight form they generalise.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from simcat.hydro import read_hydrodb
+from simcat.radiation import RadiationSpec, fit_radiation
+from simcat.radiation.fit import clean_damping, response_metric
+from simcat.radiation.model import _stack
+from simcat.radiation.vectfit import fit_residues
+
+DATA = Path(__file__).resolve().parent / "data" / "radiation_barges.h5"
+POLES = np.array([-0.3 + 0.0j, -0.05 + 0.6j, -0.1 + 1.1j])
+
+
+def test_fit_residues_with_weights_by_entry_and_frequency_equals_separate_fits() -> None:
+    rng = np.random.default_rng(4)
+    s = 1j * np.linspace(0.1, 2.0, 30)
+    resp = rng.normal(size=(30, 3)) + 1j * rng.normal(size=(30, 3))
+    weights = rng.uniform(0.2, 3.0, size=(30, 3)) * (1 + 1j)
+    together = fit_residues(s, resp, weights, POLES)
+    for e in range(3):
+        alone = fit_residues(s, resp[:, e:e + 1], weights[:, e:e + 1], POLES)
+        assert np.allclose(together[:, e], alone[:, 0], rtol=1e-10, atol=1e-12)
+    # weights differing by a factor per entry only: the shared path, the same answer
+    common = np.outer(rng.uniform(0.5, 2.0, 30), [1.0, 3.0, 0.1]) * (1 + 1j)
+    shared = fit_residues(s, resp, common, POLES)
+    for e in range(3):
+        alone = fit_residues(s, resp[:, e:e + 1], common[:, e:e + 1], POLES)
+        assert np.allclose(shared[:, e], alone[:, 0], rtol=1e-10, atol=1e-12)
+
+
+def test_metric_rows_with_a_diagonal_metric_are_the_weighted_rows() -> None:
+    rng = np.random.default_rng(5)
+    design = rng.normal(size=(7, 4, 5)) + 1j * rng.normal(size=(7, 4, 5))
+    w = rng.uniform(0.1, 2.0, size=(7, 4))
+    diag = np.zeros((7, 4, 4), complex)
+    diag[:, np.arange(4), np.arange(4)] = w
+    assert np.array_equal(_stack(design, w * (1 + 1j)), _stack(design, diag))
+    resp = design[..., 0]
+    assert np.array_equal(_stack(resp, w * (1 + 1j)), _stack(resp, diag))
+
+
+@pytest.fixture(scope="module")
+def single_db():
+    return read_hydrodb(DATA, group="single")
+
+
+def _motions(db, added_mass, damping, system):
+    m, b, c = (np.asarray(db.mass_matrix) + system[0], system[1],
+               np.asarray(db.hydrostatic_stiffness) + system[2])
+    w = db.omega[:, None, None]
+    z = -w**2 * (m + added_mass) - 1j * w * (b + damping) + c
+    force = np.eye(db.n_dof)[:, None, :]      # the fixture has no excitation: unit forces
+    return np.einsum("wij,hj->whi", np.linalg.inv(z), force[:, 0])   # (nw, n forces, n)
+
+
+def test_response_metric_predicts_the_motion_change(single_db) -> None:
+    """dx = i omega H conj(dK) x: the metric's rows against motions re-solved with B + Re dK
+    and A + Im dK / omega, for a perturbation of 1e-5 of the kernel (linear: agreement to
+    ~1e-5 relative, asserted 1e-3)."""
+    db = single_db
+    n = db.n_dof
+    am = 0.5 * (db.added_mass + np.swapaxes(db.added_mass, 1, 2))
+    bd = clean_damping(db.radiation_damping)[0]
+    # a mooring-like spring and damper in the horizontal DOFs, as a case's connectors add
+    system = (np.zeros((n, n)), np.diag([2e5, 2e5, 0, 1e8, 0, 1e8]),
+              np.diag([4e4, 4e4, 0, 0, 0, 2e7]))
+    metric = response_metric(db.omega, db, am, bd, system)
+    iu, ju = np.triu_indices(n)
+    rng = np.random.default_rng(6)
+    k = bd + 1j * db.omega[:, None, None] * (am - am[-1])
+    scale = 1e-5 * np.abs(k).max(axis=0)
+    dk = (rng.normal(size=k.shape) + 1j * rng.normal(size=k.shape)) * scale
+    dk = 0.5 * (dk + np.swapaxes(dk, 1, 2))
+    x0 = _motions(db, am, bd, system)
+    x1 = _motions(db, am + dk.imag / db.omega[:, None, None], bd + dk.real, system)
+    pred = np.einsum("sre,se->sr", metric, dk[:, iu, ju]).reshape(x0.shape)
+    big = np.abs(x0) >= 0.05 * np.abs(x0).max(axis=2, keepdims=True)    # where s = |x|
+    rel = (x1 - x0) / np.abs(x0)
+    err = np.abs(pred.conj() - rel)[big]
+    assert err.max() < 1e-3 * np.abs(rel[big]).max()
+    assert np.abs(rel[big]).max() > 1e-7       # the perturbation did move the motions
+
+
+def test_response_weighting_lowers_the_motion_error(single_db) -> None:
+    """Same poles and bases (the order and reduction follow the per-entry error in both), the
+    cores refitted and the passivity repaired for the motions: the motion error must drop."""
+    db = single_db
+    peak = fit_radiation(db, RadiationSpec())
+    resp = fit_radiation(db, dataclasses.replace(RadiationSpec(), weighting="response"))
+    for fit in (peak, resp):
+        assert np.all(np.linalg.eigvals(fit.A).real < 0)
+        assert fit.report.passivity_margin >= 0
+    assert resp.report.weighting == "response"
+    assert resp.report.motion_error < 0.8 * peak.report.motion_error, (
+        peak.report.summary(), resp.report.summary())
