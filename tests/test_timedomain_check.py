@@ -44,6 +44,34 @@ def test_regular_check_fails_when_the_models_differ(system) -> None:
     assert not all(r.passed for r in rows)
 
 
+def test_reference_is_the_reciprocal_part_of_a_non_reciprocal_bem(system) -> None:
+    """A BEM error that breaks reciprocity (B_ij != B_ji) cannot be followed by a symmetric,
+    passive time-domain model: the check's FD side uses the symmetric part, the raw RAO moves,
+    and the "BEM reciprocity" line reports by how much."""
+    db = system.db
+    n = db.n_dof
+    rng = np.random.default_rng(3)
+    skew = rng.normal(size=(n, n))
+    skew = skew - skew.T                                     # antisymmetric: B + B^T unchanged
+    peak = np.sqrt(np.abs(np.diagonal(db.radiation_damping, axis1=1, axis2=2)).max(axis=0))
+    bump = 0.05 * skew * np.outer(peak, peak)
+    bent = dataclasses.replace(system, db=db.replace(
+        radiation_damping=db.radiation_damping + bump[None],
+        added_mass=db.added_mass + 0.05 * skew[None] * np.abs(db.added_mass).max()))
+    w, h = db.omega[[5, 20]], np.array([np.pi / 2])
+    ref = system.frequency_response(w, h).motion
+    np.testing.assert_allclose(bent.frequency_response(w, h, reciprocal=True).motion, ref,
+                               rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+    assert np.abs(bent.frequency_response(w, h).motion - ref).max() > 1e-3 * np.abs(ref).max()
+    spec = CheckSpec(heading=np.pi / 2, periods=np.array([9.0]), dt=0.1, regular_duration=900.0)
+    rows = regular_checks(bent, spec)
+    recip = [r for r in rows if r.test.endswith("BEM reciprocity")]
+    assert len(recip) == 1 and recip[0].error > 1e-3 and np.isnan(recip[0].tolerance)
+    assert all(r.passed for r in rows)
+    assert max(abs(r.error) for r in rows if r.quantity.endswith(":amplitude")
+               and not r.test.endswith("BEM reciprocity")) < 1e-4
+
+
 def test_irregular_realisation_matches_fd_synthesis(system) -> None:
     sea = SeaSpec(kind="jonswap", heading=np.pi / 2, hs=2.0, tp=9.0, seed=5,
                   spreading=4.0, spreading_headings=np.deg2rad([60.0, 75.0, 90.0, 105.0, 120.0]))

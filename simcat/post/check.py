@@ -139,7 +139,8 @@ def regular_checks(system: Any, spec: Any) -> list[CheckRow]:
         t = np.arange(0.0, spec.regular_duration + dt / 2, dt)
         sim = system.simulate(waves, t, ramp_duration=spec.ramp, method=spec.interpolation)
         rao = system.frequency_response(np.array([w]), np.array([spec.heading]),
-                                        method=spec.interpolation)
+                                        method=spec.interpolation, reciprocal=True)
+        rows.append(_reciprocity_row(system, rao, w, label, spec))
         tail = t >= t[-1] - spec.cycles * t_w
         rows.extend(_model_rows(system, sim, t, tail, w, waves, label, spec))
         for names, td_series, fd in (
@@ -160,6 +161,20 @@ def regular_checks(system: Any, spec: Any) -> list[CheckRow]:
                                      float(np.rad2deg(np.angle(td[j]))), ph,
                                      spec.phase_tolerance))
     return rows
+
+
+def _reciprocity_row(system: Any, rao: Any, w: float, label: str, spec: Any) -> CheckRow:
+    """How much the BEM's own reciprocity error moves the RAO at ``w``: the largest relative
+    change of a significant motion between the raw and the symmetrised coefficients (reported,
+    no tolerance: a property of the BEM mesh, not of the time domain)."""
+    raw = system.frequency_response(np.array([w]), np.array([spec.heading]),
+                                    method=spec.interpolation).motion[0, 0]
+    sym = rao.motion[0, 0]
+    keep = significant(system.dof_names, np.abs(sym), spec.significance,
+                       length=length_scale(system.db))
+    change = np.abs(raw[keep] - sym[keep]) / np.abs(sym[keep])
+    return CheckRow(f"{label}, BEM reciprocity", "max over DOFs:amplitude", float("nan"),
+                    float("nan"), float(change.max()) if keep.any() else 0.0, float("nan"))
 
 
 def _model_rows(system: Any, sim: Any, t: np.ndarray, tail: np.ndarray, w: float, waves: Any,
@@ -193,12 +208,13 @@ def irregular_checks(system: Any, spec: Any, *, integrator: str = "linear"
     waves = sea.components(duration=spec.irregular_duration, dt=dt)
     sim = system.simulate(waves, t, integrator=integrator, ramp_duration=spec.ramp,
                           method=spec.interpolation)
-    fd = system.synthesise(waves, t, method=spec.interpolation)
+    fd = system.synthesise(waves, t, method=spec.interpolation, reciprocal=True)
     start = spec.ramp + spec.settle
     tail = t >= start
     tt = t[tail]
     # |RAO|^2 S on the components: variance = sum |X_j|^2 / 2 (deterministic amplitudes)
-    rao = system.frequency_response(waves.omega, waves.heading, method=spec.interpolation)
+    rao = system.frequency_response(waves.omega, waves.heading, method=spec.interpolation,
+                                    reciprocal=True)
     rows: list[CheckRow] = []
     label_std = f"irregular std ({(t[-1] - start) / 3600:.2g} h)"
     for names, td_all, fd_all, resp in (

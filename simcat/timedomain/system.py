@@ -161,10 +161,22 @@ class CoupledSystem:
         return discretise(self.model, dt)
 
     def interpolated_db(self, omega: np.ndarray, heading: np.ndarray, *,
-                        method: str = "dephased") -> Any:
+                        method: str = "dephased", reciprocal: bool = False) -> Any:
         """The database at other frequencies and headings (linear in omega; excitation by
-        :func:`simcat.waves.interpolate_transfer`, zero outside the database's range)."""
+        :func:`simcat.waves.interpolate_transfer`, zero outside the database's range).
+
+        With ``reciprocal`` the added mass and damping are first made what the radiation fit
+        is fitted to: A symmetrised, B symmetrised and projected onto B >= 0
+        (:func:`simcat.radiation.fit.clean_damping`). Reciprocity and energy make the exact
+        coefficients so; a BEM on constant panels breaks both slightly, and a causal, passive
+        time-domain model cannot follow that part.
+        """
         db = self.db
+        if reciprocal:
+            from ..radiation.fit import clean_damping
+
+            db = db.replace(added_mass=0.5 * (db.added_mass + np.swapaxes(db.added_mass, 1, 2)),
+                            radiation_damping=clean_damping(db.radiation_damping)[0])
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         i = np.clip(np.searchsorted(db.omega, w) - 1, 0, len(db.omega) - 2)
         f = np.clip((w - db.omega[i]) / (db.omega[i + 1] - db.omega[i]), 0.0, 1.0)[:, None, None]
@@ -178,17 +190,19 @@ class CoupledSystem:
                           froude_krylov_force=None, diffraction_force=None)
 
     def frequency_response(self, omega: np.ndarray, heading: np.ndarray, *,
-                           method: str = "dephased") -> Any:
+                           method: str = "dephased", reciprocal: bool = False) -> Any:
         """RAOs (:func:`simcat.freqdomain.solve_rao`) at any frequencies and headings, with the
-        same connectors and extra damping as the time-domain model."""
+        same connectors and extra damping as the time-domain model (``reciprocal``: see
+        :meth:`interpolated_db`)."""
         from ..freqdomain import solve_rao
 
-        return solve_rao(self.interpolated_db(omega, heading, method=method), self.connectors,
-                         extra_damping=self.extra_damping)
+        return solve_rao(self.interpolated_db(omega, heading, method=method, reciprocal=reciprocal),
+                         self.connectors, extra_damping=self.extra_damping)
 
     def synthesise(self, waves: WaveComponents, timepts: np.ndarray, *,
-                   method: str = "dephased") -> dict[str, np.ndarray]:
-        """The frequency-domain realisation of a sea: RAO x each component, summed by FFT.
+                   method: str = "dephased", reciprocal: bool = False) -> dict[str, np.ndarray]:
+        """The frequency-domain realisation of a sea: RAO x each component, summed by FFT
+        (``reciprocal``: see :meth:`interpolated_db`).
 
         Returns ``{"motion": (nt, n), "connector_force": (nt, m)}`` (steady state, no ramp).
         """
@@ -196,7 +210,7 @@ class CoupledSystem:
 
         w = waves.omega
         keep = w > 0
-        rao = self.frequency_response(w[keep], waves.heading, method=method)
+        rao = self.frequency_response(w[keep], waves.heading, method=method, reciprocal=reciprocal)
         amp = waves.amplitude[:, keep]
         out = {}
         for key, value in (("motion", rao.motion), ("connector_force", rao.connector_force)):
@@ -228,8 +242,12 @@ def build_system(case: Any, results_path: str | Path, *, configuration: str | No
 
         conn = build_connectors(specs, db)
     b_v = extra_damping(case, db, conn)
-    fit = fit_radiation_model(db, spec=case.stages.get("radiation"))
     zero = _ZeroConnectors(db.dof_names) if conn is None else conn
+    c_damp = getattr(zero, "damping", None)
+    c_damp = np.zeros_like(b_v) if c_damp is None else np.asarray(c_damp, dtype=float)
+    fit = fit_radiation_model(db, spec=case.stages.get("radiation"),
+                              system=(np.asarray(zero.mass, dtype=float), b_v + c_damp,
+                                      np.asarray(zero.stiffness, dtype=float)))
     model = build_model(db, zero, fit, extra_damping=b_v)
     return CoupledSystem(db=db, connectors=conn, extra_damping=b_v, model=model, radiation=fit)
 
@@ -262,15 +280,18 @@ class _ExpandedFit:
     fit: Any                                  # the fit on the other DOFs
 
 
-def fit_radiation_model(db: Any, *, spec: Any = None) -> Any:
+def fit_radiation_model(db: Any, *, spec: Any = None,
+                        system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Any:
     """:func:`simcat.radiation.fit_radiation`, leaving out the DOFs without radiation
     (:func:`radiation_inert_dofs`): the state space is fitted on the others and embedded with
-    zero input columns and output rows for them; their A_inf is the database's."""
+    zero input columns and output rows for them; their A_inf is the database's. ``system``
+    (mass, damping, stiffness of the connectors and extra damping, (n, n)) enters the fit's
+    impedance weighting."""
     from ..radiation import fit_radiation
 
     inert = radiation_inert_dofs(db)
     if not inert.any():
-        return fit_radiation(db, spec=spec)
+        return fit_radiation(db, spec=spec, system=system)
     keep = np.flatnonzero(~inert)
     log.info("no radiation memory for %s (radiation force < %g of inertia)",
              ", ".join(np.asarray(db.dof_names)[inert]), INERT_RADIATION)
@@ -283,7 +304,8 @@ def fit_radiation_model(db: Any, *, spec: Any = None) -> Any:
                      mass_matrix=db.mass_matrix[ix],
                      added_mass_inf=None if db.added_mass_inf is None else db.added_mass_inf[ix],
                      froude_krylov_force=None, diffraction_force=None)
-    fit = fit_radiation(sub, spec=spec)
+    fit = fit_radiation(sub, spec=spec,
+                        system=None if system is None else tuple(np.asarray(m)[ix] for m in system))
     n, nr = db.n_dof, np.shape(fit.A)[0]
     b = np.zeros((nr, n))
     b[:, keep] = fit.B
