@@ -68,9 +68,9 @@ def _motions(db, added_mass, damping, system):
 
 
 def test_response_metric_predicts_the_motion_change(single_db) -> None:
-    """dx = i omega H conj(dK) x: the metric's rows against motions re-solved with B + Re dK
-    and A + Im dK / omega, for a perturbation of 1e-5 of the kernel (linear: agreement to
-    ~1e-5 relative, asserted 1e-3)."""
+    """dx = i omega H conj(dK) x: the metric's rows against motions (and the moorings' loads)
+    re-solved with B + Re dK and A + Im dK / omega, for a perturbation of 1e-5 of the kernel
+    (linear: agreement to ~1e-5 relative, asserted 1e-3)."""
     db = single_db
     n = db.n_dof
     am = 0.5 * (db.added_mass + np.swapaxes(db.added_mass, 1, 2))
@@ -87,12 +87,17 @@ def test_response_metric_predicts_the_motion_change(single_db) -> None:
     dk = 0.5 * (dk + np.swapaxes(dk, 1, 2))
     x0 = _motions(db, am, bd, system)
     x1 = _motions(db, am + dk.imag / db.omega[:, None, None], bd + dk.real, system)
-    pred = np.einsum("sre,se->sr", metric, dk[:, iu, ju]).reshape(x0.shape)
-    big = np.abs(x0) >= 0.05 * np.abs(x0).max(axis=2, keepdims=True)    # where s = |x|
-    rel = (x1 - x0) / np.abs(x0)
-    err = np.abs(pred.conj() - rel)[big]
-    assert err.max() < 1e-3 * np.abs(rel[big]).max()
-    assert np.abs(rel[big]).max() > 1e-7       # the perturbation did move the motions
+    pred = np.einsum("sre,se->sr", metric, dk[:, iu, ju]).reshape(*x0.shape[:2], 2 * n)
+    # the system's loads on the bodies, y = (-w^2 M_s - i w B_s + K_s) x, are the other outputs
+    zs = -db.omega[:, None, None] ** 2 * system[0] - 1j * db.omega[:, None, None] * system[1] \
+        + system[2]
+    y0, y1 = (np.einsum("wij,whj->whi", zs, x) for x in (x0, x1))
+    for out0, out1, p in ((x0, x1, pred[..., :n]), (y0, y1, pred[..., n:])):
+        big = np.abs(out0) >= 0.05 * np.abs(out0).max(axis=2, keepdims=True)   # where s = |x|
+        rel = (out1 - out0) / np.abs(out0).clip(1e-300)
+        err = np.abs(p.conj() - rel)[big]
+        assert err.max() < 1e-3 * np.abs(rel[big]).max()
+        assert np.abs(rel[big]).max() > 1e-7       # the perturbation did move them
 
 
 def test_response_weighting_lowers_the_motion_error(single_db) -> None:

@@ -19,13 +19,16 @@ from simcat.errors import CaseError
 @pytest.mark.parametrize("name", ["catamaran_tow", "twin_barges_beams"])
 def test_timedomain_cases_extend_their_originals(name: str) -> None:
     """The time-domain case is the original (every table, by ``extends``) plus springs to the
-    earth appended to its connectors, [check] and [[simulations]]; the file holds nothing else."""
+    earth appended to its connectors, [check], [radiation] and [[simulations]]; the file holds
+    nothing else."""
     own = tomllib.loads((CASES / f"{name}_timedomain.toml").read_text())
     assert own["extends"] == f"{name}.toml"
-    assert set(own) == {"extends", "name", "description", "connectors", "check", "simulations"}
+    assert set(own) == {"extends", "name", "description", "connectors", "check", "radiation",
+                        "simulations"}
     original = load_case(CASES / f"{name}.toml").raw
     td = load_case(CASES / f"{name}_timedomain.toml").raw
-    assert set(td) - set(original) <= {"connectors", "check", "simulations"}
+    assert set(td) - set(original) <= {"connectors", "check", "radiation", "simulations"}
+    assert td["radiation"]["weighting"] == "response"
     for key in set(original) - {"name", "description", "connectors"}:
         assert td[key] == original[key], key
     beams = original.get("connectors", [])

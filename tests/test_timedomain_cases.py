@@ -17,24 +17,77 @@ RIGID = {f"connectors[{i}].joints[0].rotational_stiffness": [1.0e12, "rigid", "r
          for i in (0, 1)}
 
 
-# Seen 2026-12-13 with the radiation branch at fd6fe1c: the fitted K(i omega) misses the BEM's
-# by 5-30% of its peak on the diagonal (sway 10%, pitch 30%), so (a)-(c) fail by 2-17% while
-# the "fitted model" lines (TD against the fitted model's own frequency response) agree to
-# 1e-5. Strict: the tests report XPASS, and must lose this mark, once the fit is accurate.
-FIT_NOT_ACCURATE = pytest.mark.xfail(strict=True, reason="radiation fit misses the BEM "
-                                     "coefficients by more than the FD/TD tolerances")
-
-
-@pytest.mark.slow
-@FIT_NOT_ACCURATE
-@pytest.mark.parametrize(("name", "overrides"), [
+CASES_CHECKED = pytest.mark.parametrize(("name", "overrides"), [
     ("catamaran_tow_timedomain", {}),
     ("twin_barges_beams_timedomain", {}),
     ("twin_barges_beams_timedomain", RIGID),
 ], ids=["catamaran_free", "beams_hinged", "beams_rigid"])
-def test_check_passes_on_shipped_cases(name, overrides, tmp_path) -> None:
-    case = shipped_case(name, overrides)
-    passed, table = check_case(case, tmp_path / "results.h5")
+
+_TABLES: dict = {}
+
+
+def _checked(name, overrides, tmp_path_factory):
+    """(passed, table) of the full check of a shipped case, run once per case in a session."""
+    key = (name, tuple(sorted(overrides)))
+    if key not in _TABLES:
+        path = tmp_path_factory.mktemp(name) / "results.h5"
+        _TABLES[key] = check_case(shipped_case(name, overrides), path)
+    return _TABLES[key]
+
+
+def _rows(table: str) -> list[tuple[str, bool]]:
+    """(line, within tolerance) of each compared line of a check table."""
+    out = []
+    for line in table.splitlines():
+        if line.endswith(" yes") or line.endswith(" NO"):
+            out.append((line, line.endswith(" yes")))
+    return out
+
+
+# Seen 2026-12-13 on a fresh BEM of the free twin barges: with the response-weighted fit
+# (motion_accuracy 0.01) five regular lines are 1.0-1.8% off (barge2 heave at 5.98 s, barge1
+# sway and its mooring at 12.57 s); a database of an earlier BEM run passed them all. The
+# passivity repair (moving the fit 6%) is what is left; tighter motion targets pass these four
+# periods by chance while the band-wide motion error grows (0.008: 2.6% RMS), so none is set.
+FREE_REGULAR_MARGINAL = pytest.mark.xfail(
+    strict=True, reason="free twin barges: regular amplitudes 1.0-1.8% after the passivity repair")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "overrides"), [
+    pytest.param("catamaran_tow_timedomain", {}, marks=FREE_REGULAR_MARGINAL),
+    ("twin_barges_beams_timedomain", {}),
+    ("twin_barges_beams_timedomain", RIGID),
+], ids=["catamaran_free", "beams_hinged", "beams_rigid"])
+def test_regular_and_variance_checks_pass_on_shipped_cases(name, overrides, tmp_path_factory):
+    """(a) every regular-wave amplitude (1%) and phase (2 deg) and (b) every 3-h standard
+    deviation (5%), with the response-weighted radiation fit (measured 2026-12-13 on the
+    beams, hinged and rigid: regular lines within 1%, std within 1.3%)."""
+    _, table = _checked(name, overrides, tmp_path_factory)
+    rows = [(ln, ok) for ln, ok in _rows(table)
+            if ln.startswith("regular") or ln.startswith("irregular std")]
+    assert len(rows) > 40
+    assert all(ok for _, ok in rows), "\n".join(ln for ln, ok in rows if not ok)
+
+
+# Seen 2026-12-13 (response-weighted fit): (a) and (b) pass, (c) does not. The realisation
+# lines miss 2% where the record carries energy at gap resonances that the BEM grid (0.02 rad/s
+# steps) does not resolve: between BEM frequencies the FD side interpolates A, B linearly and
+# the time domain follows the fitted rational K(i omega); the two interpolants differ at those
+# peaks (catamaran: moorings' damper forces 2.9-3.0%, 83% of the error from 1.3-1.4 rad/s; beams:
+# sway 3.2%, beam axial force 9.3%, 73% of the error from 0.9-1.0 rad/s; components within a
+# tenth of a step of a BEM frequency agree to 0.7%). Strict: XPASS flags a grid or fit that
+# closes it.
+REALISATION_BETWEEN_GRID = pytest.mark.xfail(
+    strict=True, reason="FD/TD realisation differs between BEM frequencies at unresolved gap "
+    "resonances (linear interpolation of A, B vs the fitted K)")
+
+
+@pytest.mark.slow
+@REALISATION_BETWEEN_GRID
+@CASES_CHECKED
+def test_check_passes_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
+    passed, table = _checked(name, overrides, tmp_path_factory)
     assert passed, table
 
 

@@ -283,7 +283,7 @@ def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None, *,
 def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damping: np.ndarray,
                     system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
                     floor: float = 0.05) -> np.ndarray:
-    """W(omega) (nw, nh n, ne): the relative motion errors an error of K^ causes, linearised.
+    """W(omega) (nw, nr, ne): the relative motion (and load) errors an error of K^ causes.
 
     With H = [-omega^2 (M + A) - i omega B + C]^-1 (``system`` added) and the motions
     x_h = H F_h for each heading of the database (a unit force in each DOF instead when the
@@ -294,6 +294,11 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
     kind at that frequency and heading), translations and rotations times an arm (the largest
     distance of a body from the origin, >= 10 m) being one kind: the error of each significant
     motion relative to itself, of a small one relative to the large ones.
+
+    With ``system``, its loads on the bodies, y = (-omega^2 M_s - i omega B_s + K_s) x (the
+    connectors' and moorings' forces, reduced to the DOFs), are outputs too (nr = 2 nh n rather
+    than nh n), scaled alike (forces and moments over the arm): a beam between two bodies
+    carries their relative motion, which a small error of each motion can change much more.
     """
     n = db.n_dof
     m = np.asarray(db.mass_matrix, float)
@@ -317,6 +322,16 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
     coef = h[:, None, :, iu] * x[:, :, None, ju]                  # H_ij x_k  (nw, nh, n, ne)
     off = iu != ju
     coef[..., off] += h[:, None, :, ju[off]] * x[:, :, None, iu[off]]
+    sizes, coefs = [scale], [coef]
+    if system is not None and np.any([np.any(mat) for mat in system]):
+        zs = -w**2 * system[0] - 1j * w * system[1] + system[2]      # (nw, n, n)
+        y = np.einsum("wij,whj->whi", zs, x)
+        size = np.abs(y) / np.where(rot, arm, 1.0)
+        top = size.max(axis=2, keepdims=True)
+        sizes.append(np.maximum(size, floor * top).clip(1e-300) * np.where(rot, arm, 1.0))
+        coefs.append(np.einsum("wij,whje->whie", zs, coef))
+    coef = np.concatenate(coefs, axis=2)
+    scale = np.concatenate(sizes, axis=2)
     out = -1j * np.asarray(omega, float)[:, None, None, None] * coef.conj() / scale[..., None]
     return out.reshape(len(omega), -1, len(iu))
 
@@ -503,12 +518,11 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         return m, f_err, t_err
 
     goal = 0.8 * (spec.accuracy if metric is None else spec.motion_accuracy)
-    best_model, best_err, best_r = None, np.inf, r
+    tried: list[tuple[int, PoleResidueKernel, float]] = []
     lo = 0                       # largest order known to miss the goal
     while True:
         model, f_err, t_err = reduced(r)
-        if f_err < best_err:
-            best_model, best_err, best_r = model, f_err, r
+        tried.append((r, model, f_err))
         if f_err <= goal or r >= len(hsv):
             break
         lo = r
@@ -524,7 +538,12 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
                 lo = mid
         model, r = model_hi, hi
     else:
-        model, r = best_model, best_r
+        # goal missed: the fewest modes within 10% of the best error (more modes than that
+        # only fit noise, and cost states and a harder passivity repair)
+        best_err = min(e for _, _, e in tried)
+        r, model, _ = min((t for t in tried if t[2] <= 1.1 * best_err), key=lambda t: t[0])
+        log.info("radiation reduction: goal %.3g not met; %d modes, error %.3g (best %.3g)",
+                 goal, r, tried[[t[0] for t in tried].index(r)][2], best_err)
 
     # 4. passivity
     def make_passive(model: PoleResidueKernel):
