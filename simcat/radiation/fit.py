@@ -27,7 +27,8 @@ from threadpoolctl import threadpool_limits
 from ..errors import FitError
 from ..hydro.database import HydroDB
 from . import kernel as kern
-from .model import PoleResidueKernel, enforce_passivity, passivity_margin, refit
+from .metric import response_metric
+from .model import PoleResidueKernel, drop_unused, enforce_passivity, passivity_margin, refit, with_pole_points
 from .reduce import balanced_modes, hankel_singular_values
 from .vectfit import coefficients_to_residues, fit_residues, n_real, vector_fit
 
@@ -80,7 +81,7 @@ class RadiationSpec:
     weighting : str
         ``"peak"``: every step weighs each entry by 1 / its peak; ``"response"``: the balanced
         reduction is chosen by, the cores refitted for, and the passivity repair made in the
-        metric of the motions (:func:`response_metric`).
+        metric of the motions (:func:`simcat.radiation.metric.response_metric`).
     motion_accuracy : float
         With ``"response"``: target of the largest RMS over the band of a motion's relative
         error (the reduction keeps the fewest states within 0.8 of it).
@@ -149,7 +150,7 @@ class RadiationReport:
     weighting : str
         ``"peak"`` or ``"response"`` (:class:`RadiationSpec`).
     motion_error, motion_error_max : float
-        The fit's error as the motions see it (:func:`response_metric`, linearised): the
+        The fit's error as the motions see it (:func:`simcat.radiation.metric.response_metric`, linearised): the
         largest RMS over the band of a motion's relative error (every heading and DOF of the
         database, with the connectors the fit was given), and the largest single value.
     """
@@ -278,62 +279,6 @@ def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None, *,
     # for the cores (measured 150x slower least squares on a loaded 2-core machine)
     with threadpool_limits(limits=1, user_api="blas"):
         return _fit_radiation(db, spec or RadiationSpec(), system)
-
-
-def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damping: np.ndarray,
-                    system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
-                    floor: float = 0.05) -> np.ndarray:
-    """W(omega) (nw, nr, ne): the relative motion (and load) errors an error of K^ causes.
-
-    With H = [-omega^2 (M + A) - i omega B + C]^-1 (``system`` added) and the motions
-    x_h = H F_h for each heading of the database (a unit force in each DOF instead when the
-    database has no excitation), an error dK (symmetric) of the kernel
-    K(i omega) changes them by dx = i omega H conj(dK) x; so |dx_hi| = |sum_e W_hi,e dK_e| with
-    W_hi,e = -i omega conj(H_ij x_k + H_ik x_j) / s_hi over the upper-triangle entries
-    e = (j, k) (one term when j = k). s_hi = max(|x_hi|, ``floor`` x the largest motion of its
-    kind at that frequency and heading), translations and rotations times an arm (the largest
-    distance of a body from the origin, >= 10 m) being one kind: the error of each significant
-    motion relative to itself, of a small one relative to the large ones.
-
-    With ``system``, its loads on the bodies, y = (-omega^2 M_s - i omega B_s + K_s) x (the
-    connectors' and moorings' forces, reduced to the DOFs), are outputs too (nr = 2 nh n rather
-    than nh n), scaled alike (forces and moments over the arm): a beam between two bodies
-    carries their relative motion, which a small error of each motion can change much more.
-    """
-    n = db.n_dof
-    m = np.asarray(db.mass_matrix, float)
-    c = np.asarray(db.hydrostatic_stiffness, float)
-    b = np.zeros((n, n))
-    if system is not None:
-        m, b, c = m + system[0], b + system[1], c + system[2]
-    w = np.asarray(omega, float)[:, None, None]
-    z = -w**2 * (m + added_mass) - 1j * w * (b + damping) + c
-    h = np.linalg.inv(z)                                          # (nw, n, n)
-    force = db.excitation_force
-    if force is None or np.shape(force)[0] == 0:    # no excitation: a unit force in each DOF
-        force = np.broadcast_to(np.eye(n)[:, None, :], (n, len(omega), n))
-    x = np.einsum("wij,hwj->whi", h, force)                       # (nw, nh, n)
-    arm = max([10.0, *(float(np.linalg.norm(bd.reference_point)) for bd in db.bodies)])
-    rot = np.array([nm.rsplit(".", 1)[-1] in ("roll", "pitch", "yaw") for nm in db.dof_names])
-    size = np.abs(x) * np.where(rot, arm, 1.0)
-    top = size.max(axis=2, keepdims=True)
-    scale = np.maximum(size, floor * top).clip(1e-300) / np.where(rot, arm, 1.0)
-    iu, ju = np.triu_indices(n)
-    coef = h[:, None, :, iu] * x[:, :, None, ju]                  # H_ij x_k  (nw, nh, n, ne)
-    off = iu != ju
-    coef[..., off] += h[:, None, :, ju[off]] * x[:, :, None, iu[off]]
-    sizes, coefs = [scale], [coef]
-    if system is not None and np.any([np.any(mat) for mat in system]):
-        zs = -w**2 * system[0] - 1j * w * system[1] + system[2]      # (nw, n, n)
-        y = np.einsum("wij,whj->whi", zs, x)
-        size = np.abs(y) / np.where(rot, arm, 1.0)
-        top = size.max(axis=2, keepdims=True)
-        sizes.append(np.maximum(size, floor * top).clip(1e-300) * np.where(rot, arm, 1.0))
-        coefs.append(np.einsum("wij,whje->whie", zs, coef))
-    coef = np.concatenate(coefs, axis=2)
-    scale = np.concatenate(sizes, axis=2)
-    out = -1j * np.asarray(omega, float)[:, None, None, None] * coef.conj() / scale[..., None]
-    return out.reshape(len(omega), -1, len(iu))
 
 
 def _fit_radiation(db: HydroDB, spec: RadiationSpec,
@@ -507,7 +452,7 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         p_r = np.concatenate([p_r, extra.astype(complex)])
         b_r = b_r + tuple(np.eye(n) for _ in extra)
         m, _ = refit(s_fit, resp_fit, w_fit, p_r, b_r, entries)
-        m = _drop_unused(m, len(p_r) - len(extra), dof_scale)
+        m = drop_unused(m, len(p_r) - len(extra), dof_scale)
         fe, te = errors(m)
         f_err, t_err = float(fe[significant].max()), float(te[significant].max())
         if metric is not None:   # response weighting: the motions decide, cores refitted for them
@@ -547,7 +492,7 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
 
     # 4. passivity
     def make_passive(model: PoleResidueKernel):
-        grid = _with_pole_points(omega_dense, model.poles)
+        grid = with_pole_points(omega_dense, model.poles)
         margin_raw, _ = passivity_margin(model, grid, dof_scale)
         before = model.frequency_response(s)[:, iu, ju]
         iterations = 0
@@ -564,8 +509,8 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
             trial, iterations = enforce_passivity(
                 trial, *((s_fit, w_fit) if objective is None else (s, objective)), entries,
                 grid, dof_scale)
-            model = _drop_unused(trial, len(model.poles), dof_scale)
-        margin, _ = passivity_margin(model, _with_pole_points(omega_dense, model.poles), dof_scale)
+            model = drop_unused(trial, len(model.poles), dof_scale)
+        margin, _ = passivity_margin(model, with_pole_points(omega_dense, model.poles), dof_scale)
         change = float((np.sqrt(np.mean(np.abs(model.frequency_response(s)[:, iu, ju] - before)
                                         ** 2, axis=0)) * weights).max())
         return model, float(margin_raw), float(margin), iterations, change
@@ -642,38 +587,6 @@ def clean_damping(damping: np.ndarray) -> tuple[np.ndarray, float, float]:
     psd = np.einsum("wik,wk,wjk->wij", vec, lam.clip(0.0), vec)
     change = float(np.abs(psd - sym).max())
     return psd * d[None, :, None] * d[None, None, :], asymmetry, change
-
-
-def _drop_unused(kernel: PoleResidueKernel, keep: int, dof_scale: np.ndarray) -> PoleResidueKernel:
-    """Drop the added poles (index >= keep) whose residue is nil (below 1e-10 of the scaled
-    kernel); cut the others to the rank they use."""
-    poles, bases, cores = list(kernel.poles[:keep]), list(kernel.bases[:keep]), list(kernel.cores[:keep])
-    for p, u, m in zip(kernel.poles[keep:], kernel.bases[keep:], kernel.cores[keep:], strict=True):
-        sc = 1.0 / np.sqrt(dof_scale)
-        r = (u @ m @ u.T).real * sc[:, None] * sc[None, :]
-        lam, vec = np.linalg.eigh(r)
-        big = np.abs(lam) > 1e-10 * abs(p)
-        vec = vec / sc[:, None]
-        if big.any():
-            poles.append(p)
-            # R = S^-1 V diag(lam) V^T S^-1: basis S^-1 V (its columns need not be unit)
-            bases.append(vec[:, big])
-            cores.append(np.diag(lam[big]))
-    return PoleResidueKernel(poles=np.array(poles), bases=tuple(bases), cores=tuple(cores))
-
-
-def _with_pole_points(grid: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """The grid with points across each lightly damped pole's resonance: at |Im p| and
-    |Im p| +/- (0.5, 1, 2) |Re p| (a log-spaced grid can step over a peak of half-width
-    |Re p|, and a non-passive peak between its points would go unseen)."""
-    p = np.asarray(poles)
-    p = p[np.abs(p.imag) > 0]
-    w0, d = np.abs(p.imag), np.abs(p.real)
-    light = d < 0.05 * w0            # broader peaks are resolved by the log grid anyway
-    k = np.array([-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0])
-    extra = (w0[light, None] + k[None] * d[light, None]).ravel()
-    extra = extra[(extra > grid[0]) & (extra < grid[-1])]
-    return np.unique(np.concatenate([grid, extra]))
 
 
 def _dense_grid(omega: np.ndarray, spec: RadiationSpec) -> np.ndarray:

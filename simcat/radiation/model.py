@@ -336,3 +336,35 @@ def _params_of(kernel: PoleResidueKernel) -> np.ndarray:
                 else:
                     theta.extend([m[a, b].real, m[a, b].imag])
     return np.array(theta)
+
+
+def with_pole_points(grid: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """The grid with points across each lightly damped pole's resonance: at |Im p| and
+    |Im p| +/- (0.5, 1, 2) |Re p| (a log-spaced grid can step over a peak of half-width
+    |Re p|, and a non-passive peak between its points would go unseen)."""
+    p = np.asarray(poles)
+    p = p[np.abs(p.imag) > 0]
+    w0, d = np.abs(p.imag), np.abs(p.real)
+    light = d < 0.05 * w0            # broader peaks are resolved by the log grid anyway
+    k = np.array([-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0])
+    extra = (w0[light, None] + k[None] * d[light, None]).ravel()
+    extra = extra[(extra > grid[0]) & (extra < grid[-1])]
+    return np.unique(np.concatenate([grid, extra]))
+
+
+def drop_unused(kernel: PoleResidueKernel, keep: int, dof_scale: np.ndarray) -> PoleResidueKernel:
+    """Drop the added poles (index >= keep) whose residue is nil (below 1e-10 of the scaled
+    kernel); cut the others to the rank they use."""
+    poles, bases, cores = list(kernel.poles[:keep]), list(kernel.bases[:keep]), list(kernel.cores[:keep])
+    for p, u, m in zip(kernel.poles[keep:], kernel.bases[keep:], kernel.cores[keep:], strict=True):
+        sc = 1.0 / np.sqrt(dof_scale)
+        r = (u @ m @ u.T).real * sc[:, None] * sc[None, :]
+        lam, vec = np.linalg.eigh(r)
+        big = np.abs(lam) > 1e-10 * abs(p)
+        vec = vec / sc[:, None]
+        if big.any():
+            poles.append(p)
+            # R = S^-1 V diag(lam) V^T S^-1: basis S^-1 V (its columns need not be unit)
+            bases.append(vec[:, big])
+            cores.append(np.diag(lam[big]))
+    return PoleResidueKernel(poles=np.array(poles), bases=tuple(bases), cores=tuple(cores))
