@@ -349,8 +349,15 @@ def test_rigid_beams_tie_the_twin_barges_into_one_body_in_waves(twin_barge_db):
              + db.hydrostatic_stiffness)
         Z_tied = Z - omega**2 * conn.mass + conn.stiffness
         Z_one = G.T @ (Z - omega**2 * conn.mass) @ G
+        # the rigid beams make Z_tied stiff (condition ~1e12): a plain solve carried round-off
+        # of 1.4e-5-5.3e-5 that varied from run to run with the BEM's last digits (capytaine's
+        # parallel sums) and crossed the bound in one CI run; a diagonally scaled solve with one
+        # step of iterative refinement leaves 5e-6-1e-5 (3 runs)
+        d = 1.0 / np.sqrt(np.abs(np.diag(Z_tied)))
+        scaled = d[:, None] * Z_tied * d[None, :]
         for force in db.excitation_force[:, k]:
-            x = np.linalg.solve(Z_tied, force)
+            x = d * np.linalg.solve(scaled, d * force)
+            x = x + d * np.linalg.solve(scaled, d * (force - Z_tied @ x))
             q = np.linalg.solve(Z_one, G.T @ force)
-            # The beams' compliance: 1.3e-5 measured at worst (0.2-0.6 rad/s), bound 5e-5.
+            # The beams' compliance (and that round-off): bound 5e-5.
             assert np.linalg.norm(x - G @ q) < 5e-5 * np.linalg.norm(G @ q)
