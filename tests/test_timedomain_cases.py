@@ -45,7 +45,7 @@ def _rows(table: str) -> list[tuple[str, bool]]:
 
 
 # Seen 2026-12-13 on a fresh BEM of the free twin barges: with the response-weighted fit
-# (motion_accuracy 0.01) five regular lines are 1.0-1.8% off (barge2 heave at 5.98 s, barge1
+# (motion_accuracy 0.01) five regular lines are 1.0-1.8% off (barge2 heave at 5.98, 10.47 s, barge1
 # sway and its mooring at 12.57 s); a database of an earlier BEM run passed them all. The
 # passivity repair (moving the fit 6%) is what is left; tighter motion targets pass these four
 # periods by chance while the band-wide motion error grows (0.008: 2.6% RMS), so none is set.
