@@ -1,10 +1,10 @@
 """The response weighting of the radiation fit: its linear algebra and its motion metric.
 
-The metric W(omega) of :func:`simcat.radiation.fit.response_metric` claims that an error dK of
-the kernel changes the motions by W dK (relative, conjugated); checked here against the
-motions solved with the perturbed coefficients. The per-entry and per-frequency weights of the
-residue fit are checked against separate single-entry fits, and the metric form of the
-least-squares rows against the diagonal-weight form they generalise.
+The metric W(omega) of :func:`simcat.radiation.metric.response_metric` claims that an error dK
+of the kernel changes the motions by W dK (relative, conjugated); checked here against the
+motions solved with the perturbed coefficients. The residue fit's shared least squares is
+checked against separate single-entry fits, and the metric form of the least-squares rows
+against the diagonal-weight form they generalise.
 """
 
 from __future__ import annotations
@@ -26,16 +26,10 @@ DATA = Path(__file__).resolve().parent / "data" / "radiation_barges.h5"
 POLES = np.array([-0.3 + 0.0j, -0.05 + 0.6j, -0.1 + 1.1j])
 
 
-def test_fit_residues_with_weights_by_entry_and_frequency_equals_separate_fits() -> None:
+def test_fit_residues_with_weights_differing_by_entry_factors_equals_separate_fits() -> None:
     rng = np.random.default_rng(4)
     s = 1j * np.linspace(0.1, 2.0, 30)
     resp = rng.normal(size=(30, 3)) + 1j * rng.normal(size=(30, 3))
-    weights = rng.uniform(0.2, 3.0, size=(30, 3)) * (1 + 1j)
-    together = fit_residues(s, resp, weights, POLES)
-    for e in range(3):
-        alone = fit_residues(s, resp[:, e:e + 1], weights[:, e:e + 1], POLES)
-        assert np.allclose(together[:, e], alone[:, 0], rtol=1e-10, atol=1e-12)
-    # weights differing by a factor per entry only: the shared path, the same answer
     common = np.outer(rng.uniform(0.5, 2.0, 30), [1.0, 3.0, 0.1]) * (1 + 1j)
     shared = fit_residues(s, resp, common, POLES)
     for e in range(3):

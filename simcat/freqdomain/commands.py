@@ -73,11 +73,13 @@ def build_case_connectors(case: Case, db: HydroDB) -> Any:
     return build_connectors(specs, db)
 
 
-def case_system_matrices(case: Case, db: HydroDB) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(mass, damping, stiffness) (n, n) the case adds to the bodies of ``db``: its connectors
-    (:func:`build_case_connectors`) and extra damping (:func:`extra_damping`)."""
+def case_system_matrices(case: Case, db: HydroDB, conn: Any = None
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(mass, damping, stiffness) (n, n) the case adds to the bodies of ``db``: the connectors
+    ``conn`` (or :func:`build_case_connectors`, when none is given) and the extra damping
+    (:func:`extra_damping`)."""
     n = db.n_dof
-    conn = build_case_connectors(case, db)
+    conn = build_case_connectors(case, db) if conn is None else conn
     zero = np.zeros((n, n))
     damp = getattr(conn, "damping", None) if conn is not None else None
     return (zero if conn is None else np.asarray(conn.mass, dtype=float),

@@ -263,8 +263,8 @@ def fit_radiation(db: HydroDB, spec: RadiationSpec | None = None, *,
     spec : RadiationSpec, optional
     system : (mass, damping, stiffness), optional
         Matrices (n, n) the bodies carry beside their own mass, hydrostatics and radiation
-        (connectors, moorings, extra damping) [kg..., kg/s..., N/m...]: they enter the impedance
-        the ``"impedance"`` weighting measures the fit's error against.
+        (connectors, moorings, extra damping) [kg..., kg/s..., N/m...]: they enter the motions
+        (and are the loads) the ``"response"`` weighting and the reported motion error see.
 
     Returns
     -------
@@ -365,8 +365,7 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
                          + ", ".join(nm for nm, v in zip(names, dof_scale, strict=True) if v <= 0))
     ref = spec.significance * np.sqrt(dof_scale[iu] * dof_scale[ju])
     significant = scale >= ref
-    weights = 1.0 / np.maximum(scale, ref)          # (ne,): the reported error's measure
-    wband = np.broadcast_to(weights, resp.shape)
+    weights = 1.0 / np.maximum(scale, ref)
     metric = objective = None
     if spec.weighting == "response":
         if spec.tail_weight > 0:
@@ -389,12 +388,12 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     resp_fit = np.vstack([resp, resp_tail])
     # complex weights: real part weighs the rows of Re K (B), imaginary part those of Im K;
     # the tail constrains B only (A - A_inf beyond the band is not known well enough)
-    w_fit = np.vstack([wband * (1 + 1j),
-                       np.broadcast_to(wband[-1] * (spec.tail_weight + 0j), resp_tail.shape)])
+    w_fit = np.vstack([np.broadcast_to(weights * (1 + 1j), resp.shape),
+                       np.broadcast_to(weights * (spec.tail_weight + 0j), resp_tail.shape)])
     # the poles come from the band (and K(0) = 0) only; the tail enters the residue refit
     s0 = np.concatenate([[0.0], s])
     resp0 = np.vstack([np.zeros((1, len(iu))), resp])
-    w0 = np.vstack([wband[:1], wband]) * (1 + 1j)
+    w0 = np.broadcast_to(weights * (1 + 1j), resp0.shape)
 
     def errors(model: PoleResidueKernel) -> tuple[np.ndarray, np.ndarray]:
         fr = model.frequency_response(s)[:, iu, ju]
@@ -486,9 +485,9 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         # goal missed: the fewest modes within 10% of the best error (more modes than that
         # only fit noise, and cost states and a harder passivity repair)
         best_err = min(e for _, _, e in tried)
-        r, model, _ = min((t for t in tried if t[2] <= 1.1 * best_err), key=lambda t: t[0])
+        r, model, err = min((t for t in tried if t[2] <= 1.1 * best_err), key=lambda t: t[0])
         log.info("radiation reduction: goal %.3g not met; %d modes, error %.3g (best %.3g)",
-                 goal, r, tried[[t[0] for t in tried].index(r)][2], best_err)
+                 goal, r, err, best_err)
 
     # 4. passivity
     def make_passive(model: PoleResidueKernel):

@@ -160,28 +160,20 @@ def fit_residues(s: np.ndarray, response: np.ndarray, weights: np.ndarray, poles
     """Least-squares real coefficients (n_real, ne) of every entry for fixed poles.
 
     With ``zero_dc`` the fit meets H(0) = 0 exactly (the coefficients lie in the null space of
-    the basis at s = 0). Each entry is its own least-squares problem with its own weights
-    (one shared factorisation when the weights differ between entries by a factor only).
+    the basis at s = 0). The weights must be the same for all entries up to a per-entry factor
+    (which does not change an entry's own least-squares solution).
     """
     phi = basis(s, poles)
-    wr, wi = _split(np.broadcast_to(weights, response.shape))
-    null = scipy.linalg.null_space(basis(np.zeros(1, complex), poles).real) if zero_dc \
-        else np.eye(phi.shape[1])                              # (N, N-1) with K(0) = 0
-    a_r, a_i = phi.real @ null, phi.imag @ null
-    # entries whose weights differ only by a factor share one least-squares matrix
-    ratio_r = wr / wr[:, :1].clip(1e-300)
-    ratio_i = wi / wr[:, :1].clip(1e-300)
-    if np.allclose(ratio_r, ratio_r[:1]) and np.allclose(ratio_i, ratio_i[:1]):
-        sr, si = wr[:, :1] / wr[:, 0].max(), wi[:, :1] / wr[:, 0].max()
-        m = np.vstack([sr * a_r, si * a_i])
-        rhs = np.vstack([sr * response.real, si * response.imag])
-        return null @ np.linalg.lstsq(m, rhs, rcond=None)[0]
-    out = np.empty((null.shape[0], response.shape[1]))
-    for e in range(response.shape[1]):
-        m = np.vstack([wr[:, e:e + 1] * a_r, wi[:, e:e + 1] * a_i])
-        rhs = np.concatenate([wr[:, e] * response[:, e].real, wi[:, e] * response[:, e].imag])
-        out[:, e] = null @ np.linalg.lstsq(m, rhs, rcond=None)[0]
-    return out
+    wr, wi = _split(weights)
+    wr, wi = wr[:, :1] / wr[:, 0].max(), wi[:, :1] / wr[:, 0].max()
+    m = np.vstack([wr * phi.real, wi * phi.imag])
+    rhs = np.vstack([wr * response.real, wi * response.imag])
+    if zero_dc:
+        dc = basis(np.zeros(1, complex), poles).real          # (1, N)
+        null = scipy.linalg.null_space(dc)                     # (N, N-1)
+        q = np.linalg.lstsq(m @ null, rhs, rcond=None)[0]
+        return null @ q
+    return np.linalg.lstsq(m, rhs, rcond=None)[0]
 
 
 def vector_fit(s: np.ndarray, response: np.ndarray, weights: np.ndarray, n_poles: int, *,

@@ -229,6 +229,7 @@ def build_system(case: Any, results_path: str | Path, *, configuration: str | No
     :func:`simcat.radiation.fit_radiation` with the case's ``[radiation]`` table.
     """
     from ..freqdomain import extra_damping
+    from ..freqdomain.commands import case_system_matrices
 
     if db is None:
         from ..hydro.commands import ensure_hydrodb
@@ -243,11 +244,8 @@ def build_system(case: Any, results_path: str | Path, *, configuration: str | No
         conn = build_connectors(specs, db)
     b_v = extra_damping(case, db, conn)
     zero = _ZeroConnectors(db.dof_names) if conn is None else conn
-    c_damp = getattr(zero, "damping", None)
-    c_damp = np.zeros_like(b_v) if c_damp is None else np.asarray(c_damp, dtype=float)
     fit = fit_radiation_model(db, spec=case.stages.get("radiation"),
-                              system=(np.asarray(zero.mass, dtype=float), b_v + c_damp,
-                                      np.asarray(zero.stiffness, dtype=float)))
+                              system=case_system_matrices(case, db, zero))
     model = build_model(db, zero, fit, extra_damping=b_v)
     return CoupledSystem(db=db, connectors=conn, extra_damping=b_v, model=model, radiation=fit)
 
