@@ -19,18 +19,25 @@ from simcat.errors import CaseError
 @pytest.mark.parametrize("name", ["catamaran_tow", "twin_barges_beams"])
 def test_timedomain_cases_extend_their_originals(name: str) -> None:
     """The time-domain case is the original (every table, by ``extends``) plus springs to the
-    earth appended to its connectors, [check], [radiation] and [[simulations]]; the file holds
+    earth appended to its connectors, [check], [radiation] and [[simulations]], and the
+    original's frequencies with finer steps added across the gap resonances; the file holds
     nothing else."""
     own = tomllib.loads((CASES / f"{name}_timedomain.toml").read_text())
     assert own["extends"] == f"{name}.toml"
-    assert set(own) == {"extends", "name", "description", "connectors", "check", "radiation",
-                        "simulations"}
+    assert set(own) == {"extends", "name", "description", "hydrodynamics", "connectors", "check",
+                        "radiation", "simulations"}
     original = load_case(CASES / f"{name}.toml").raw
     td = load_case(CASES / f"{name}_timedomain.toml").raw
     assert set(td) - set(original) <= {"connectors", "check", "radiation", "simulations"}
     assert td["radiation"]["weighting"] == "response"
-    for key in set(original) - {"name", "description", "connectors"}:
+    for key in set(original) - {"name", "description", "connectors", "hydrodynamics"}:
         assert td[key] == original[key], key
+    hydro, hydro0 = dict(td["hydrodynamics"]), dict(original["hydrodynamics"])
+    refine, refine0 = hydro.pop("refine"), hydro0.pop("refine", [])
+    assert hydro == hydro0
+    assert refine[:len(refine0)] == refine0                   # the original's grid, plus
+    finest = min(r["step"] for r in refine0) if refine0 else np.inf
+    assert refine[len(refine0):] and all(r["step"] < finest for r in refine[len(refine0):])
     beams = original.get("connectors", [])
     assert td["connectors"][:len(beams)] == beams      # appended: the beams keep their indices
     springs = td["connectors"][len(beams):]

@@ -44,51 +44,23 @@ def _rows(table: str) -> list[tuple[str, bool]]:
     return out
 
 
-# Seen 2026-12-13 on a fresh BEM of the free twin barges: with the response-weighted fit
-# (motion_accuracy 0.01) five regular lines are 1.0-1.8% off (barge2 heave at 5.98, 10.47 s, barge1
-# sway and its mooring at 12.57 s); a database of an earlier BEM run passed them all. The
-# passivity repair (moving the fit 6%) is what is left; tighter motion targets pass these four
-# periods by chance while the band-wide motion error grows (0.008: 2.6% RMS), so none is set.
-FREE_REGULAR_MARGINAL = pytest.mark.xfail(
-    strict=True, reason="free twin barges: regular amplitudes 1.0-1.8% after the passivity repair")
-
-
+# Measured 2026-12-13 (fresh BEM, response-weighted fit): every line of the three checks
+# passes. Closest to tolerance: free barges, regular barge1 roll amplitude 0.94 % (1 %), the
+# realisation of the beams' axial force 1.66 % (2 %, with the hinged beams). Before the time-
+# domain cases refined their BEM grids across the gap resonances (0.005 rad/s at 0.90-1.02 and
+# 1.22-1.34 rad/s) the realisation (c) missed 2 % there (moorings' damper forces 3.0 %, beam
+# axial force 9.3 %): between BEM frequencies the FD side interpolates A, B linearly and the
+# time domain follows the fitted K(i omega), and at an unresolved peak the two differ.
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "overrides"), [
-    pytest.param("catamaran_tow_timedomain", {}, marks=FREE_REGULAR_MARGINAL),
-    ("twin_barges_beams_timedomain", {}),
-    ("twin_barges_beams_timedomain", RIGID),
-], ids=["catamaran_free", "beams_hinged", "beams_rigid"])
-def test_regular_and_variance_checks_pass_on_shipped_cases(name, overrides, tmp_path_factory):
-    """(a) every regular-wave amplitude (1%) and phase (2 deg) and (b) every 3-h standard
-    deviation (5%), with the response-weighted radiation fit (measured 2026-12-13 on the
-    beams, hinged and rigid: regular lines within 1%, std within 1.3%)."""
-    _, table = _checked(name, overrides, tmp_path_factory)
-    rows = [(ln, ok) for ln, ok in _rows(table)
-            if ln.startswith("regular") or ln.startswith("irregular std")]
-    assert len(rows) > 40
-    assert all(ok for _, ok in rows), "\n".join(ln for ln, ok in rows if not ok)
-
-
-# Seen 2026-12-13 (response-weighted fit): (a) and (b) pass, (c) does not. The realisation
-# lines miss 2% where the record carries energy at gap resonances that the BEM grid (0.02 rad/s
-# steps) does not resolve: between BEM frequencies the FD side interpolates A, B linearly and
-# the time domain follows the fitted rational K(i omega); the two interpolants differ at those
-# peaks (catamaran: moorings' damper forces 2.9-3.0%, 83% of the error from 1.3-1.4 rad/s; beams:
-# sway 3.2%, beam axial force 9.3%, 73% of the error from 0.9-1.0 rad/s; components within a
-# tenth of a step of a BEM frequency agree to 0.7%). Strict: XPASS flags a grid or fit that
-# closes it.
-REALISATION_BETWEEN_GRID = pytest.mark.xfail(
-    strict=True, reason="FD/TD realisation differs between BEM frequencies at unresolved gap "
-    "resonances (linear interpolation of A, B vs the fitted K)")
-
-
-@pytest.mark.slow
-@REALISATION_BETWEEN_GRID
 @CASES_CHECKED
 def test_check_passes_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
+    """(a) regular amplitude 1 % and phase 2 deg, (b) 3-h standard deviation 5 %, (c) the
+    FD-synthesised realisation within 2 % (normalised RMS) for every significant line."""
     passed, table = _checked(name, overrides, tmp_path_factory)
-    assert passed, table
+    rows = _rows(table)
+    assert sum(ln.startswith("regular") for ln, _ in rows) > 40
+    assert sum(ln.startswith("realisation") for ln, _ in rows) > 10
+    assert passed, "\n".join(ln for ln, ok in rows if not ok)
 
 
 @pytest.mark.slow
