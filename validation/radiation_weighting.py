@@ -6,8 +6,9 @@ states and time, its per-entry error (share of each entry's peak), its motion er
 report's linearised ``motion_error``) and the exact relative amplitude error of every
 significant motion at the ``[check]`` periods: the time-domain model's own frequency response
 (``CumminsModel.transfer``, what ``simcat check`` measures the time domain against to 1e-4)
-against the RAO of the reciprocal BEM coefficients (the check's reference). Then the BEM's own
-reciprocity error: how much the RAOs move between the raw and the symmetrised coefficients.
+against the RAO of the reciprocal BEM coefficients (the check's reference), and the same
+over every BEM frequency below 1.1 rad/s and every heading. Then the BEM's own reciprocity
+error: how much the RAOs move between the raw and the symmetrised coefficients.
 
     /work/venv/bin/python validation/radiation_weighting.py [CASE] [--results FILE]
 
@@ -56,6 +57,28 @@ def amplitude_errors(system, periods, heading):
     return w, out
 
 
+BAND = 1.1
+"""Top of the band summary [rad/s] (wave periods above 5.7 s: where the check's seas are)."""
+
+
+def band_errors(system):
+    """Over every BEM frequency below BAND and every heading: the worst relative amplitude
+    error of a significant motion; returns its median, the share above 1 % and the max."""
+    db = system.db
+    keep_w = db.omega < BAND
+    w = db.omega[keep_w]
+    h = system.model.transfer(w)
+    worst = []
+    for ih in range(len(db.heading)):
+        ref = system.frequency_response(w, db.heading[ih:ih + 1], reciprocal=True).motion[0]
+        model = np.einsum("wij,wj->wi", h, db.excitation_force[ih, keep_w])
+        for k in range(len(w)):
+            keep = significant(system.dof_names, np.abs(ref[k]), 0.02, length=length_scale(db))
+            worst.append(float(np.abs(np.abs(model[k, keep]) / np.abs(ref[k, keep]) - 1).max()))
+    worst = np.array(worst)
+    return float(np.median(worst)), float(np.mean(worst > 0.01)), float(worst.max())
+
+
 def reciprocity_effect(system):
     """Per heading: median and max over the band of the worst relative RAO change (raw vs
     reciprocal coefficients) of a significant motion."""
@@ -87,7 +110,8 @@ def main() -> int:
     fit_model = td_system.fit_radiation_model
     print(f"case {case.name}; results {results}")
     print(f"{'variant':36s} {'states':>6s} {'fit s':>6s} {'entry err':>9s} {'motion RMS':>10s} "
-          f"{'motion max':>10s}  amplitude error at the check periods")
+          f"{'motion max':>10s}  w < {BAND} rad/s, all headings: median / share > 1 % / max; "
+          "amplitude error at the check periods")
     system = None
     for label, over in VARIANTS.items():
         spec = dataclasses.replace(base, **over)
@@ -100,10 +124,12 @@ def main() -> int:
         fit = system.radiation
         report = getattr(fit, "report", None) or fit.fit.report
         w, err = amplitude_errors(system, check.periods, check.heading)
+        med, share, worst = band_errors(system)
         errs = "  ".join(f"T={2 * np.pi / wk:.2f} s: {100 * e:.2f}%" for wk, e in zip(w, err, strict=True))
         print(f"{label:36s} {report.n_states:6d} {elapsed:6.1f} "
               f"{100 * report.frequency_error[report.significant].max():8.2f}% "
-              f"{100 * report.motion_error:9.2f}% {100 * report.motion_error_max:9.1f}%  {errs}")
+              f"{100 * report.motion_error:9.2f}% {100 * report.motion_error_max:9.1f}%  "
+              f"{100 * med:.2f}% / {share:.2f} / {100 * worst:.2f}%;  {errs}")
     print("\nBEM reciprocity: RAO change raw -> symmetrised A, B (worst significant motion)")
     for h, med, mx, wmax in reciprocity_effect(system):
         print(f"  heading {h:5.1f} deg: median over the band {100 * med:.2f}%, max {100 * mx:.1f}% "
