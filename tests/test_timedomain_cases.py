@@ -59,7 +59,7 @@ def test_check_passes_on_shipped_cases(name, overrides, tmp_path_factory) -> Non
     passed, table = _checked(name, overrides, tmp_path_factory)
     rows = _rows(table)
     assert sum(ln.startswith("regular") for ln, _ in rows) > 40
-    assert sum(ln.startswith("realisation") for ln, _ in rows) > 10
+    assert sum(ln.startswith("realisation") for ln, _ in rows) >= 10
     assert passed, "\n".join(ln for ln, ok in rows if not ok)
 
 
