@@ -42,19 +42,26 @@ VARIANTS = {
 }
 
 
-def amplitude_errors(system, periods, heading):
-    """Worst relative amplitude error of a significant motion at each period (BEM frequency)."""
+def worst_errors(system, idx, ih):
+    """At the BEM frequencies ``idx`` and heading ``ih``: the worst relative amplitude error of
+    a significant motion, time-domain model vs the reciprocal RAO."""
     db = system.db
-    idx = [int(np.argmin(np.abs(db.omega - 2 * np.pi / p))) for p in periods]
     w = db.omega[idx]
-    ih = int(np.argmin(np.abs(db.heading - heading)))
     ref = system.frequency_response(w, db.heading[ih:ih + 1], reciprocal=True).motion[0]
     model = np.einsum("wij,wj->wi", system.model.transfer(w), db.excitation_force[ih, idx])
     out = []
     for k in range(len(w)):
         keep = significant(system.dof_names, np.abs(ref[k]), 0.02, length=length_scale(db))
         out.append(float(np.abs(np.abs(model[k, keep]) / np.abs(ref[k, keep]) - 1).max()))
-    return w, out
+    return out
+
+
+def amplitude_errors(system, periods, heading):
+    """Worst relative amplitude error of a significant motion at each period (BEM frequency)."""
+    db = system.db
+    idx = np.array([int(np.argmin(np.abs(db.omega - 2 * np.pi / p))) for p in periods])
+    ih = int(np.argmin(np.abs(db.heading - heading)))
+    return db.omega[idx], worst_errors(system, idx, ih)
 
 
 BAND = 1.1
@@ -62,20 +69,10 @@ BAND = 1.1
 
 
 def band_errors(system):
-    """Over every BEM frequency below BAND and every heading: the worst relative amplitude
-    error of a significant motion; returns its median, the share above 1 % and the max."""
-    db = system.db
-    keep_w = db.omega < BAND
-    w = db.omega[keep_w]
-    h = system.model.transfer(w)
-    worst = []
-    for ih in range(len(db.heading)):
-        ref = system.frequency_response(w, db.heading[ih:ih + 1], reciprocal=True).motion[0]
-        model = np.einsum("wij,wj->wi", h, db.excitation_force[ih, keep_w])
-        for k in range(len(w)):
-            keep = significant(system.dof_names, np.abs(ref[k]), 0.02, length=length_scale(db))
-            worst.append(float(np.abs(np.abs(model[k, keep]) / np.abs(ref[k, keep]) - 1).max()))
-    worst = np.array(worst)
+    """Over every BEM frequency below BAND and every heading, the worst relative amplitude
+    error of a significant motion: its median, the share above 1 % and the max."""
+    idx = np.flatnonzero(system.db.omega < BAND)
+    worst = np.concatenate([worst_errors(system, idx, ih) for ih in range(len(system.db.heading))])
     return float(np.median(worst)), float(np.mean(worst > 0.01)), float(worst.max())
 
 
