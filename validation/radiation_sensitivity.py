@@ -19,23 +19,11 @@ import argparse
 import dataclasses
 import logging
 import time
-from pathlib import Path
 
-import h5py
 import numpy as np
+from radiation_benchmark import load  # the benchmark's --db / --fixture reader
 
-from simcat.hydro import read_hydrodb
 from simcat.radiation import RadiationSpec, fit_radiation
-
-ROOT = Path(__file__).resolve().parents[1]
-FIXTURE = ROOT / "tests" / "data" / "radiation_barges.h5"
-
-
-def load(args):
-    if args.fixture:
-        return f"fixture {args.fixture}", read_hydrodb(FIXTURE, group=args.fixture)
-    with h5py.File(args.db, "r") as f:
-        return args.db, read_hydrodb(f)
 
 
 def main() -> None:
