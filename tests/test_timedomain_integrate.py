@@ -104,15 +104,22 @@ def test_both_paths_agree_on_a_forced_linear_case() -> None:
                                atol=1e-9 * np.abs(a.acceleration).max())
 
 
-def test_modal_recursion_equals_matrix_recursion(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("block", [1, 7, 32, 600])
+def test_block_recursion_equals_step_by_step_recursion(block: int) -> None:
+    """The fast path's blocks (any length, a last block cut short, one block longer than the
+    record) give the plain recursion y_{k+1} = Phi y_k + Gamma_0 u_k + Gamma_1 u_{k+1}."""
     m = coupled_model()
-    t = np.arange(0.0, 50.0, 0.1)
-    f = np.stack([np.sin(0.7 * t), np.cos(1.9 * t)], axis=1)
-    modal = simulate_linear(m, t, f, motion0=np.array([0.1, 0.0]))
-    monkeypatch.setattr(integrate_module, "MODAL_CONDITION_LIMIT", 0.0)
-    matrix = simulate_linear(m, t, f, motion0=np.array([0.1, 0.0]))
-    np.testing.assert_allclose(modal.motion, matrix.motion, rtol=1e-9,
-                               atol=1e-12 * np.abs(matrix.motion).max())
+    t = np.arange(0.0, 50.05, 0.1)                 # 501 steps: not a multiple of 7 or 32
+    f = np.stack([np.sin(0.7 * t), np.cos(1.9 * t) * np.exp(-0.01 * t)], axis=1)
+    d = discretise(m, 0.1)
+    y0 = np.zeros(m.n_states)
+    y0[0], y0[3] = 0.1, -0.2
+    states = integrate_module._matrix_recursion(d, f, y0)
+    output = integrate_module._output_matrix(m)
+    out, y_end = integrate_module._block_recursion(d, f, y0, output, block=block)
+    reference = states @ output.T
+    np.testing.assert_allclose(out, reference, rtol=1e-10, atol=1e-12 * np.abs(reference).max())
+    np.testing.assert_allclose(y_end, states[-1], rtol=1e-10, atol=1e-12 * np.abs(states).max())
 
 
 def _cubic_spring_error(dt: float, reference: np.ndarray, t_end: float) -> float:

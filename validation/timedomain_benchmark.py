@@ -161,7 +161,7 @@ def main(argv=None) -> int:
     print(head)
     print("-" * len(head))
     rows = [
-        ("fast path (synthesis + exact LTI, modal)", t_fast, 1.0, "reference"),
+        ("fast path (synthesis + exact LTI, blocks)", t_fast, 1.0, "reference"),
         ("  of which excitation synthesis (FFT)", t_exc, None, ""),
         ("general path (ETDRK4, 2 fenders, 4 evals/step)", t_general, None,
          f"max |dx| / max |x| = {d_general:.1e}"),

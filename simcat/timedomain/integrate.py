@@ -7,9 +7,12 @@ take the external force as piecewise linear between the samples (first-order hol
 
 - :func:`simulate_linear`, the fast path: with no nonlinear force the closed loop is one LTI
   system, y_{k+1} = Phi y_k + Gamma_0 u_k + Gamma_1 u_{k+1}, exact for a piecewise-linear
-  input. Phi is diagonalised (when its eigenvector matrix is well conditioned), the input terms
-  of every step are one matrix product, and each mode's recursion q_{k+1} = lambda q_k + w_k is
-  a first-order filter (:func:`scipy.signal.lfilter`): no Python loop over steps.
+  input. It is stepped in blocks of :data:`BLOCK` steps (:class:`BlockOperators`): the state
+  at each block start follows from the previous one by Phi^L and the block's inputs (the only
+  loop, one step in L), and the outputs of all steps are two matrix products, the free
+  response C Phi^j y of each block start and the forced response of the block's own inputs
+  (its Markov parameters C Phi^d Gamma). No eigen-decomposition (the realisation's repeated
+  and nearly repeated poles make one ill-conditioned), nothing but exact algebra.
 - :func:`simulate_general`, for nonlinear forces F_nl(t, X, Xd): exponential Runge-Kutta of
   Cox & Matthews (2002, ETDRK4): the linear part exact, the force (excitation and nonlinear)
   integrated at fourth order. With F_nl = 0 it reproduces the fast path to rounding
@@ -23,20 +26,20 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from .model import CumminsModel
 
 log = logging.getLogger(__name__)
 
-MODAL_CONDITION_LIMIT = 1e7
-"""Largest condition number of Phi's eigenvectors for the diagonal recursion; beyond it the
-fast path steps the real matrix recursion instead (still exact, slower)."""
+BLOCK = 32
+"""Steps per block of the fast path: the forced response of a block costs ~L per step, the
+step from block to block N^2 / L (measured on the 427-state beams case, 3 h at dt 0.1 s:
+0.36, 0.34, 0.30 s with L = 16, 32, 64; the operators cost 0.03, 0.11, 0.23 s once)."""
 
 
 class NonlinearForce(Protocol):
@@ -106,11 +109,6 @@ class Discretisation:
         (dt/2) phi_1(L dt/2) G.
     weights : ndarray (3, N, n)
         dt [phi1 - 3 phi2 + 4 phi3, 2 phi2 - 4 phi3, 4 phi3 - phi2](L dt) G (ETDRK4 update).
-    eigenvalues, eigenvectors : ndarray (N,), (N, N) complex
-        Of Phi.
-    eigenvectors_inv : ndarray (N, N) complex or None
-        Their inverse, or None when their condition number exceeds
-        :data:`MODAL_CONDITION_LIMIT` (the fast path then steps the matrix recursion).
     """
 
     dt: float
@@ -122,9 +120,78 @@ class Discretisation:
     half_phi: np.ndarray
     half_phi1: np.ndarray
     weights: np.ndarray
-    eigenvalues: np.ndarray
-    eigenvectors: np.ndarray
-    eigenvectors_inv: np.ndarray | None
+    _blocks: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def block_operators(self, output: np.ndarray, block: int = BLOCK) -> BlockOperators:
+        """The fast path's operators for outputs ``output @ y`` (made once, then cached)."""
+        key = (output.shape, output.tobytes(), block)
+        if key not in self._blocks:
+            self._blocks[key] = BlockOperators.make(self.phi, self.gamma0, self.gamma1,
+                                                    output, block)
+        return self._blocks[key]
+
+
+@dataclass(frozen=True)
+class BlockOperators:
+    """y_{k+1} = Phi y_k + Gamma_0 u_k + Gamma_1 u_{k+1} over blocks of L steps.
+
+    With y_b the state at the start of block b and U_b = (u_{bL}, ..., u_{bL+L}):
+    y_{b+1} = Phi^L y_b + P U_b, and the outputs of the block's steps j = 0..L-1 are
+    o_{bL+j} = C Phi^j y_b + sum_{i<j} C Phi^(j-1-i) Gamma_0 u_{bL+i}
+    + sum_{1<=i<=j} C Phi^(j-i) Gamma_1 u_{bL+i}.
+
+    Attributes
+    ----------
+    block : int
+        L.
+    phi_block : ndarray (N, N)
+        Phi^L.
+    drive : ndarray (N, (L+1) n)
+        P, acting on U_b flattened step-major.
+    free : ndarray (L p, N)
+        C Phi^j, j = 0..L-1, stacked.
+    forced : ndarray (L p, L n)
+        The block's lower block-triangular Markov matrix (inputs u_{bL..bL+L-1}).
+    """
+
+    block: int
+    phi_block: np.ndarray
+    drive: np.ndarray
+    free: np.ndarray
+    forced: np.ndarray
+
+    @classmethod
+    def make(cls, phi: np.ndarray, gamma0: np.ndarray, gamma1: np.ndarray,
+             output: np.ndarray, block: int) -> BlockOperators:
+        """The operators for C = ``output`` (p, N) and L = ``block``."""
+        n_s, n_u = gamma0.shape
+        p = output.shape[0]
+        big_l = int(block)
+        if big_l < 1:
+            raise ValueError(f"block must be >= 1 (got {block!r})")
+        cp = np.empty((big_l, p, n_s))          # C Phi^j
+        cp[0] = output
+        for j in range(1, big_l):
+            cp[j] = cp[j - 1] @ phi
+        m0, m1 = cp @ gamma0, cp @ gamma1       # (L, p, n): C Phi^d Gamma_0,1
+        forced = np.zeros((big_l, p, big_l, n_u))
+        for j in range(big_l):
+            for i in range(j):
+                forced[j, :, i] += m0[j - 1 - i]
+            for i in range(1, j + 1):
+                forced[j, :, i] += m1[j - i]
+        pg = np.empty((big_l + 1, n_s, 2 * n_u))   # Phi^d [Gamma_0 Gamma_1]
+        pg[0] = np.hstack((gamma0, gamma1))
+        for d in range(big_l):
+            pg[d + 1] = phi @ pg[d]
+        drive = np.zeros((n_s, big_l + 1, n_u))
+        for i in range(big_l):
+            drive[:, i] += pg[big_l - 1 - i][:, :n_u]
+            drive[:, i + 1] += pg[big_l - 1 - i][:, n_u:]
+        return cls(block=big_l, phi_block=np.linalg.matrix_power(phi, big_l),
+                   drive=drive.reshape(n_s, (big_l + 1) * n_u),
+                   free=cp.reshape(big_l * p, n_s),
+                   forced=forced.reshape(big_l * p, big_l * n_u))
 
 
 def _phi_functions(big_l: np.ndarray, big_g: np.ndarray, h: float, order: int
@@ -145,7 +212,8 @@ def discretise(model: CumminsModel, dt: float, *, extra_states: int = 0) -> Disc
     """Discretise the model exactly at step ``dt`` [s] (done once per model and step).
 
     ``extra_states`` appends that many states with zero dynamics and identity input (the
-    internal states of nonlinear elements).
+    internal states of nonlinear elements). Without them the fast path's block operators for the
+    model's outputs are made here too.
     """
     if not dt > 0:
         raise ValueError(f"time step dt must be > 0 (got {dt!r})")
@@ -160,16 +228,12 @@ def discretise(model: CumminsModel, dt: float, *, extra_states: int = 0) -> Disc
     e, p1, p2, p3 = _phi_functions(big_l, big_g, dt, 3)
     eh, q1 = _phi_functions(big_l, big_g, dt / 2, 1)
     weights = dt * np.array([p1 - 3 * p2 + 4 * p3, 2 * p2 - 4 * p3, 4 * p3 - p2])
-    lam, vec = np.linalg.eig(e)
-    cond = np.linalg.cond(vec) if np.all(np.isfinite(vec)) else np.inf
-    vinv = np.linalg.inv(vec) if cond <= MODAL_CONDITION_LIMIT else None
-    if vinv is None:
-        log.info("Phi's eigenvectors have condition %.3g > %.3g: the fast path will step the "
-                 "matrix recursion", cond, MODAL_CONDITION_LIMIT)
-    return Discretisation(dt=float(dt), state_matrix=big_l, input_matrix=big_g, phi=e,
-                          gamma0=dt * (p1 - p2), gamma1=dt * p2, half_phi=eh,
-                          half_phi1=dt / 2 * q1, weights=weights, eigenvalues=lam,
-                          eigenvectors=vec, eigenvectors_inv=vinv)
+    d = Discretisation(dt=float(dt), state_matrix=big_l, input_matrix=big_g, phi=e,
+                       gamma0=dt * (p1 - p2), gamma1=dt * p2, half_phi=eh,
+                       half_phi1=dt / 2 * q1, weights=weights)
+    if not extra_states:
+        d.block_operators(_output_matrix(model))     # the fast path's, made here once
+    return d
 
 
 def _initial_state(model: CumminsModel, motion: np.ndarray | None,
@@ -259,43 +323,46 @@ def _full_state(state0: np.ndarray, size: int) -> np.ndarray:
 def _step_linear(d: Discretisation, f: np.ndarray, y0: np.ndarray, output: np.ndarray,
                  keep_radiation_state: bool) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """Outputs ``output @ y`` at every step, the radiation states if asked, the last state."""
-    nt = len(f)
-    lam, vec, vinv = d.eigenvalues, d.eigenvectors, d.eigenvectors_inv
     n_dof = output.shape[0] // 3
-    if vinv is not None:
-        # LAPACK returns the modes of a real matrix in exactly conjugate pairs: keep the one of
-        # each pair with Im(lambda) > 0 at weight 2, the real modes at weight 1.
-        sel = np.flatnonzero(lam.imag >= 0)
-        weight = np.where(lam[sel].imag > 0, 2.0, 1.0)
-        lam_s = lam[sel]
-        g0 = (vinv[sel] @ d.gamma0).T
-        g1 = (vinv[sel] @ d.gamma1).T
-        w = f[:-1] @ g0 + f[1:] @ g1                          # (nt-1, Nh) complex
-        q0 = vinv[sel] @ y0
-        q = np.empty((nt, len(sel)), dtype=complex)
-        q[0] = q0
-        for i in range(len(sel)):
-            q[1:, i] = scipy.signal.lfilter([1.0], [1.0, -lam_s[i]], w[:, i],
-                                            zi=[lam_s[i] * q0[i]])[0]
-        modes = vec[:, sel] * weight[None, :]                 # (N, Nh)
-        o = output @ modes                                    # (3n, Nh)
-        out = q.real @ o.real.T - q.imag @ o.imag.T
-        z = None
-        if keep_radiation_state:
-            zm = modes[2 * n_dof:]
-            z = q.real @ zm.real.T - q.imag @ zm.imag.T
-        y_end = (modes @ q[-1]).real
-        return out, z, y_end
-    w = f[:-1] @ d.gamma0.T + f[1:] @ d.gamma1.T
-    states = np.empty((nt, len(y0)))
-    states[0] = y0
-    phi = d.phi
-    y = y0
-    for k in range(nt - 1):
-        y = phi @ y + w[k]
-        states[k + 1] = y
-    z = states[:, 2 * n_dof:] if keep_radiation_state else None
-    return states @ output.T, z, states[-1].copy()
+    n_r = len(y0) - 2 * n_dof
+    if keep_radiation_state:
+        z_rows = np.zeros((n_r, len(y0)))
+        z_rows[:, 2 * n_dof:] = np.eye(n_r)
+        output = np.vstack((output, z_rows))
+    out, y_end = _block_recursion(d, f, y0, output)
+    if keep_radiation_state:
+        return out[:, :3 * n_dof], out[:, 3 * n_dof:], y_end
+    return out, None, y_end
+
+
+def _block_recursion(d: Discretisation, u: np.ndarray, y0: np.ndarray, output: np.ndarray,
+                     *, block: int = BLOCK) -> tuple[np.ndarray, np.ndarray]:
+    """``output @ y_k`` for every k (nt, p) and y_{nt-1}, by :class:`BlockOperators`."""
+    nt, n_u = u.shape
+    ops = d.block_operators(output, block)
+    big_l = ops.block
+    nb = -(-nt // big_l)
+    up = np.zeros((nb * big_l + 1, n_u))
+    up[:nt] = u
+    # U_b = u_{bL..bL+L}: overlapping rows of the padded inputs (a view, no copy)
+    s0, s1 = up.strides
+    ext = np.lib.stride_tricks.as_strided(up, shape=(nb, (big_l + 1) * n_u),
+                                          strides=(big_l * s0, s1), writeable=False)
+    drive = ext @ ops.drive.T
+    starts = np.empty((nb, len(y0)))
+    starts[0] = y0
+    phi_l = ops.phi_block
+    for b in range(nb - 1):
+        starts[b + 1] = phi_l @ starts[b] + drive[b]
+    out = starts @ ops.free.T
+    out += up[:nb * big_l].reshape(nb, big_l * n_u) @ ops.forced.T
+    out = out.reshape(nb * big_l, -1)[:nt]
+    # the last state: from its block's start, at most L - 1 plain steps
+    b = (nt - 1) // big_l
+    y = starts[b].copy()
+    for k in range(b * big_l, nt - 1):
+        y = d.phi @ y + d.gamma0 @ u[k] + d.gamma1 @ u[k + 1]
+    return out, y
 
 
 def simulate_general(model: CumminsModel, timepts: np.ndarray, force: np.ndarray | None = None,
