@@ -19,13 +19,13 @@ from simcat.errors import CaseError
 @pytest.mark.parametrize("name", ["catamaran_tow", "twin_barges_beams"])
 def test_timedomain_cases_extend_their_originals(name: str) -> None:
     """The time-domain case is the original (every table, by ``extends``) plus springs to the
-    earth appended to its connectors, [check], [radiation] and [[simulations]], and the
-    original's frequencies with finer steps added across the gap resonances; the file holds
-    nothing else."""
+    earth appended to its connectors, [check], [radiation] and [[simulations]], and, where the
+    original's grid does not already resolve the gap resonances, the original's frequencies
+    with finer steps added; the file holds nothing else."""
     own = tomllib.loads((CASES / f"{name}_timedomain.toml").read_text())
     assert own["extends"] == f"{name}.toml"
-    assert set(own) == {"extends", "name", "description", "hydrodynamics", "connectors", "check",
-                        "radiation", "simulations"}
+    assert set(own) - {"hydrodynamics"} == {"extends", "name", "description", "connectors",
+                                            "check", "radiation", "simulations"}
     original = load_case(CASES / f"{name}.toml").raw
     td = load_case(CASES / f"{name}_timedomain.toml").raw
     assert set(td) - set(original) <= {"connectors", "check", "radiation", "simulations"}
@@ -33,11 +33,14 @@ def test_timedomain_cases_extend_their_originals(name: str) -> None:
     for key in set(original) - {"name", "description", "connectors", "hydrodynamics"}:
         assert td[key] == original[key], key
     hydro, hydro0 = dict(td["hydrodynamics"]), dict(original["hydrodynamics"])
-    refine, refine0 = hydro.pop("refine"), hydro0.pop("refine", [])
-    assert hydro == hydro0
-    assert refine[:len(refine0)] == refine0                   # the original's grid, plus
-    finest = min(r["step"] for r in refine0) if refine0 else np.inf
-    assert refine[len(refine0):] and all(r["step"] < finest for r in refine[len(refine0):])
+    if "hydrodynamics" not in own:
+        assert hydro == hydro0
+    else:
+        refine, refine0 = hydro.pop("refine"), hydro0.pop("refine", [])
+        assert hydro == hydro0
+        assert refine[:len(refine0)] == refine0                   # the original's grid, plus
+        finest = min(r["step"] for r in refine0) if refine0 else np.inf
+        assert refine[len(refine0):] and all(r["step"] < finest for r in refine[len(refine0):])
     beams = original.get("connectors", [])
     assert td["connectors"][:len(beams)] == beams      # appended: the beams keep their indices
     springs = td["connectors"][len(beams):]
@@ -45,6 +48,17 @@ def test_timedomain_cases_extend_their_originals(name: str) -> None:
                                      for c in springs)   # to the earth
     assert [s["name"] for s in td["simulations"]] == [s["name"] for s in own["simulations"]]
     assert td["check"] == own["check"]
+
+
+@pytest.mark.parametrize("name", ["catamaran_tow_timedomain", "twin_barges_beams_timedomain"])
+def test_timedomain_grids_resolve_the_gap_resonances(name: str) -> None:
+    """Steps <= 0.005 rad/s across the nearly trapped gap modes at 0.90-1.02 and 1.22-1.34 rad/s
+    (damping peaks 0.01-0.04 rad/s wide), which check (c) needs (docs/timedomain.md)."""
+    omega = np.sort(shipped_case(name).hydrodynamics.omega)
+    for lo, hi in ((0.90, 1.02), (1.22, 1.34)):
+        inside = omega[(omega >= lo - 1e-9) & (omega <= hi + 1e-9)]
+        assert inside[0] == pytest.approx(lo) and inside[-1] == pytest.approx(hi)
+        assert np.diff(inside).max() <= 0.005 + 1e-9
 
 
 @pytest.mark.parametrize("name", ["catamaran_tow_timedomain", "twin_barges_beams_timedomain"])

@@ -1,15 +1,17 @@
 """Benchmark of the radiation fit on the shipped twin barges (12 x 12): time, states, errors.
 
 The database is the ``twin`` configuration of ``cases/catamaran_tow.toml`` (its own 3 m mesh
-and refined grid, 67 frequencies 0.2-1.5 rad/s and omega = inf), solved by
-:func:`simcat.hydro.bem.solve_case` (~1-2 min) or read from ``--db FILE`` (a HydroDB file;
-``--save FILE`` writes the solved one there for the next run). ``--fixture single|twin``
-uses the small coarse databases of ``tests/data/radiation_barges.h5`` instead.
+and refined grid, 101 frequencies 0.2-1.5 rad/s and omega = inf), solved by
+:func:`simcat.hydro.bem.solve_case` (~2 min) or read from ``--db FILE`` (a HydroDB file or a
+results file; ``--save FILE`` writes the solved one there for the next run). ``--unrefined``
+solves the case's earlier grid (67 frequencies: 0.02 rad/s steps across the gap resonances);
+``--fixture single|twin`` uses the small coarse databases of ``tests/data/radiation_barges.h5``
+instead.
 Targets of issue 5: fit < 30 s, < 150 states, <= 2 % on every significant entry, passivity
 margin >= 0, state space vs direct convolution within 1 %. Run from the repository root::
 
     /work/venv/bin/python validation/radiation_benchmark.py [--db FILE | --save FILE | --fixture twin]
-        [--extended] [--omega-max W]
+        [--unrefined | --extended] [--omega-max W]
 """
 
 from __future__ import annotations
@@ -29,8 +31,14 @@ ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "tests" / "data" / "radiation_barges.h5"
 
 
-# the shipped band stops at the foot of a near-trapped gap mode (~1.52 rad/s): this variant
-# runs on to 1.7 rad/s (0.02 steps from 1.42), one heading (radiation needs none)
+# the case's grid before the 0.005 rad/s steps across the gap resonances (0.90-1.02 and
+# 1.22-1.34 rad/s) were added: 67 frequencies
+UNREFINED = {"hydrodynamics.refine": [{"from": 0.55, "to": 0.69, "step": 0.01},
+                                      {"from": 0.70, "to": 1.40, "step": 0.02}]}
+
+# the shipped band stops at the foot of a near-trapped gap mode (~1.52 rad/s): this variant of
+# the unrefined grid runs on to 1.7 rad/s (0.02 steps from 1.42), one heading (radiation needs
+# none)
 EXTENDED = {"hydrodynamics.omega": {"start": 0.2, "stop": 1.7, "num": 31},
             "hydrodynamics.refine": [{"from": 0.55, "to": 0.69, "step": 0.01},
                                      {"from": 0.70, "to": 1.40, "step": 0.02},
@@ -60,6 +68,8 @@ def load(args) -> tuple[str, object]:
     case = load_case(path)
     if args.extended:
         case = case_from_dict(with_overrides(case.raw, EXTENDED), path=path)
+    elif getattr(args, "unrefined", False):
+        case = case_from_dict(with_overrides(case.raw, UNREFINED), path=path)
     db = solve_case(case, "twin")
     print(f"BEM solve {time.perf_counter() - start:.0f} s")
     if args.save:
@@ -82,8 +92,11 @@ def main() -> None:
     parser.add_argument("--db")
     parser.add_argument("--save")
     parser.add_argument("--fixture", choices=("single", "twin"))
-    parser.add_argument("--extended", action="store_true",
-                        help="solve the twin case with the band extended to 1.7 rad/s")
+    grid = parser.add_mutually_exclusive_group()
+    grid.add_argument("--unrefined", action="store_true",
+                      help="solve the twin case on its earlier grid (67 frequencies)")
+    grid.add_argument("--extended", action="store_true",
+                      help="solve the twin case on its earlier grid extended to 1.7 rad/s")
     parser.add_argument("--omega-max", type=float, help="fit only omega <= this [rad/s]")
     args = parser.parse_args()
     label, db = load(args)
