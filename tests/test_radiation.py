@@ -164,3 +164,31 @@ def test_trust_warning_when_more_time_is_asked():
     # pi / 0.0756 = 41.5 s < 100 s
     assert any("trusts it only to" in w for w in fit.report.warnings)
     assert fit.report.t_trusted == pytest.approx(np.pi / (omega[1] - omega[0]), rel=1e-9)
+
+
+def test_hamiltonian_test_finds_a_dip_the_passivity_grid_steps_over() -> None:
+    """A narrow negative-damping dip (width ~3.5e-4 rad/s at 1.5 rad/s, depth -0.86) between
+    the points of the 2000-point log grid: the Hamiltonian's imaginary eigenvalues are its
+    crossings of -level (found by brute force on 2e6 points), and the grid with
+    violation_points sees the dip the log grid alone misses."""
+    from simcat.radiation.model import (
+        PoleResidueKernel,
+        hamiltonian_crossings,
+        passivity_margin,
+        violation_points,
+    )
+
+    kernel = PoleResidueKernel(poles=np.array([-0.3 + 1.0j, -0.0002 + 1.5j]),
+                               bases=(np.eye(1), np.eye(1)),
+                               cores=(np.array([[1.0 + 0.2j]]), np.array([[-0.0004 + 0.0j]])))
+    scale = np.array([1.0])
+    level = 1e-7
+    w = np.linspace(1.499, 1.501, 2_000_001)
+    b = kernel.frequency_response(1j * w).real[:, 0, 0]
+    brute = w[np.flatnonzero(np.diff(np.sign(b + level)))]
+    assert len(brute) == 2 and b.min() < -0.8
+    np.testing.assert_allclose(hamiltonian_crossings(kernel, scale, level), brute, rtol=1e-8)
+    grid = np.geomspace(0.005, 15.0, 2000)
+    assert passivity_margin(kernel, grid, scale)[0] > 0          # stepped over
+    found = violation_points(kernel, scale, (0.005, 15.0), level)
+    assert passivity_margin(kernel, np.union1d(grid, found), scale)[0] < -0.8

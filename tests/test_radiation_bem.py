@@ -67,11 +67,20 @@ def test_single_barge_irf_is_the_cosine_transform(single):
 
 @pytest.mark.slow
 def test_twin_barges_fit():
+    from simcat.radiation.model import HAMILTONIAN_LEVEL, passivity_margin, with_pole_points
+
     db = read_hydrodb(DATA, group="twin")
     fit = fit_radiation(db)
     assert fit.A.shape[0] == fit.report.n_states
     assert np.all(np.linalg.eigvals(fit.A).real < 0)
     assert fit.report.passivity_margin >= 0
+    # passive between the passivity grid's points too: 4e5 points to 20 rad/s (before the
+    # Hamiltonian test joined the grid: a dip of -4.8e-4 at 1.2665 rad/s between them)
+    am = 0.5 * (db.added_mass + np.swapaxes(db.added_mass, 1, 2))
+    k = db.radiation_damping + 1j * db.omega[:, None, None] * (am - fit.added_mass_inf[None])
+    scale = np.diagonal(np.abs(k).max(axis=0)).copy()
+    fine = with_pole_points(np.linspace(0.001, 20.0, 400_001), fit.poles)
+    assert passivity_margin(fit.kernel, fine, scale)[0] >= -HAMILTONIAN_LEVEL
 
 
 def test_fit_of_the_shared_coarse_single_barge(single_barge_db):

@@ -31,7 +31,7 @@ from simcat.case import case_from_dict, resolve_extends, with_overrides  # noqa:
 from simcat.post.check import significant  # noqa: E402
 from simcat.timedomain.case import SeaSpec  # noqa: E402
 from simcat.timedomain.excitation import excitation_force  # noqa: E402
-from simcat.timedomain.integrate import discretise, simulate_general, simulate_linear  # noqa: E402
+from simcat.timedomain.integrate import BLOCK, discretise, simulate_general, simulate_linear  # noqa: E402
 from simcat.timedomain.nonlinear import ElementSpec, build_elements  # noqa: E402
 from simcat.timedomain.system import build_system  # noqa: E402
 
@@ -174,6 +174,14 @@ def main(argv=None) -> int:
         print(f"{name:<46} {wall:>9.3f} {DURATION / wall:>12,.0f} {wall / t_fast:>9.1f}  {note}")
     print(f"fast path vs convolution: {t_conv / t_fast:,.0f}x faster; "
           f"general path vs convolution: {t_conv / t_general:,.1f}x faster")
+    # multiply-adds per step, what bounds the ratio: the convolution's memory sum n^2 N_k against
+    # the fast path's block products (free response N p, forced response L n p / 2 on average,
+    # block drive N n (L + 1) / L, block step N^2 / L; p = 3n outputs)
+    n, n_s, big_l = model.n_dof, model.n_states, BLOCK
+    work_conv = n * n * (nk - 1)
+    work_fast = n_s * 3 * n + big_l * n * 3 * n / 2 + n_s * n * (big_l + 1) / big_l + n_s**2 / big_l
+    print(f"multiply-adds per step: convolution n^2 N_k = {work_conv:,.0f}; fast path "
+          f"{work_fast:,.0f} ({n_s} states, blocks of {big_l}); ratio {work_conv / work_fast:.1f}")
     return 0
 
 

@@ -28,7 +28,15 @@ from ..errors import FitError
 from ..hydro.database import HydroDB
 from . import kernel as kern
 from .metric import response_metric
-from .model import PoleResidueKernel, drop_unused, enforce_passivity, passivity_margin, refit, with_pole_points
+from .model import (
+    PoleResidueKernel,
+    drop_unused,
+    enforce_passivity,
+    passivity_margin,
+    refit,
+    violation_points,
+    with_pole_points,
+)
 from .reduce import balanced_modes, hankel_singular_values
 from .vectfit import coefficients_to_residues, fit_residues, n_real, vector_fit
 
@@ -40,6 +48,10 @@ RESIDUAL_VIOLATION = 1e-4
 closed by a constant damping D instead of failing the fit: D <= 1e-4 of each DOF's peak
 radiation damping, far below any viscous damping (seen: 4e-8 on the mating case's 4 m mesh,
 1.1e-6 on its 6 m mesh)."""
+
+
+HAMILTONIAN_ROUNDS = 4
+"""Rounds of repair on the violations the Hamiltonian test finds between the grid's points."""
 
 
 RESPONSE_ENTRY_WEIGHT = 0.1
@@ -490,11 +502,17 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
                  goal, r, err, best_err)
 
     # 4. passivity
+    span = (float(omega_dense[0]), float(omega_dense[-1]))
+
     def make_passive(model: PoleResidueKernel):
-        grid = with_pole_points(omega_dense, model.poles)
+        # the log-spaced grid, points across each lightly damped pole, and points in every band
+        # the Hamiltonian test finds (dips narrower than the grid's steps)
+        grid = np.union1d(with_pole_points(omega_dense, model.poles),
+                          violation_points(model, dof_scale, span))
         margin_raw, _ = passivity_margin(model, grid, dof_scale)
         before = model.frequency_response(s)[:, iu, ju]
         iterations = 0
+        fit_rows = (s_fit, w_fit) if objective is None else (s, objective)
         if margin_raw < 0:
             # the enforcement may also use real poles above the band with full residues, zero
             # at first: they repair the extrapolation (where the BEM says nothing) without
@@ -505,11 +523,19 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
                 poles=np.concatenate([model.poles, extra.astype(complex)]),
                 bases=model.bases + tuple(np.eye(n) for _ in extra),
                 cores=model.cores + tuple(np.zeros((n, n)) for _ in extra))
-            trial, iterations = enforce_passivity(
-                trial, *((s_fit, w_fit) if objective is None else (s, objective)), entries,
-                grid, dof_scale)
+            trial, iterations = enforce_passivity(trial, *fit_rows, entries, grid, dof_scale)
             model = drop_unused(trial, len(model.poles), dof_scale)
-        margin, _ = passivity_margin(model, with_pole_points(omega_dense, model.poles), dof_scale)
+            # the repaired model's own dips between the grid's points (Hamiltonian test) join
+            # the grid, and the repair goes on from there
+            for _ in range(HAMILTONIAN_ROUNDS):
+                found = violation_points(model, dof_scale, span)
+                if not len(found) or passivity_margin(model, found, dof_scale)[0] >= 0:
+                    break
+                grid = np.union1d(grid, found)
+                model, more = enforce_passivity(model, *fit_rows, entries, grid, dof_scale)
+                iterations += more
+        check = np.union1d(grid, violation_points(model, dof_scale, span))
+        margin, _ = passivity_margin(model, check, dof_scale)
         change = float((np.sqrt(np.mean(np.abs(model.frequency_response(s)[:, iu, ju] - before)
                                         ** 2, axis=0)) * weights).max())
         return model, float(margin_raw), float(margin), iterations, change

@@ -338,6 +338,63 @@ def _params_of(kernel: PoleResidueKernel) -> np.ndarray:
     return np.array(theta)
 
 
+HAMILTONIAN_LEVEL = 1e-7
+"""Level -eps of the smallest eigenvalue of S B^ S whose crossings :func:`hamiltonian_crossings`
+locates (scaled units: the diagonal of S B^ S peaks near 1; the enforcement's own margin). The
+Hamiltonian carries 1/eps: on the twin barges' fit rounding moved the crossings 6e-5 |lambda|
+off the imaginary axis at 1e-8, 6e-7 at 1e-6."""
+
+AXIS_TOLERANCE = 1e-3
+"""Eigenvalues of the Hamiltonian within this share of |lambda| of the imaginary axis are taken
+as crossings (candidates: the margin is then read from S B^ S there)."""
+
+
+def hamiltonian_crossings(kernel: PoleResidueKernel, dof_scale: np.ndarray,
+                          level: float = HAMILTONIAN_LEVEL) -> np.ndarray:
+    """The frequencies [rad/s] at which an eigenvalue of S B^(omega) S crosses ``-level``.
+
+    The positive-real test of a state space G(s) = C (sI - A)^-1 B + D (Grivet-Talocia 2004,
+    "Passivity enforcement via perturbation of Hamiltonian matrices"): with R = D + D^T
+    invertible, G(i w) + G(i w)^H is singular exactly where the Hamiltonian
+
+        M = [[A - B R^-1 C, -B R^-1 B^T], [C^T R^-1 C, -A^T + C^T R^-1 B^T]]
+
+    has the eigenvalue i w. The memory kernel has D = 0; with D = level I (the scaled kernel
+    S K S) the eigenvalues i w mark where an eigenvalue of S (K + K^H) S / 2 = S B^ S crosses
+    -level. Exact in w (no grid to step over a narrow dip), one eigenvalue problem of size
+    2 n_states. Returned are the eigenvalues within :data:`AXIS_TOLERANCE` of the axis (a few
+    may be near-axis eigenvalues that are no crossing: the caller reads the margin there).
+    """
+    A, B, C = kernel.state_space()
+    sc = 1.0 / np.sqrt(np.asarray(dof_scale, float))
+    bs, cs = B * sc[None, :], sc[:, None] * C
+    r = 1.0 / (2.0 * level)
+    ham = np.block([[A - r * bs @ cs, -r * bs @ bs.T], [r * cs.T @ cs, -A.T + r * cs.T @ bs.T]])
+    lam = np.linalg.eigvals(ham)
+    on_axis = (np.abs(lam.real) <= AXIS_TOLERANCE * np.abs(lam)) & (lam.imag > 0)
+    return np.unique(lam[on_axis].imag)
+
+
+def violation_points(kernel: PoleResidueKernel, dof_scale: np.ndarray, band: tuple[float, float],
+                     level: float = HAMILTONIAN_LEVEL, per_interval: int = 7) -> np.ndarray:
+    """Frequencies [rad/s] within ``band`` (the passivity grid's span) that sample every interval
+    where S B^ S may have an eigenvalue below ``-level``: the crossings of
+    :func:`hamiltonian_crossings` and ``per_interval`` points between each two of them and
+    between the outermost ones and the band's ends. Empty when there is no crossing. The
+    points are for the passivity grid; the margin is read from the eigenvalues there. (Below
+    the band's start B^ ~ omega^2 tends to 0 and no margin can be asked of it; above its end
+    the grid's asymptote check covers omega -> inf.)"""
+    lo, hi = band
+    w = hamiltonian_crossings(kernel, dof_scale, level)
+    w = w[(w > lo) & (w < hi)]
+    if not len(w):
+        return w
+    edges = np.concatenate([[lo], w, [hi]])
+    frac = np.arange(1, per_interval + 1) / (per_interval + 1)
+    inside = np.exp(np.log(edges[:-1, None]) + frac[None, :] * np.diff(np.log(edges))[:, None])
+    return np.unique(np.concatenate([w, inside.ravel()]))
+
+
 def with_pole_points(grid: np.ndarray, poles: np.ndarray) -> np.ndarray:
     """The grid with points across each lightly damped pole's resonance: at |Im p| and
     |Im p| +/- (0.5, 1, 2) |Re p| (a log-spaced grid can step over a peak of half-width
