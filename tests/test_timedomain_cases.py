@@ -51,9 +51,10 @@ def _rows(table: str) -> list[tuple[str, bool]]:
 # fitted K(i omega), and at an unresolved peak the two differ. With them, (b) and (c) pass on all
 # three (closest: the beams' axial force realisation 1.66 % of 2 %), and the beams' checks pass
 # whole (regular lines within 0.47 of tolerance). The free barges' regular lines do not always:
-# barge1 roll amplitude at 5.98 s was 0.94 % in one BEM run and 1.05 % in another (1 %), the
-# BEM's run-to-run noise (~1e-6) moving the fit (docs/radiation.md, "Sensitivity"); so their
-# regular lines are not asserted here.
+# all 122 in one BEM run (closest barge1 roll amplitude at 5.98 s, 0.946 %), 1.05 % on that line
+# in another, five lines at 1.08-1.56 % in a third (1 %), the BEM's run-to-run noise (~1e-6)
+# moving the fit and its passivity repair (docs/radiation.md, "Sensitivity"; docs/timedomain.md);
+# so their regular lines are not asserted here.
 @pytest.mark.slow
 @CASES_CHECKED
 def test_variance_and_realisation_pass_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
