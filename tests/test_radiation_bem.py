@@ -121,3 +121,38 @@ def test_fit_stage_writes_results_and_figures(tmp_path, monkeypatch):
     assert (tmp_path / "radiation_diagonal.png").is_file()
     assert (tmp_path / "radiation_coupling.png").is_file()
     assert "fit" in build_parser()._subparsers._group_actions[0].choices
+
+
+def test_fit_stage_leaves_out_a_dof_without_radiation(tmp_path, monkeypatch):
+    """simcat fit on a database whose yaw radiates nothing (an axisymmetric hull's yaw: BEM
+    noise ~1e-25) fits the other DOFs, as the time domain does, and names the yaw."""
+    import json
+
+    import h5py
+    from conftest import shipped_case
+
+    from simcat.radiation.commands import run_fit
+
+    db = read_hydrodb(DATA, group="single")
+    rng = np.random.default_rng(0)
+    b, a = db.radiation_damping.copy(), db.added_mass.copy()
+    b[:, 5, :] = b[:, :, 5] = 0.0
+    a[:, 5, :] = a[:, :, 5] = 0.0
+    b[:, 5, 5] = 1e-25 * rng.normal(size=len(db.omega))
+    a[:, 5, 5] = 1e9
+    a_inf = db.added_mass_inf.copy()
+    a_inf[5, :] = a_inf[:, 5] = 0.0
+    a_inf[5, 5] = 1e9
+    db = db.replace(radiation_damping=b, added_mass=a, added_mass_inf=a_inf)
+    monkeypatch.setattr("simcat.radiation.commands._hydrodb", lambda case, results_path: db)
+    path = tmp_path / "results.h5"
+    fit = run_fit(shipped_case("catamaran_tow", radiation={"accuracy": 0.05}), path, plots=False)
+    assert fit.dof_names == db.dof_names[:5]
+    assert fit.report.passivity_margin >= 0
+    # a real fit of the other five (14 % on this coarse fixture at accuracy 0.05): with the
+    # noise fitted alongside, the scaled noise takes the fit (6 states, 77 % off)
+    r = fit.report
+    assert r.frequency_error[r.significant].max() < 0.3
+    with h5py.File(path, "r") as f:
+        assert json.loads(f["radiation"].attrs["inert_dofs"]) == [db.dof_names[5]]
+        assert f["radiation/B"].shape[1] == 5

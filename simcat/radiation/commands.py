@@ -6,6 +6,7 @@ Depends on: :mod:`simcat.cli`, :mod:`simcat.case`, :mod:`simcat.hydro`, :mod:`si
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 from pathlib import Path
 from typing import Any
@@ -28,22 +29,30 @@ def _hydrodb(case: Any, results_path: Path):
 
 
 def run_fit(case: Any, results_path: Path, *, plots: bool = True):
-    """Fit the radiation model of the case's main configuration and store it."""
+    """Fit the radiation model of the case's main configuration and store it (the DOFs
+    without radiation left out and named in the attribute ``radiation/inert_dofs``)."""
     from .. import results
     from .fit import RadiationSpec, fit_radiation
+    from .inert import radiating_subset
     from .io import write_radiation
     from .plots import plot_radiation
 
     db = _hydrodb(case, results_path)
+    full_names = tuple(db.dof_names)
     spec = case.stages.get("radiation") or RadiationSpec()
     system = None
     if spec.weighting == "response":   # the motions it weighs see the connectors too
         from ..freqdomain.commands import case_system_matrices
 
         system = case_system_matrices(case, db)
+    # DOFs whose radiation is BEM noise (an axisymmetric spar's yaw) are left out, as in the
+    # time domain: no passive fit of noise exists
+    _, db, system = radiating_subset(db, system)
+    inert = [nm for nm in full_names if nm not in db.dof_names]
     fit = fit_radiation(db, spec, system=system)
     with results.update(results_path, case_text=case.text) as f:
         write_radiation(f, fit)
+        f["radiation"].attrs["inert_dofs"] = json.dumps(inert)
     if plots:
         plot_radiation(fit, db, Path(results_path).parent)
     return fit

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ..radiation.inert import INERT_RADIATION, fit_radiation_model, radiation_inert_dofs  # noqa: F401
 from ..waves import WaveComponents, elevation, interpolate_transfer
 from .excitation import dof_points, excitation_force
 from .integrate import TimeResponse, discretise, simulate_general, simulate_linear
@@ -248,75 +249,6 @@ def build_system(case: Any, results_path: str | Path, *, configuration: str | No
                               system=case_system_matrices(case, db, zero))
     model = build_model(db, zero, fit, extra_damping=b_v)
     return CoupledSystem(db=db, connectors=conn, extra_damping=b_v, model=model, radiation=fit)
-
-
-INERT_RADIATION = 1e-3
-"""A DOF whose radiation force max_w |B_ii + i w (A_ii - A_inf_ii)| is below this share of its
-inertia force at the top BEM frequency, w_max (M_ii + A_inf_ii), has no radiation memory."""
-
-
-def radiation_inert_dofs(db: Any) -> np.ndarray:
-    """Mask (n,) of the DOFs without radiation (e.g. the yaw of an axisymmetric spar, whose
-    BEM damping is rounding noise ~1e-25 and cannot be fitted: normalised by its own scale the
-    noise is indefinite and no passive fit exists)."""
-    a_inf = db.added_mass_inf if db.added_mass_inf is not None else db.added_mass[-1]
-    d = np.arange(db.n_dof)
-    k_diag = np.abs(db.radiation_damping[:, d, d]
-                    + 1j * db.omega[:, None] * (db.added_mass[:, d, d] - a_inf[d, d])).max(axis=0)
-    inertia = db.omega[-1] * (np.abs(np.diagonal(db.mass_matrix)) + np.abs(np.diagonal(a_inf)))
-    return k_diag <= INERT_RADIATION * inertia
-
-
-@dataclass(frozen=True)
-class _ExpandedFit:
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    added_mass_inf: np.ndarray
-    dof_names: tuple[str, ...]
-    fit: Any                                  # the fit on the other DOFs
-
-
-def fit_radiation_model(db: Any, *, spec: Any = None,
-                        system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Any:
-    """:func:`simcat.radiation.fit_radiation`, leaving out the DOFs without radiation
-    (:func:`radiation_inert_dofs`): the state space is fitted on the others and embedded with
-    zero input columns and output rows for them; their A_inf is the database's. ``system``
-    (mass, damping, stiffness of the connectors and extra damping, (n, n)) enters the fit's
-    impedance weighting."""
-    from ..radiation import fit_radiation
-
-    inert = radiation_inert_dofs(db)
-    if not inert.any():
-        return fit_radiation(db, spec=spec, system=system)
-    keep = np.flatnonzero(~inert)
-    log.info("no radiation memory for %s (radiation force < %g of inertia)",
-             ", ".join(np.asarray(db.dof_names)[inert]), INERT_RADIATION)
-    ix = np.ix_(keep, keep)
-    sub = db.replace(dof_names=tuple(np.asarray(db.dof_names)[keep]),
-                     added_mass=db.added_mass[:, keep][:, :, keep],
-                     radiation_damping=db.radiation_damping[:, keep][:, :, keep],
-                     excitation_force=db.excitation_force[:, :, keep],
-                     hydrostatic_stiffness=db.hydrostatic_stiffness[ix],
-                     mass_matrix=db.mass_matrix[ix],
-                     added_mass_inf=None if db.added_mass_inf is None else db.added_mass_inf[ix],
-                     froude_krylov_force=None, diffraction_force=None)
-    fit = fit_radiation(sub, spec=spec,
-                        system=None if system is None else tuple(np.asarray(m)[ix] for m in system))
-    n, nr = db.n_dof, np.shape(fit.A)[0]
-    b = np.zeros((nr, n))
-    b[:, keep] = fit.B
-    c = np.zeros((n, nr))
-    c[keep] = fit.C
-    d = np.zeros((n, n))
-    d[ix] = np.asarray(getattr(fit, "D", np.zeros((len(keep),) * 2)), dtype=float)
-    a_inf = np.array(db.added_mass_inf if db.added_mass_inf is not None else db.added_mass[-1],
-                     dtype=float)
-    a_inf = 0.5 * (a_inf + a_inf.T)
-    a_inf[ix] = fit.added_mass_inf
-    return _ExpandedFit(A=np.asarray(fit.A), B=b, C=c, D=d, added_mass_inf=a_inf,
-                        dof_names=tuple(db.dof_names), fit=fit)
 
 
 class _ZeroConnectors:
