@@ -11,8 +11,7 @@ import scipy.signal
 
 from simcat.hydro import read_hydrodb
 from simcat.radiation import fit_radiation, radiation_force_convolution, retardation_function
-from simcat.radiation.fit import clean_damping
-from simcat.radiation.kernel import trusted_time
+from simcat.radiation.kernel import clean_damping, trusted_time
 
 ROOT = Path(__file__).resolve().parents[1]
 # a lightly damped mode (decay time 1/0.01 = 100 s, half-width 0.01 rad/s): the gap-resonance

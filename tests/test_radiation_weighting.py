@@ -17,7 +17,7 @@ import pytest
 
 from simcat.hydro import read_hydrodb
 from simcat.radiation import RadiationSpec, fit_radiation
-from simcat.radiation.fit import clean_damping
+from simcat.radiation.kernel import clean_damping
 from simcat.radiation.metric import response_metric
 from simcat.radiation.model import _stack
 from simcat.radiation.vectfit import fit_residues

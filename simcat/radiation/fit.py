@@ -305,7 +305,7 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     n = db.n_dof
     names = tuple(db.dof_names)
     am = 0.5 * (db.added_mass + np.swapaxes(db.added_mass, 1, 2))
-    bd, asymmetry, psd_change = clean_damping(db.radiation_damping)
+    bd, asymmetry, psd_change = kern.clean_damping(db.radiation_damping)
     if max(asymmetry, psd_change) > 0.1 * spec.accuracy:
         warnings.append(f"BEM damping cleaned before the fit: asymmetry {100 * asymmetry:.2f}% "
                         f"of the peak, projection onto B >= 0 moved it {100 * psd_change:.2f}%")
@@ -583,35 +583,6 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     return RadiationFit(A=A, B=B, C=C, D=np.diag(d_floor), added_mass_inf=a_inf, dof_names=names,
                         irf_time=irf_time, irf=irf, irf_fit=model.impulse_response(irf_time),
                         poles=model.poles, omega=omega, kernel=model, report=report)
-
-
-def clean_damping(damping: np.ndarray) -> tuple[np.ndarray, float, float]:
-    """Symmetrise B(omega) and project it onto the positive semi-definite cone per frequency.
-
-    Reciprocity makes B symmetric and energy conservation (a body radiates, never absorbs,
-    wave energy) makes it positive semi-definite; a coarse BEM breaks both slightly. The
-    projection is done in the DOF-scaled metric S B S, S = diag(1/sqrt(peak B_ii)), so that
-    every DOF counts alike (clip the negative eigenvalues; the nearest PSD matrix in the
-    scaled Frobenius norm).
-
-    Returns
-    -------
-    damping : ndarray (nw, n, n)
-        Clean B [kg/s, ...].
-    asymmetry, change : float
-        Largest |B - B^T| / 2 and largest change by the projection, both scaled by
-        sqrt(peak B_ii peak B_jj).
-    """
-    b = np.asarray(damping, float)
-    d = np.sqrt(np.abs(np.diagonal(b, axis1=1, axis2=2)).max(axis=0))
-    d = np.where(d > 0, d, 1.0)
-    bs = b / d[None, :, None] / d[None, None, :]
-    sym = 0.5 * (bs + np.swapaxes(bs, 1, 2))
-    asymmetry = float(np.abs(bs - sym).max())
-    lam, vec = np.linalg.eigh(sym)
-    psd = np.einsum("wik,wk,wjk->wij", vec, lam.clip(0.0), vec)
-    change = float(np.abs(psd - sym).max())
-    return psd * d[None, :, None] * d[None, None, :], asymmetry, change
 
 
 def _dense_grid(omega: np.ndarray, spec: RadiationSpec) -> np.ndarray:

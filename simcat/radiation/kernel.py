@@ -1,4 +1,5 @@
-"""Retardation functions K(t), the infinite-frequency added mass check, and grid diagnostics.
+"""Retardation functions K(t), the infinite-frequency added mass check, grid diagnostics, and the
+cleaning of the BEM damping (symmetric, positive semi-definite).
 
 Depends on: numpy, scipy.special.
 
@@ -263,3 +264,32 @@ def damping_peaks(omega: np.ndarray, damping: np.ndarray, dof_names: tuple[str, 
             out.append(PeakCheck(dof=f"{name}/{name}", omega=float(omega[k]), width=width,
                                  spacing=spacing, resolved=inside >= points))
     return out
+
+
+def clean_damping(damping: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """Symmetrise B(omega) and project it onto the positive semi-definite cone per frequency.
+
+    Reciprocity makes B symmetric and energy conservation (a body radiates, never absorbs,
+    wave energy) makes it positive semi-definite; a coarse BEM breaks both slightly. The
+    projection is done in the DOF-scaled metric S B S, S = diag(1/sqrt(peak B_ii)), so that
+    every DOF counts alike (clip the negative eigenvalues; the nearest PSD matrix in the
+    scaled Frobenius norm).
+
+    Returns
+    -------
+    damping : ndarray (nw, n, n)
+        Clean B [kg/s, ...].
+    asymmetry, change : float
+        Largest |B - B^T| / 2 and largest change by the projection, both scaled by
+        sqrt(peak B_ii peak B_jj).
+    """
+    b = np.asarray(damping, float)
+    d = np.sqrt(np.abs(np.diagonal(b, axis1=1, axis2=2)).max(axis=0))
+    d = np.where(d > 0, d, 1.0)
+    bs = b / d[None, :, None] / d[None, None, :]
+    sym = 0.5 * (bs + np.swapaxes(bs, 1, 2))
+    asymmetry = float(np.abs(bs - sym).max())
+    lam, vec = np.linalg.eigh(sym)
+    psd = np.einsum("wik,wk,wjk->wij", vec, lam.clip(0.0), vec)
+    change = float(np.abs(psd - sym).max())
+    return psd * d[None, :, None] * d[None, None, :], asymmetry, change

@@ -168,13 +168,13 @@ class CoupledSystem:
 
         With ``reciprocal`` the added mass and damping are first made what the radiation fit
         is fitted to: A symmetrised, B symmetrised and projected onto B >= 0
-        (:func:`simcat.radiation.fit.clean_damping`). Reciprocity and energy make the exact
+        (:func:`simcat.radiation.kernel.clean_damping`). Reciprocity and energy make the exact
         coefficients so; a BEM on constant panels breaks both slightly, and a causal, passive
         time-domain model cannot follow that part.
         """
         db = self.db
         if reciprocal:
-            from ..radiation.fit import clean_damping
+            from ..radiation.kernel import clean_damping
 
             db = db.replace(added_mass=0.5 * (db.added_mass + np.swapaxes(db.added_mass, 1, 2)),
                             radiation_damping=clean_damping(db.radiation_damping)[0])
