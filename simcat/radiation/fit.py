@@ -529,13 +529,14 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
             # the grid, and the repair goes on from there
             for _ in range(HAMILTONIAN_ROUNDS):
                 found = violation_points(model, dof_scale, span)
+                grid = np.union1d(grid, found)
                 if not len(found) or passivity_margin(model, found, dof_scale)[0] >= 0:
                     break
-                grid = np.union1d(grid, found)
                 model, more = enforce_passivity(model, *fit_rows, entries, grid, dof_scale)
                 iterations += more
-        check = np.union1d(grid, violation_points(model, dof_scale, span))
-        margin, _ = passivity_margin(model, check, dof_scale)
+            else:      # the last round changed the model: its own points for the margin
+                grid = np.union1d(grid, violation_points(model, dof_scale, span))
+        margin, _ = passivity_margin(model, grid, dof_scale)
         change = float((np.sqrt(np.mean(np.abs(model.frequency_response(s)[:, iu, ju] - before)
                                         ** 2, axis=0)) * weights).max())
         return model, float(margin_raw), float(margin), iterations, change
