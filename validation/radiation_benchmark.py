@@ -10,7 +10,7 @@ instead.
 Targets of issue 5: fit < 30 s, < 150 states, <= 2 % on every significant entry, passivity
 margin >= 0, state space vs direct convolution within 1 %. Run from the repository root::
 
-    /work/venv/bin/python validation/radiation_benchmark.py [--db FILE | --save FILE | --fixture twin]
+    /work/venv/bin/python validation/radiation_benchmark.py [--db FILE [--group G] | --save FILE | --fixture twin]
         [--unrefined | --extended] [--omega-max W]
 """
 
@@ -60,7 +60,8 @@ def load(args) -> tuple[str, object]:
     if args.fixture:
         return f"fixture {args.fixture}", read_hydrodb(FIXTURE, group=args.fixture)
     if args.db:
-        return f"{args.db}", read_hydrodb(args.db)
+        group = getattr(args, "group", None) or "/"
+        return f"{args.db}{'' if group == '/' else ':' + group}", read_hydrodb(args.db, group=group)
     from simcat.case import case_from_dict, load_case, with_overrides
     from simcat.hydro.bem import solve_case
     start = time.perf_counter()
@@ -90,6 +91,8 @@ def band_limited_velocity(t: np.ndarray, n: int, *, band=(0.3, 1.2), count=15, s
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--db")
+    parser.add_argument("--group", help="group of the database in --db, e.g. "
+                        "configurations/single of a results file (default: its root)")
     parser.add_argument("--save")
     parser.add_argument("--fixture", choices=("single", "twin"))
     grid = parser.add_mutually_exclusive_group()

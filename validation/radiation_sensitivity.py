@@ -30,6 +30,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--db", help="HydroDB or results file")
+    ap.add_argument("--group", help="group of the database in --db (e.g. configurations/single)")
     src.add_argument("--fixture", choices=("single", "twin"))
     ap.add_argument("--eps", type=float, default=1e-6, help="relative perturbation (default 1e-6)")
     ap.add_argument("--runs", type=int, default=6)
