@@ -17,10 +17,10 @@ from conftest import shipped_case
 
 from simcat.connectors import build_connectors
 from simcat.freqdomain import extra_damping
+from simcat.radiation.inert import radiation_inert_dofs
 from simcat.timedomain import CumminsModel, simulate_general, simulate_linear
 from simcat.timedomain.excitation import excitation_force
 from simcat.timedomain.nonlinear import build_elements
-from simcat.timedomain.system import radiation_inert_dofs
 from simcat.waves import regular_wave
 
 COARSE = {"mesh": {"panel_size": 8.0, "symmetry": True},

@@ -24,7 +24,6 @@ matrix (Al-Mohy & Higham 2011, Saad 1992), which has no cancellation at small L 
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -33,8 +32,6 @@ import numpy as np
 import scipy.linalg
 
 from .model import CumminsModel
-
-log = logging.getLogger(__name__)
 
 BLOCK = 32
 """Steps per block of the fast path: the forced response of a block costs ~L per step, the

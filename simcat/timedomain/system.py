@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..radiation.inert import INERT_RADIATION, fit_radiation_model, radiation_inert_dofs  # noqa: F401
+from ..radiation.inert import fit_radiation_model
 from ..waves import WaveComponents, elevation, interpolate_transfer
 from .excitation import dof_points, excitation_force
 from .integrate import TimeResponse, discretise, simulate_general, simulate_linear
