@@ -192,3 +192,58 @@ def test_hamiltonian_test_finds_a_dip_the_passivity_grid_steps_over() -> None:
     assert passivity_margin(kernel, grid, scale)[0] > 0          # stepped over
     found = violation_points(kernel, scale, (0.005, 15.0), level)
     assert passivity_margin(kernel, np.union1d(grid, found), scale)[0] < -0.8
+
+
+def test_passivity_repair_is_the_least_change() -> None:
+    """The repair is a least-squares change of K^ over the band under B^(omega) >= 0: on a
+    one-DOF kernel (the poles of the single barge's pitch-pitch fit in catamaran_tow, ten of
+    them with zero residue for the repair to use; B^ -0.056 at 2.76 rad/s, above the band) its
+    change must be the optimum that an independent solver (SLSQP on the same linear
+    constraints at every grid point) finds. A ridge of 1e-4 in the parameters, which the
+    repair once had, left it 34 % above the optimum."""
+    import scipy.optimize
+
+    from simcat.radiation.model import (
+        PoleResidueKernel,
+        _params_of,
+        _stack,
+        design_matrix,
+        enforce_passivity,
+        passivity_margin,
+    )
+
+    pairs = [(-1.6045 + 0j, 0j), (-0.7049 + 1.5344j, 0j), (-0.4386 + 1.3968j, 0j),
+             (-0.3407 + 1.0955j, 0j), (-0.2519 + 0.6461j, 0j), (-0.8812 + 1.4062j, 0.6723 - 0.1258j),
+             (-0.666 + 1.5133j, 0j), (-0.7205 + 1.1916j, 0.4142 - 2.8162j), (-0.6656 + 1.3263j, 0j),
+             (-0.1222 + 1.2952j, 0j), (-0.0616 + 1.2664j, 0j), (-0.3115 + 0.5095j, -0.363 + 1.3641j),
+             (-0.4316 + 0.4598j, 0j), (-0.1799 + 0.853j, 0.141 - 0.0613j), (-0.1989 + 0.8126j, 0j)]
+    poles = np.array([p for p, _ in pairs])
+    kernel = PoleResidueKernel(poles=poles, bases=tuple(np.eye(1) for _ in poles),
+                               cores=tuple(np.array([[r.real if p.imag == 0 else r]]) for p, r in pairs))
+    entries = (np.array([0]), np.array([0]))
+    s = 1j * np.linspace(0.2, 1.5, 60)
+    grid = np.geomspace(0.01, 15.0, 2000)
+    k0 = kernel.frequency_response(s)[:, 0, 0]
+    scale = np.abs(k0).max()
+    weights = np.full((len(s), 1), (1 + 1j) / scale)
+    dof_scale = np.array([scale])
+    assert passivity_margin(kernel, grid, dof_scale)[0] < -0.05
+
+    repaired, _ = enforce_passivity(kernel, s, weights, entries, grid, dof_scale)
+    assert passivity_margin(repaired, grid, dof_scale)[0] >= 0
+    d = repaired.frequency_response(s)[:, 0, 0] - k0
+    change = np.sqrt(np.sum(d.real**2 + d.imag**2)) / scale
+
+    g = _stack(design_matrix(s, poles, kernel.bases, entries), weights)
+    e = design_matrix(1j * grid, poles, kernel.bases, entries)[:, 0, :].real / scale
+    dc = design_matrix(np.zeros(1, complex), poles, kernel.bases, entries)[0].real
+    theta0 = _params_of(kernel)
+    best = scipy.optimize.minimize(
+        lambda x: np.sum((g @ x) ** 2), np.zeros(len(theta0)), jac=lambda x: 2 * g.T @ (g @ x),
+        method="SLSQP", options={"maxiter": 1000, "ftol": 1e-16},
+        constraints=[{"type": "ineq", "fun": lambda x: e @ (theta0 + x), "jac": lambda x: e},
+                     {"type": "eq", "fun": lambda x: dc @ x, "jac": lambda x: dc}])
+    assert (e @ (theta0 + best.x)).min() > -1e-6 and np.abs(dc @ best.x).max() < 1e-9
+    optimum = np.sqrt(best.fun)
+    # the same problem: within 1 % of the optimum (the repair's own margin is 1e-7)
+    assert optimum * 0.99 <= change <= optimum * 1.01

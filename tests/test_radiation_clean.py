@@ -127,8 +127,25 @@ def test_shipped_twin_barges_fit():
     assert np.all(np.linalg.eigvals(fit.A).real < 0)
     assert r.passivity_margin >= 0
     assert r.damping_psd_change < 0.01             # the BEM B is PSD to 1 % of its peak
-    # the median significant entry meets the 2 % target (the worst is reported, see docs)
-    assert np.median(r.frequency_error[r.significant]) <= r.accuracy
+    # every significant entry meets the 2 % target over the band (measured 1.24-1.57 % on
+    # six perturbed BEM databases, validation/radiation_sensitivity.py)
+    assert r.frequency_error[r.significant].max() <= r.accuracy
+
+
+@pytest.mark.slow
+def test_shipped_single_barge_fit():
+    from simcat.case import load_case
+    from simcat.hydro.bem import solve_case
+    db = solve_case(load_case(ROOT / "cases" / "catamaran_tow.toml"), "single")
+    fit = fit_radiation(db)
+    r = fit.report
+    assert np.all(np.linalg.eigvals(fit.A).real < 0)
+    assert r.passivity_margin >= 0
+    # the single barge's pitch-pitch extrapolates to B^ < 0 above the band (raw margin -0.057):
+    # the repair must fix it within the 2 % target (measured 1.52-1.70 %; 6.9 % with the
+    # repair's former ridge)
+    assert r.frequency_error[r.significant].max() <= r.accuracy
+    assert r.time_error[r.significant].max() <= r.accuracy
 
 
 def test_cleaning_figures_reach_the_results_file(single_fit, tmp_path):

@@ -54,6 +54,19 @@ HAMILTONIAN_ROUNDS = 4
 """Rounds of repair on the violations the Hamiltonian test finds between the grid's points."""
 
 
+OUT_OF_BAND_WEIGHT = 0.3
+"""Weight, beside the band's (per-entry, peak-relative), of the change of K^ beyond the band in
+the passivity repair's objective: the repair fixes the extrapolation where it is not passive
+and keeps it elsewhere. Measured on ``cases/catamaran_tow.toml`` (docs/radiation.md): 0.01 to
+1 moved the worst band error of the twin barges 1.5-1.6 %, of the single barge 1.4-2.0 %, while
+the time error of the twin barges fell from 48 % (0.01) to 9 % (0.3) (K^(t) of a repair that
+moves the fast poles freely)."""
+
+OUT_OF_BAND_START = 1.05
+OUT_OF_BAND_POINTS = 40
+"""The out-of-band rows: log-spaced from 1.05 x the top BEM frequency to the passivity grid's end."""
+
+
 RESPONSE_ENTRY_WEIGHT = 0.1
 """With the response weighting, the share of the per-entry (peak-relative) error kept in the
 objective of the final refit and of the passivity repair beside the motion errors."""
@@ -109,7 +122,7 @@ class RadiationSpec:
     tail_fraction: float = 0.2
     spread_warning: float = 0.05
     tail_weight: float = 0.0
-    passivity_poles: tuple[float, ...] = (1.5, 4.0)
+    passivity_poles: tuple[float, ...] = (1.0, 2.0, 4.0)
     weighting: str = "peak"
     motion_accuracy: float = 0.01
 
@@ -513,6 +526,17 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         before = model.frequency_response(s)[:, iu, ju]
         iterations = 0
         fit_rows = (s_fit, w_fit) if objective is None else (s, objective)
+        # beyond the band the repair keeps close to the model's own extrapolation: without
+        # these rows it may move what the band hardly sees (residues of the fast repair poles)
+        # and K^(t) follows (seen: 48 % time error of the twin barges instead of 9 %)
+        s_out = 1j * omega[-1] * np.geomspace(OUT_OF_BAND_START, spec.passivity_factor,
+                                              OUT_OF_BAND_POINTS)
+        if objective is None:
+            w_out = np.broadcast_to(OUT_OF_BAND_WEIGHT * weights * (1 + 1j), (len(s_out), len(iu)))
+        else:   # the motions beyond the band are not known: the per-entry rows only
+            w_out = np.zeros((len(s_out),) + objective.shape[1:], complex)
+            w_out[:, -len(iu):, :] = np.diag(OUT_OF_BAND_WEIGHT * weights)
+        fit_rows = (np.concatenate([fit_rows[0], s_out]), np.concatenate([fit_rows[1], w_out]))
         if margin_raw < 0:
             # the enforcement may also use real poles above the band with full residues, zero
             # at first: they repair the extrapolation (where the BEM says nothing) without
