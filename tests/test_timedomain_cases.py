@@ -49,12 +49,10 @@ def _rows(table: str) -> list[tuple[str, bool]]:
 # rad/s) the realisation (c) missed 2 % (moorings' damper forces 3.0 %, beam axial force 9.3 %):
 # between BEM frequencies the FD side interpolates A, B linearly and the time domain follows the
 # fitted K(i omega), and at an unresolved peak the two differ. With them, (b) and (c) pass on all
-# three (closest: the beams' axial force realisation 1.66 % of 2 %), and the beams' checks pass
-# whole (regular lines within 0.47 of tolerance). The free barges' regular lines do not always:
-# all 122 in one BEM run (closest barge1 roll amplitude at 5.98 s, 0.946 %), 1.05 % on that line
-# in another, five lines at 1.08-1.56 % in a third (1 %), the BEM's run-to-run noise (~1e-6)
-# moving the fit and its passivity repair (docs/radiation.md, "Sensitivity"; docs/timedomain.md);
-# so their regular lines are not asserted here.
+# three (closest: the beams' axial force realisation 1.66 % of 2 %). The free barges' regular
+# lines passed on one BEM run of three until the passivity repair was made the least change
+# (2026-12-14, docs/radiation.md): on the worst of those databases five lines were at
+# 1.08-1.56 % (1 %), now 0.63 % at most (the repair moved the fit 1.17 % instead of 13 %).
 @pytest.mark.slow
 @CASES_CHECKED
 def test_variance_and_realisation_pass_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
@@ -68,11 +66,8 @@ def test_variance_and_realisation_pass_on_shipped_cases(name, overrides, tmp_pat
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "overrides"), [
-    ("twin_barges_beams_timedomain", {}),
-    ("twin_barges_beams_timedomain", RIGID),
-], ids=["beams_hinged", "beams_rigid"])
-def test_check_passes_on_the_beam_cases(name, overrides, tmp_path_factory) -> None:
+@CASES_CHECKED
+def test_check_passes_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
     """The whole check: (a) regular amplitude 1 % and phase 2 deg as well."""
     passed, table = _checked(name, overrides, tmp_path_factory)
     rows = _rows(table)
