@@ -1,7 +1,8 @@
 """The radiation fit: BEM A(omega), B(omega), A_inf -> K(t) and a passive state-space model.
 
 Depends on: :mod:`simcat.hydro.database`, :mod:`simcat.radiation.kernel`,
-:mod:`simcat.radiation.vectfit`, :mod:`simcat.radiation.model`, :mod:`simcat.errors`.
+:mod:`simcat.radiation.vectfit`, :mod:`simcat.radiation.model`, :mod:`simcat.radiation.passive`,
+:mod:`simcat.errors`.
 
 Steps (see docs/radiation.md):
 
@@ -11,7 +12,8 @@ Steps (see docs/radiation.md):
 3. Balanced truncation of that full fit to the fewest rank-one modes that still meet the
    target, refitted jointly with K^(0) = 0 exactly.
 4. Passivity on a dense grid (to ``passivity_factor`` times the top BEM frequency) and at
-   omega -> inf; enforced by the least perturbation of the cores when the fit is not passive.
+   omega -> inf; enforced by the least perturbation of the cores when the fit is not passive
+   (:mod:`simcat.radiation.passive`).
 5. A real block-diagonal realisation z' = A z + B xdot, mu = C z (D = 0).
 """
 
@@ -28,15 +30,8 @@ from ..errors import FitError
 from ..hydro.database import HydroDB
 from . import kernel as kern
 from .metric import response_metric
-from .model import (
-    PoleResidueKernel,
-    drop_unused,
-    enforce_passivity,
-    passivity_margin,
-    refit,
-    violation_points,
-    with_pole_points,
-)
+from .model import PoleResidueKernel, drop_unused, refit
+from .passive import make_passive
 from .reduce import balanced_modes, hankel_singular_values
 from .vectfit import coefficients_to_residues, fit_residues, n_real, vector_fit
 
@@ -48,23 +43,6 @@ RESIDUAL_VIOLATION = 1e-4
 closed by a constant damping D instead of failing the fit: D <= 1e-4 of each DOF's peak
 radiation damping, far below any viscous damping (seen: 4e-8 on the mating case's 4 m mesh,
 1.1e-6 on its 6 m mesh)."""
-
-
-HAMILTONIAN_ROUNDS = 4
-"""Rounds of repair on the violations the Hamiltonian test finds between the grid's points."""
-
-
-OUT_OF_BAND_WEIGHT = 0.3
-"""Weight, beside the band's (per-entry, peak-relative), of the change of K^ beyond the band in
-the passivity repair's objective: the repair fixes the extrapolation where it is not passive
-and keeps it elsewhere. Measured on ``cases/catamaran_tow.toml`` (docs/radiation.md): 0.01 to
-1 moved the worst band error of the twin barges 1.5-1.6 %, of the single barge 1.4-2.0 %, while
-the time error of the twin barges fell from 48 % (0.01) to 9 % (0.3) (K^(t) of a repair that
-moves the fast poles freely)."""
-
-OUT_OF_BAND_START = 1.05
-OUT_OF_BAND_POINTS = 40
-"""The out-of-band rows: log-spaced from 1.05 x the top BEM frequency to the passivity grid's end."""
 
 
 RESPONSE_ENTRY_WEIGHT = 0.1
@@ -514,60 +492,15 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         log.info("radiation reduction: goal %.3g not met; %d modes, error %.3g (best %.3g)",
                  goal, r, err, best_err)
 
-    # 4. passivity
-    span = (float(omega_dense[0]), float(omega_dense[-1]))
-
-    def make_passive(model: PoleResidueKernel):
-        # the log-spaced grid, points across each lightly damped pole, and points in every band
-        # the Hamiltonian test finds (dips narrower than the grid's steps)
-        grid = np.union1d(with_pole_points(omega_dense, model.poles),
-                          violation_points(model, dof_scale, span))
-        margin_raw, _ = passivity_margin(model, grid, dof_scale)
-        before = model.frequency_response(s)[:, iu, ju]
-        iterations = 0
-        fit_rows = (s_fit, w_fit) if objective is None else (s, objective)
-        # beyond the band the repair keeps close to the model's own extrapolation: without
-        # these rows it may move what the band hardly sees (residues of the fast repair poles)
-        # and K^(t) follows (seen: 48 % time error of the twin barges instead of 9 %)
-        s_out = 1j * omega[-1] * np.geomspace(OUT_OF_BAND_START, spec.passivity_factor,
-                                              OUT_OF_BAND_POINTS)
-        if objective is None:
-            w_out = np.broadcast_to(OUT_OF_BAND_WEIGHT * weights * (1 + 1j), (len(s_out), len(iu)))
-        else:   # the motions beyond the band are not known: the per-entry rows only
-            w_out = np.zeros((len(s_out),) + objective.shape[1:], complex)
-            w_out[:, -len(iu):, :] = np.diag(OUT_OF_BAND_WEIGHT * weights)
-        fit_rows = (np.concatenate([fit_rows[0], s_out]), np.concatenate([fit_rows[1], w_out]))
-        if margin_raw < 0:
-            # the enforcement may also use real poles above the band with full residues, zero
-            # at first: they repair the extrapolation (where the BEM says nothing) without
-            # bending the band; those it leaves at zero are dropped again
-            extra = -omega[-1] * np.asarray(spec.passivity_poles, float) \
-                if spec.tail_weight == 0 else np.zeros(0)
-            trial = PoleResidueKernel(
-                poles=np.concatenate([model.poles, extra.astype(complex)]),
-                bases=model.bases + tuple(np.eye(n) for _ in extra),
-                cores=model.cores + tuple(np.zeros((n, n)) for _ in extra))
-            trial, iterations = enforce_passivity(trial, *fit_rows, entries, grid, dof_scale)
-            model = drop_unused(trial, len(model.poles), dof_scale)
-            # the repaired model's own dips between the grid's points (Hamiltonian test) join
-            # the grid, and the repair goes on from there
-            for _ in range(HAMILTONIAN_ROUNDS):
-                found = violation_points(model, dof_scale, span)
-                grid = np.union1d(grid, found)
-                if not len(found) or passivity_margin(model, found, dof_scale)[0] >= 0:
-                    break
-                model, more = enforce_passivity(model, *fit_rows, entries, grid, dof_scale)
-                iterations += more
-            else:      # the last round changed the model: its own points for the margin
-                grid = np.union1d(grid, violation_points(model, dof_scale, span))
-        margin, _ = passivity_margin(model, grid, dof_scale)
-        change = float((np.sqrt(np.mean(np.abs(model.frequency_response(s)[:, iu, ju] - before)
-                                        ** 2, axis=0)) * weights).max())
-        return model, float(margin_raw), float(margin), iterations, change
-
+    # 4. passivity (the repair poles carry the tail target instead when tail_weight > 0)
+    repair_poles = -omega[-1] * np.asarray(spec.passivity_poles, float) \
+        if spec.tail_weight == 0 else np.zeros(0)
     if metric is not None:
         log.debug("response refit: motion error %.4f (before passivity)", motion_error(model))
-    model, margin_raw, margin, iterations, change = make_passive(model)
+    model, margin_raw, margin, iterations, change = make_passive(
+        model, rows=(s_fit, w_fit) if objective is None else (s, objective), omega=omega,
+        weights=weights, entries=entries, grid=omega_dense, dof_scale=dof_scale,
+        repair_poles=repair_poles)
     # a small residual violation left by the enforcement (its target is a 1e-7 margin) is closed
     # by a constant damping D = |margin| x the DOF scales (S (K + D) S = S K S + |margin| I)
     d_floor = np.zeros(n)

@@ -229,7 +229,7 @@ cores of a reduced fit are far from balanced (nearby poles carry large, partly c
 residues), so a ridge in the parameters is not a small regularisation: at 1e-4 it doubled the
 least change the single barge of ``cases/catamaran_tow.toml`` needed (band error after the
 repair 6.9 % instead of 2.5 %). Directions the band does not see are bounded instead by the
-out-of-band rows of the objective (:data:`simcat.radiation.fit.OUT_OF_BAND_WEIGHT`)."""
+out-of-band rows of the objective (:data:`simcat.radiation.passive.OUT_OF_BAND_WEIGHT`)."""
 
 
 def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndarray,
