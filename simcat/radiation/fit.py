@@ -492,7 +492,7 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         log.info("radiation reduction: goal %.3g not met; %d modes, error %.3g (best %.3g)",
                  goal, r, err, best_err)
 
-    # 4. passivity (the repair poles carry the tail target instead when tail_weight > 0)
+    # 4. passivity (with tail_weight > 0 the same poles are in the model already: the tail)
     repair_poles = -omega[-1] * np.asarray(spec.passivity_poles, float) \
         if spec.tail_weight == 0 else np.zeros(0)
     if metric is not None:
