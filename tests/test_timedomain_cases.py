@@ -50,12 +50,10 @@ def _rows(table: str) -> list[tuple[str, bool]]:
 # between BEM frequencies the FD side interpolates A, B linearly and the time domain follows the
 # fitted K(i omega), and at an unresolved peak the two differ. With them, (b) and (c) pass on all
 # three (closest: the beams' axial force realisation 1.66 % of 2 %), and the beams' checks pass
-# whole. The free barges' regular lines do not always: with the passivity repair made the least
-# change (2026-12-14, docs/radiation.md) all 122 lines passed on two BEM databases (one where
-# five lines had been at 1.08-1.56 % before; closest now 0.63 % and 0.67 %), and one line was
-# off on a third (barge1 heave amplitude at 12.57 s, 1.44 % of 1 %): the BEM's run-to-run noise
-# (~1e-6) still moves the response-weighted fit (docs/radiation.md, "Sensitivity"). So the free
-# barges' regular lines are not asserted here.
+# whole. The free barges' regular lines: with the passivity repair made the least change
+# (2026-12-14, docs/radiation.md) and motion_accuracy 0.01, all 122 lines passed on two BEM
+# databases of three and one line was at 1.44 % (1 %) on the third; with the case's 0.007 all
+# 122 passed on all three (closest 0.48-0.51 %), so their whole check is asserted as well.
 @pytest.mark.slow
 @CASES_CHECKED
 def test_variance_and_realisation_pass_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
@@ -69,11 +67,8 @@ def test_variance_and_realisation_pass_on_shipped_cases(name, overrides, tmp_pat
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "overrides"), [
-    ("twin_barges_beams_timedomain", {}),
-    ("twin_barges_beams_timedomain", RIGID),
-], ids=["beams_hinged", "beams_rigid"])
-def test_check_passes_on_the_beam_cases(name, overrides, tmp_path_factory) -> None:
+@CASES_CHECKED
+def test_check_passes_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
     """The whole check: (a) regular amplitude 1 % and phase 2 deg as well."""
     passed, table = _checked(name, overrides, tmp_path_factory)
     rows = _rows(table)
