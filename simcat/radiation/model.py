@@ -235,7 +235,7 @@ out-of-band rows of the objective (:data:`simcat.radiation.passive.OUT_OF_BAND_W
 def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndarray,
                       entries: tuple[np.ndarray, np.ndarray], omega_dense: np.ndarray,
                       dof_scale: np.ndarray, *, margin: float = 1e-7, iterations: int = 60,
-                      ridge: float | None = None) -> tuple[PoleResidueKernel, int]:
+                      ) -> tuple[PoleResidueKernel, int]:
     """Perturb the cores as little as possible (weighted change of K^ over the band ``s``) so
     that S B^(omega) S >= ``margin`` on ``omega_dense`` and at the asymptote, keeping K^(0) = 0.
     The margin must stay tiny: B^ of a physical kernel itself tends to 0 as omega -> 0 and
@@ -243,8 +243,8 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
 
     Each iteration linearises the smallest eigenvalues at the worst violating frequencies and
     solves the least-distance problem by non-negative least squares (Lawson & Hanson).
-    ``ridge`` (default :data:`REPAIR_RIDGE`) x the largest singular value of the weighted
-    design bounds the change in directions no row of ``weights`` sees.
+    A ridge of :data:`REPAIR_RIDGE` x the largest singular value of the weighted design bounds
+    the change in directions no row of ``weights`` sees.
     Returns the new kernel and the number of iterations used (0 if it was already passive).
     """
     poles, bases = kernel.poles, kernel.bases
@@ -253,8 +253,8 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     null = scipy.linalg.null_space(dc, rcond=1e-10)
     g = _stack(design, weights) @ null
     # a small ridge keeps the change bounded in directions the rows hardly see
-    ridge = REPAIR_RIDGE if ridge is None else ridge
-    rg = np.linalg.qr(np.vstack([g, ridge * np.linalg.norm(g, 2) * np.eye(g.shape[1])]), mode="r")
+    rg = np.linalg.qr(np.vstack([g, REPAIR_RIDGE * np.linalg.norm(g, 2) * np.eye(g.shape[1])]),
+                      mode="r")
     rg_inv = scipy.linalg.solve_triangular(rg, np.eye(rg.shape[0]))
     theta0 = _params_of(kernel)
     x = np.zeros(null.shape[1])          # total deviation from the raw fit, in null-space coords
