@@ -1,6 +1,6 @@
 """Run as ``python -m simcat``."""
 import sys
 
-from .cli import main
+from .app.cli import main
 
 sys.exit(main())

@@ -1,12 +1,13 @@
-"""Case files: the TOML description of a whole analysis.
+"""The typed case: what every stage reads of the bodies, the sea and the BEM set-up.
 
-Depends on: :mod:`simcat.casefile`, :mod:`simcat.errors`, :mod:`simcat.conventions`.
+Depends on: :mod:`simcat.casefile`, :mod:`simcat.errors`, :mod:`simcat.conventions`,
+:mod:`simcat.extends`.
 
-The loader reads the tables of the foundation itself (``[environment]``, ``[[bodies]]``,
-``[[groups]]``, ``[[configurations]]``, ``[mesh]``, ``[hydrodynamics]``) and hands every
-other top-level table to the stage that owns it (:data:`STAGE_TABLES`): each stage validates
-its own table and returns a frozen object kept in :attr:`Case.stages`. A top-level key that no
-stage owns is an error.
+:func:`read_foundation` reads the foundation tables (``[environment]``, ``[[bodies]]``,
+``[[groups]]``, ``[[configurations]]``, ``[mesh]``, ``[hydrodynamics]``) into a :class:`Case`.
+Every other top-level table belongs to a stage, which validates it with its own parser; the
+application (:mod:`simcat.app.loader`) reads the file, calls the parsers it registers and keeps
+their frozen specs in :attr:`Case.stages`.
 
 A case may start from another with ``extends = "other.toml"``: see :mod:`simcat.extends`.
 
@@ -22,9 +23,7 @@ are defined, defaults to the centre of gravity.
 from __future__ import annotations
 
 import copy
-import importlib
-import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,22 +35,6 @@ from .conventions import GRAVITY, RHO_SEAWATER
 from .errors import CaseError
 from .extends import record_text, resolve_extends_with_texts
 from .extends import resolve_extends as resolve_extends  # public here: simcat.case.resolve_extends
-
-STAGE_TABLES: dict[str, str] = {
-    "connectors": "simcat.connectors.case:parse_connectors",
-    "frequency_domain": "simcat.freqdomain.case:parse_frequency_domain",
-    "variants": "simcat.freqdomain.case:parse_variants",
-    "radiation": "simcat.radiation.case:parse_radiation",
-    "simulations": "simcat.timedomain.case:parse_simulations",
-    "check": "simcat.timedomain.case:parse_check",
-    "nonlinear_forces": "simcat.timedomain.nonlinear:parse_nonlinear_forces",
-}
-"""Top-level table name -> ``"module:function"`` of the stage that parses it.
-
-The function is called as ``parse(table: Table, case: Case) -> object`` where ``table`` is the
-raw TOML value wrapped in a :class:`Table` (or a list of :class:`Table` for arrays of tables)
-and ``case`` is the case with its foundation tables read; it must validate every key.
-"""
 
 FOUNDATION_TABLES = ("name", "description", "environment", "bodies", "groups", "configurations",
                      "mesh", "hydrodynamics")
@@ -236,7 +219,7 @@ class Case:
         The parsed TOML with ``extends`` resolved, for stages that derive variants of their
         tables.
     stages : Mapping
-        Parsed stage tables, by table name (see :data:`STAGE_TABLES`).
+        Parsed stage tables, by table name (see :data:`simcat.app.loader.STAGE_TABLES`).
     """
 
     path: Path
@@ -277,40 +260,12 @@ class Case:
 
 
 # -- reading ----------------------------------------------------------------------------------
-def load_case(path: str | Path) -> Case:
-    """Read and validate a case file.
-
-    Parameters
-    ----------
-    path : str or Path
-        The TOML case file.
-
-    Returns
-    -------
-    Case
-
-    Raises
-    ------
-    CaseError
-        Naming the file, the key and the value of the first bad entry.
-    """
-    path = Path(path)
-    file = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseError(file, "", f"cannot be read: {exc.strerror}") from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(file, "", f"is not valid TOML: {exc}") from None
-    return case_from_dict(raw, path=path, text=text)
-
-
-def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Case:
-    """Build a :class:`Case` from an already parsed TOML mapping (see :func:`load_case`).
+def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tuple[Case, Table]:
+    """The :class:`Case` of a parsed TOML mapping's foundation tables (no stage tables yet).
 
     ``extends`` is resolved relative to ``path.parent``; ``text`` is the file's own text.
+    Returns the case (``stages`` empty, ``raw`` the resolved mapping) and the top-level
+    :class:`Table`, on which the caller reads the stage tables and calls ``finish()``.
     """
     file = str(path)
     if "extends" in raw:
@@ -348,35 +303,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Cas
             raise CaseError(file, f"bodies[{names.index(b.name)}].hull.draft",
                             f"must be less than the water depth {environment.water_depth} m",
                             b.hull.draft)
-
-    stages: dict[str, Any] = {}
-    for key in raw:
-        if key in FOUNDATION_TABLES:
-            continue
-        if key not in STAGE_TABLES:
-            raise CaseError(file, key, "is not a known table; known: "
-                            + ", ".join(sorted((*FOUNDATION_TABLES, *STAGE_TABLES))))
-        top.raw(key)
-        stages[key] = _stage_parser(key)(_wrap(raw[key], file, key), case)
-    top.finish()
-    return _replace(case, stages=stages)
-
-
-def _stage_parser(key: str) -> Callable[[Any, Case], Any]:
-    module, func = STAGE_TABLES[key].split(":")
-    return getattr(importlib.import_module(module), func)
-
-
-def _wrap(value: Any, file: str, key: str) -> Any:
-    if isinstance(value, list):
-        return [Table(v, file=file, key=f"{key}[{i}]") for i, v in enumerate(value)]
-    return Table(value, file=file, key=key)
-
-
-def _replace(case: Case, **changes: Any) -> Case:
-    import dataclasses
-
-    return dataclasses.replace(case, **changes)
+    return case, top
 
 
 def _check_unique(names: list[str], file: str, key: str) -> None:

@@ -4,7 +4,7 @@ Depends on: :mod:`simcat.errors`.
 
 A case file may start from another: a top-level ``extends = "other.toml"`` (relative to the
 extending file's folder; the parent may extend another in turn, a cycle is an error). It is
-resolved when the case is read (:func:`resolve_extends`, called by :func:`simcat.case.case_from_dict`):
+resolved when the case is read (:func:`resolve_extends`, called by :func:`simcat.case.read_foundation`):
 
 - a top-level table the child gives (``[mesh]``, ``[check]``, ...) replaces the parent's whole;
 - an array of tables the child gives (``[[connectors]]``, ``[[simulations]]``,

@@ -34,7 +34,8 @@ def shipped_case(name: str, overrides: dict | None = None, **tables: dict):
     """
     import tomllib
 
-    from simcat.case import case_from_dict, resolve_extends, with_overrides
+    from simcat.app.loader import case_from_dict
+    from simcat.case import resolve_extends, with_overrides
 
     path = CASES / f"{name}.toml"
     raw = resolve_extends(tomllib.loads(path.read_text()), CASES, file=str(path))

@@ -9,9 +9,10 @@ import h5py
 import pytest
 from conftest import CASES
 
-from simcat.case import case_from_dict, load_case, resolve_extends
+from simcat.app.loader import case_from_dict, load_case
+from simcat.app.results import update
+from simcat.case import resolve_extends
 from simcat.errors import CaseError
-from simcat.results import update
 
 BASE = '''name = "base_case"
 description = "one box, one mooring"

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from simcat.case import load_case, with_overrides
+from simcat.app.loader import load_case
+from simcat.case import with_overrides
 from simcat.errors import CaseError
 
 GOOD = """

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 from connectors_fixtures import two_body_db
 
-from simcat.case import case_from_dict, load_case, with_overrides
+from simcat.app.loader import case_from_dict, load_case
+from simcat.app.results import update
+from simcat.case import with_overrides
 from simcat.connectors import (
     Superelement,
     build_connectors,
@@ -22,7 +24,6 @@ from simcat.connectors import (
 )
 from simcat.conventions import dof_names, point_transform
 from simcat.errors import CaseError
-from simcat.results import update
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
@@ -301,9 +302,9 @@ def test_newman_hinge_entry_of_the_docs_through_the_run_stage(tmp_path):
     connectors stage on a stored (hand-made, BEM-free) database."""
     import tomllib
 
-    from simcat.connectors.commands import stage
+    from simcat.app.pipeline import Pipeline
+    from simcat.hydro.bem import bem_input_hash
     from simcat.hydro.bodies import body_matrices, configuration_bodies
-    from simcat.hydro.commands import bem_input_hash
     from simcat.hydro.database import HydroDB, write_hydrodb
 
     path = CASES / "newman_hinged_barges.toml"
@@ -321,7 +322,7 @@ def test_newman_hinge_entry_of_the_docs_through_the_run_stage(tmp_path):
     results = tmp_path / "results.h5"
     with update(results) as f:
         write_hydrodb(f, db, key=bem_input_hash(case))
-    stage(case, results, SimpleNamespace(quiet=True))
+    Pipeline(case, results).connectors()
     with h5py.File(results, "r") as f:
         K = f["connectors/stiffness"][()]
         assert f["connectors/hinge"].attrs["kind"] == "hinge"

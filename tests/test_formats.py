@@ -8,7 +8,7 @@ import h5py
 import numpy as np
 import pytest
 
-from simcat.cli import main
+from simcat.app.cli import main
 from simcat.errors import CaseError
 from simcat.hydro.database import BodyInfo, HydroDB, read_hydrodb
 from simcat.hydro.formats import guess_format, read_database, read_imported
@@ -361,7 +361,7 @@ source = "db.nc"
 
 
 def test_case_source_supplies_mass_properties(synthetic, tmp_path):
-    from simcat.case import load_case
+    from simcat.app.loader import load_case
 
     db, _ = synthetic
     write_capytaine(db, tmp_path / "db.nc")
@@ -389,8 +389,9 @@ def test_case_source_supplies_mass_properties(synthetic, tmp_path):
 
 
 def test_export_bemio_carries_the_radiation_irf(synthetic, tmp_path):
+    from simcat.app.results import update
+    from simcat.h5io import write_dataset
     from simcat.hydro.database import write_hydrodb
-    from simcat.results import update, write_dataset
 
     db, _ = synthetic
     res = tmp_path / "case" / "results.h5"

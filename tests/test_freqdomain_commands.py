@@ -6,10 +6,10 @@ import h5py
 import numpy as np
 import pytest
 
-from simcat.case import case_from_dict
+from simcat.app.loader import case_from_dict
+from simcat.app.pipeline import Pipeline
 from simcat.errors import CaseError
 from simcat.freqdomain import extra_damping, solve_rao
-from simcat.freqdomain.commands import solve_case_raos
 from simcat.freqdomain.figures import hull_motion, write_figures
 from simcat.freqdomain.io import read_rao
 
@@ -38,12 +38,6 @@ def databases(twin_barge_db, single_barge_db, catamaran_barge_db):
     return {"twin": twin_barge_db, "single": single_barge_db, "catamaran": catamaran_barge_db}
 
 
-def _provider(dbs):
-    def provide(case, path, configuration):
-        return dbs[configuration or case.configurations[0].name]
-    return provide
-
-
 def test_stage_writes_configurations_and_variants(tmp_path, databases):
     from conftest import COARSE_TWIN, shipped_case
 
@@ -51,7 +45,7 @@ def test_stage_writes_configurations_and_variants(tmp_path, databases):
     variants = [{"name": "damped", "set": {"bodies[0].extra_damping.fraction_of_critical": damped}}]
     case = shipped_case("catamaran_tow", variants=variants, **COARSE_TWIN)
     path = tmp_path / "results.h5"
-    run = solve_case_raos(case, path, hydrodb=_provider(databases))
+    run = Pipeline(case, path, databases=databases).raos()
     twin = databases["twin"]
     with h5py.File(path, "r") as f:
         main = read_rao(f)
@@ -125,22 +119,16 @@ def test_frequency_domain_table_is_validated(tmp_path):
         case_from_dict(_raw(frequency_domain={"colour": "red"}), path=tmp_path / "x.toml")
 
 
-def test_variants_with_connectors_share_the_database(tmp_path, databases):
+def test_variants_with_connectors_share_the_database(tmp_path, databases, monkeypatch):
     from conftest import CASES
 
-    from simcat.case import load_case
+    from simcat.app.loader import load_case
     from simcat.connectors import build_connectors
 
     case = load_case(CASES / "twin_barges_beams.toml")
-    calls = []
-
-    def provide(c, path, configuration):
-        calls.append(configuration)
-        return databases["twin"]
-
     path = tmp_path / "results.h5"
-    run = solve_case_raos(case, path, hydrodb=provide)
-    assert calls == [None]                                  # the BEM database fetched once
+    monkeypatch.setattr("simcat.app.pipeline.solve_case", lambda *a, **k: pytest.fail("BEM run"))
+    run = Pipeline(case, path, databases={"main": databases["twin"]}).raos()   # one database
     twin = databases["twin"]
     with h5py.File(path, "r") as f:
         assert set(f["variants"]) == {"rigid", "hinged_EI_1e18", "hinged_EI_1e16"}
@@ -166,7 +154,7 @@ def test_cli_rao_runs_a_case_file(tmp_path):
 
     from conftest import CASES
 
-    from simcat.cli import main
+    from simcat.app.cli import main
 
     text = (CASES / "twin_barges_beams.toml").read_text()
     text = re.sub(r"panel_size = [0-9.]+", "panel_size = 9.0", text, count=1)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simcat.case import case_from_dict, load_case
+from simcat.app.loader import case_from_dict, load_case
 from simcat.connectors import build_connectors
 from simcat.freqdomain import extra_damping, move_motion, solve_rao
 

@@ -19,7 +19,7 @@ import xarray as xr
 from capytaine.post_pro.rao import rao as cpt_rao
 from freqdomain_fixtures import RHO, G, dataset_to_hydrodb, rigid_mass_matrix
 
-from simcat.case import case_from_dict
+from simcat.app.loader import case_from_dict
 from simcat.connectors import build_connectors
 from simcat.conventions import CAPYTAINE_DOFS, point_transform
 from simcat.freqdomain import move_motion, solve_rao

@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 from freqdomain_fixtures import box_body, dataset_to_hydrodb, solve_dataset
 
-from simcat.case import case_from_dict
+from simcat.app.loader import case_from_dict
 from simcat.conventions import wavenumber
 from simcat.errors import CaseError
 from simcat.freqdomain import extra_damping, move_motion, solve_rao

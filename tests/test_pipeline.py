@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 from conftest import COARSE_TWIN, shipped_case
 
-import simcat.hydro.commands as commands
-from simcat.cli import main
+import simcat.app.pipeline as pipeline
+from simcat.app.cli import main
+from simcat.app.pipeline import Pipeline
+from simcat.app.results import update
 from simcat.hydro.database import read_hydrodb
-from simcat.results import update
 
 TINY = {**COARSE_TWIN, "hydrodynamics": {"omega": [0.5, 0.9], "headings": [180.0]}}
 
@@ -21,34 +22,34 @@ def test_rerun_reuses_database_and_changed_case_recomputes(tmp_path, monkeypatch
     path = tmp_path / "results.h5"
     case = shipped_case("catamaran_tow", **TINY)
     calls = []
-    real = commands.solve_case
+    real = pipeline.solve_case
 
     def counting(*args, **kwargs):
         calls.append(args[1] if len(args) > 1 else None)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(commands, "solve_case", counting)
-    first = commands.ensure_hydrodb(case, path, "single")
-    again = commands.ensure_hydrodb(case, path, "single")
+    monkeypatch.setattr(pipeline, "solve_case", counting)
+    first = Pipeline(case, path).database("single")
+    again = Pipeline(case, path).database("single")
     assert len(calls) == 1
     np.testing.assert_array_equal(first.added_mass, again.added_mass)
     # mass properties are not BEM inputs: no new BEM run, but the stored matrices follow
     heavier = shipped_case("catamaran_tow", {"bodies[0].radii_of_gyration": [10.0, 22.9, 23.8]}, **TINY)
-    db = commands.ensure_hydrodb(heavier, path, "single")
+    db = Pipeline(heavier, path).database("single")
     assert len(calls) == 1
     assert db.mass_matrix[3, 3] == pytest.approx(db.bodies[0].mass * 10.0**2)
     assert read_hydrodb(path, group="configurations/single").mass_matrix[3, 3] == pytest.approx(db.mass_matrix[3, 3])
     # a new frequency is a BEM input: solved again
     changed = shipped_case("catamaran_tow", **{**TINY, "hydrodynamics": {"omega": [0.5, 1.0], "headings": [180.0]}})
-    commands.ensure_hydrodb(changed, path, "single")
+    Pipeline(changed, path).database("single")
     assert len(calls) == 2
 
 
 def test_results_file_layout_and_units(tmp_path):
     path = tmp_path / "results.h5"
     case = shipped_case("catamaran_tow", **TINY)
-    commands.ensure_hydrodb(case, path, "twin")
-    commands.ensure_hydrodb(case, path, "single")
+    Pipeline(case, path).database("twin")
+    Pipeline(case, path).database("single")
     with h5py.File(path, "r") as f:
         assert f.attrs["time_convention"] == "x(t) = Re{X exp(-i omega t)}"
         assert "case_toml" in f.attrs and "simcat_version" in f.attrs
@@ -73,7 +74,7 @@ def test_interrupted_write_leaves_previous_file_intact(tmp_path):
         raise RuntimeError("crash in the middle of a stage")
     with h5py.File(path, "r") as f:
         assert list(f) == ["x"]
-    assert list(tmp_path.iterdir()) == [path]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.h5", "results.h5.lock"]   # no .tmp
 
 
 def test_cli_bem_and_info(tmp_path, capsys):
@@ -102,7 +103,7 @@ def test_case_with_imported_database_runs_without_bem(tmp_path, monkeypatch, twi
     """[hydrodynamics] source = a BEMIO file: the stage reads it, no BEM is run."""
     import tomllib
 
-    from simcat.case import case_from_dict
+    from simcat.app.loader import case_from_dict
     from simcat.hydro.io_bemio import write_bemio
 
     source = write_bemio(twin_barge_db, tmp_path / "twin.h5")
@@ -110,8 +111,8 @@ def test_case_with_imported_database_runs_without_bem(tmp_path, monkeypatch, twi
     raw["hydrodynamics"] = {"source": str(source), "source_format": "bemio"}
     raw["configurations"] = raw["configurations"][:1]
     case = case_from_dict(raw, path=tmp_path / "imported.toml")
-    monkeypatch.setattr(commands, "solve_case", lambda *a, **k: pytest.fail("BEM run"))
-    db = commands.ensure_hydrodb(case, tmp_path / "results.h5")
+    monkeypatch.setattr(pipeline, "solve_case", lambda *a, **k: pytest.fail("BEM run"))
+    db = Pipeline(case, tmp_path / "results.h5").database()
     np.testing.assert_allclose(db.added_mass, twin_barge_db.added_mass, rtol=1e-12)
     np.testing.assert_allclose(db.excitation_force, twin_barge_db.excitation_force, rtol=1e-12)
     np.testing.assert_allclose(read_hydrodb(tmp_path / "results.h5").radiation_damping,

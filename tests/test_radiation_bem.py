@@ -97,9 +97,9 @@ def test_fit_stage_writes_results_and_figures(tmp_path, monkeypatch):
     import h5py
     from conftest import shipped_case
 
-    from simcat.cli import build_parser
+    from simcat.app.cli import build_parser, fit_and_report
+    from simcat.app.pipeline import Pipeline
     from simcat.hydro import write_hydrodb
-    from simcat.radiation.commands import stage
 
     case = shipped_case("catamaran_tow", radiation={"accuracy": 0.05})
     assert "radiation" in case.stages
@@ -107,10 +107,9 @@ def test_fit_stage_writes_results_and_figures(tmp_path, monkeypatch):
     db = read_hydrodb(DATA, group="single")
     with h5py.File(path, "w") as f:
         write_hydrodb(f, db)
-    # the stage gets its database from ensure_hydrodb, which would solve the BEM for this
-    # case; the stored database stands in for it
-    monkeypatch.setattr("simcat.radiation.commands._hydrodb", lambda case, results_path: db)
-    stage(case, path, None)
+    # the pipeline would solve the BEM for this case; the stored database stands in for it
+    monkeypatch.setattr("simcat.app.pipeline.solve_case", lambda *a, **k: pytest.fail("BEM run"))
+    fit_and_report(Pipeline(case, path, databases={"twin": db}), plots=True)
     with h5py.File(path, "r") as f:
         g = f["radiation"]
         for name in ("A", "B", "C", "D", "irf_time", "irf"):
@@ -131,7 +130,7 @@ def test_fit_stage_leaves_out_a_dof_without_radiation(tmp_path, monkeypatch):
     import h5py
     from conftest import shipped_case
 
-    from simcat.radiation.commands import run_fit
+    from simcat.app.pipeline import Pipeline
 
     db = read_hydrodb(DATA, group="single")
     rng = np.random.default_rng(0)
@@ -144,9 +143,13 @@ def test_fit_stage_leaves_out_a_dof_without_radiation(tmp_path, monkeypatch):
     a_inf[5, :] = a_inf[:, 5] = 0.0
     a_inf[5, 5] = 1e9
     db = db.replace(radiation_damping=b, added_mass=a, added_mass_inf=a_inf)
-    monkeypatch.setattr("simcat.radiation.commands._hydrodb", lambda case, results_path: db)
     path = tmp_path / "results.h5"
-    fit = run_fit(shipped_case("catamaran_tow", radiation={"accuracy": 0.05}), path, plots=False)
+    pipeline = Pipeline(shipped_case("catamaran_tow", radiation={"accuracy": 0.05}), path,
+                        databases={"twin": db})
+    embedded = pipeline.radiation()
+    fit = pipeline.fresh_fits["twin"]
+    assert embedded.dof_names == db.dof_names and embedded.fit is fit
+    assert not np.any(embedded.B[:, 5]) and not np.any(embedded.C[5])
     assert fit.dof_names == db.dof_names[:5]
     assert fit.report.passivity_margin >= 0
     # a real fit of the other five (14 % on this coarse fixture at accuracy 0.05): with the

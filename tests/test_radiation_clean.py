@@ -118,7 +118,7 @@ def test_state_space_equals_convolution_with_its_own_kernel(single_fit):
 
 @pytest.mark.slow
 def test_shipped_twin_barges_fit():
-    from simcat.case import load_case
+    from simcat.app.loader import load_case
     from simcat.hydro.bem import solve_case
     db = solve_case(load_case(ROOT / "cases" / "catamaran_tow.toml"), "twin")
     fit = fit_radiation(db)
@@ -134,7 +134,7 @@ def test_shipped_twin_barges_fit():
 
 @pytest.mark.slow
 def test_shipped_single_barge_fit():
-    from simcat.case import load_case
+    from simcat.app.loader import load_case
     from simcat.hydro.bem import solve_case
     db = solve_case(load_case(ROOT / "cases" / "catamaran_tow.toml"), "single")
     fit = fit_radiation(db)

@@ -11,8 +11,9 @@ import pytest
 from conftest import CASES, shipped_case
 from timedomain_synthetic import synthetic_system
 
-from simcat.case import case_from_dict, load_case, resolve_extends
-from simcat.cli import main
+from simcat.app.cli import main
+from simcat.app.loader import case_from_dict, load_case
+from simcat.case import resolve_extends
 from simcat.errors import CaseError
 
 
@@ -121,11 +122,15 @@ def test_nonlinear_forces_table() -> None:
 
 @pytest.fixture
 def fake_system(monkeypatch: pytest.MonkeyPatch):
-    """``build_system`` replaced by the synthetic two-body system (no BEM, no fit)."""
-    import simcat.timedomain.system as system_module
+    """The pipeline's coupled system replaced by the synthetic two-body system (no BEM, no
+    fit); a simulation's key is then its own spec only."""
+    from simcat.app import store
+    from simcat.app.pipeline import Pipeline
 
     system = synthetic_system(headings_deg=(90.0,))
-    monkeypatch.setattr(system_module, "build_system", lambda case, path, **kw: system)
+    monkeypatch.setattr(Pipeline, "system", lambda self, configuration=None: system)
+    monkeypatch.setattr(Pipeline, "simulation_key",
+                        lambda self, spec: store.artefact_key("synthetic", spec=spec))
     return system
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from conftest import COARSE_TWIN, shipped_case
 
-from simcat.timedomain.commands import check_case
+from simcat.app.pipeline import Pipeline
 
 RIGID = {f"connectors[{i}].joints[0].rotational_stiffness": [1.0e12, "rigid", "rigid"]
          for i in (0, 1)}
@@ -31,7 +31,7 @@ def _checked(name, overrides, tmp_path_factory):
     key = (name, tuple(sorted(overrides)))
     if key not in _TABLES:
         path = tmp_path_factory.mktemp(name) / "results.h5"
-        _TABLES[key] = check_case(shipped_case(name, overrides), path)
+        _TABLES[key] = Pipeline(shipped_case(name, overrides), path).check()
     return _TABLES[key]
 
 
@@ -81,7 +81,7 @@ def test_coarse_check_integrators_are_exact(tmp_path) -> None:
     """Coarse twin barges (6 m panels, 12 frequencies): whatever the fit's accuracy, the
     time-domain steady state equals the fitted model's own frequency response."""
     case = shipped_case("catamaran_tow_timedomain", **COARSE_TWIN)
-    _, table = check_case(case, tmp_path / "results.h5", quick=True)
+    _, table = Pipeline(case, tmp_path / "results.h5").check(quick=True)
     lines = [ln for ln in table.splitlines() if "fitted model" in ln]
     assert len(lines) == 2 * len(case.stages["check"].periods)
     errors = np.array([float(ln.split()[-3]) for ln in lines])

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from timedomain_synthetic import synthetic_system
 
+from simcat.app.simulations import run_simulation
 from simcat.post.check import irregular_checks, regular_checks, significant
 from simcat.timedomain.case import CheckSpec, SeaSpec, SimulationSpec
-from simcat.timedomain.run import run_simulation
 from simcat.waves import regular_wave
 
 

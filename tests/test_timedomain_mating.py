@@ -250,8 +250,7 @@ def test_case_runs_coarse_with_a_passive_memory(tmp_path) -> None:
     the fitted memory with its D is passive, and the stored element forces obey the laws."""
     import h5py
 
-    from simcat.timedomain.commands import simulate_case
-    from simcat.timedomain.system import build_system
+    from simcat.app.pipeline import Pipeline
 
     overrides = {"simulations[0].duration": 120.0, "simulations[1].duration": 120.0,
                  "simulations[0].ramp": 20.0, "simulations[1].ramp": 20.0}
@@ -259,8 +258,9 @@ def test_case_runs_coarse_with_a_passive_memory(tmp_path) -> None:
         "omega": {"start": 0.2, "stop": 1.4, "num": 10}, "headings": [180.0, 135.0, 90.0],
         "infinite_frequency": True}, mesh={"panel_size": 8.0, "symmetry": True})
     path = tmp_path / "results.h5"
-    assert simulate_case(case, path, quiet=True) == ["regular_beam_8s", "jonswap_quartering"]
-    system = build_system(case, path)
+    pipeline = Pipeline(case, path)
+    assert [o.name for o in pipeline.simulate()] == ["regular_beam_8s", "jonswap_quartering"]
+    system = Pipeline(case, path).system()          # from the stored database and fit
     model = system.model
     w = np.linspace(0.01, 14.0, 1500)
     k_hat = model.kernel_transfer(w)

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from simcat.case import case_from_dict, load_case, with_overrides
+from simcat.app.loader import case_from_dict, load_case
+from simcat.case import with_overrides
 from simcat.hydro.bem import solve_case
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from simcat.case import case_from_dict  # noqa: E402
+from simcat.app.loader import case_from_dict  # noqa: E402
 from simcat.hydro.bem import build_bem_model, solve_case  # noqa: E402
 from simcat.hydro.bodies import configuration_bodies  # noqa: E402
 

@@ -24,7 +24,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from simcat.case import case_from_dict, load_case, with_overrides  # noqa: E402
+from simcat.app.loader import case_from_dict, load_case  # noqa: E402
+from simcat.case import with_overrides  # noqa: E402
 from simcat.connectors import build_connectors  # noqa: E402
 from simcat.connectors.case import ConnectorSpec  # noqa: E402
 from simcat.conventions import dof_names, point_transform  # noqa: E402

@@ -32,10 +32,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from simcat.case import case_from_dict, with_overrides  # noqa: E402
+from simcat.app.loader import case_from_dict  # noqa: E402
+from simcat.app.pipeline import Pipeline  # noqa: E402
+from simcat.app.simulations import run_simulation  # noqa: E402
+from simcat.case import with_overrides  # noqa: E402
 from simcat.timedomain.nonlinear import build_elements  # noqa: E402
-from simcat.timedomain.run import run_simulation  # noqa: E402
-from simcat.timedomain.system import build_system  # noqa: E402
 
 QUICK = {"mesh": {"panel_size": 6.0, "symmetry": True},
          "hydrodynamics": {"omega": {"start": 0.2, "stop": 1.4, "num": 10},
@@ -111,7 +112,7 @@ def main() -> int:
     out = Path(args.out) if args.out else results.parent / "mating"
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    system = build_system(case, results)
+    system = Pipeline(case, results).system()
     elements = build_elements(case.stages["nonlinear_forces"], system.db)
     names = []
     for spec in case.stages["simulations"]:

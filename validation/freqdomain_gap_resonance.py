@@ -24,10 +24,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from simcat.case import load_case  # noqa: E402
+from simcat.app.loader import load_case  # noqa: E402
+from simcat.app.pipeline import Pipeline  # noqa: E402
 from simcat.freqdomain.figures import write_gap_resonance  # noqa: E402
 from simcat.freqdomain.gap import gap_geometry, gap_resonance_table, mean_abs_error  # noqa: E402
-from simcat.hydro.commands import ensure_hydrodb  # noqa: E402
 
 
 def main() -> int:
@@ -45,10 +45,11 @@ def main() -> int:
     results = Path(args.results) if args.results else ROOT / "results" / case.name / "results.h5"
     out = Path(args.out) if args.out else results.parent / "gap_resonance"
     main_name = case.configurations[0].name
-    databases = {main_name: ensure_hydrodb(case, results)}
+    pipeline = Pipeline(case, results)
+    databases = {main_name: pipeline.database()}
     for c in case.configurations[1:]:
         if c.name == "single":
-            databases[c.name] = ensure_hydrodb(case, results, configuration=c.name)
+            databases[c.name] = pipeline.database(c.name)
     written = write_gap_resonance(case, databases, out, body=args.body, modes=args.modes)
     print((out / "gap_resonance.md").read_text())
     for term in ("yaw-yaw", "sway-sway"):

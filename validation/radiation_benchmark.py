@@ -62,7 +62,8 @@ def load(args) -> tuple[str, object]:
     if args.db:
         group = getattr(args, "group", None) or "/"
         return f"{args.db}{'' if group == '/' else ':' + group}", read_hydrodb(args.db, group=group)
-    from simcat.case import case_from_dict, load_case, with_overrides
+    from simcat.app.loader import case_from_dict, load_case
+    from simcat.case import with_overrides
     from simcat.hydro.bem import solve_case
     start = time.perf_counter()
     path = ROOT / "cases" / "catamaran_tow.toml"

@@ -24,16 +24,17 @@ import logging
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from simcat.case import load_case  # noqa: E402
+from simcat.app.loader import load_case  # noqa: E402
+from simcat.app.pipeline import Pipeline  # noqa: E402
 from simcat.post.check import length_scale, significant  # noqa: E402
 from simcat.radiation import RadiationSpec  # noqa: E402
-from simcat.timedomain import system as td_system  # noqa: E402
 
 VARIANTS = {
     "peak, accuracy 0.02 (the default)": {"weighting": "peak", "accuracy": 0.02},
@@ -104,7 +105,6 @@ def main() -> int:
     results = Path(args.results) if args.results else Path("/tmp") / f"{case.name}_weighting.h5"
     check = case.stages["check"]
     base = case.stages.get("radiation") or RadiationSpec()
-    fit_model = td_system.fit_radiation_model
     print(f"case {case.name}; results {results}")
     print(f"{'variant':36s} {'states':>6s} {'fit s':>6s} {'entry err':>9s} {'motion RMS':>10s} "
           f"{'motion max':>10s}  w < {BAND} rad/s, all headings: median / share > 1 % / max; "
@@ -112,14 +112,14 @@ def main() -> int:
     system = None
     for label, over in VARIANTS.items():
         spec = dataclasses.replace(base, **over)
-        td_system.fit_radiation_model = (lambda db, *, spec=None, system=None, _s=spec:
-                                         fit_model(db, spec=_s, system=system))
+        pipeline = Pipeline(dataclasses.replace(case, stages={**case.stages, "radiation": spec}), results)
         t0 = time.perf_counter()
-        system = td_system.build_system(case, results)
+        system = pipeline.system()
         elapsed = time.perf_counter() - t0
-        td_system.fit_radiation_model = fit_model
         fit = system.radiation
-        report = getattr(fit, "report", None) or fit.fit.report
+        inner = getattr(fit, "fit", fit)
+        # a fit reused from the results file carries its report as stored attributes
+        report = getattr(inner, "report", None) or SimpleNamespace(**inner.attributes)
         w, err = amplitude_errors(system, check.periods, check.heading)
         med, share, worst = band_errors(system)
         errs = "  ".join(f"T={2 * np.pi / wk:.2f} s: {100 * e:.2f}%" for wk, e in zip(w, err, strict=True))

@@ -27,13 +27,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from simcat.case import case_from_dict, resolve_extends, with_overrides  # noqa: E402
+from simcat.app.loader import case_from_dict  # noqa: E402
+from simcat.app.pipeline import Pipeline  # noqa: E402
+from simcat.case import resolve_extends, with_overrides  # noqa: E402
 from simcat.post.check import significant  # noqa: E402
 from simcat.timedomain.case import SeaSpec  # noqa: E402
 from simcat.timedomain.excitation import excitation_force  # noqa: E402
 from simcat.timedomain.integrate import BLOCK, discretise, simulate_general, simulate_linear  # noqa: E402
 from simcat.timedomain.nonlinear import ElementSpec, build_elements  # noqa: E402
-from simcat.timedomain.system import build_system  # noqa: E402
 
 DURATION, DT = 10800.0, 0.1
 COARSE = {"mesh.panel_size": 6.0, "hydrodynamics.omega": {"start": 0.2, "stop": 1.3, "num": 12}}
@@ -106,7 +107,7 @@ def main(argv=None) -> int:
     case = case_from_dict(raw, path=path)
     out = Path(args.out) if args.out else ROOT / "results" / (case.name + ("_coarse" if args.coarse else ""))
     t0 = time.perf_counter()
-    system = build_system(case, out / "results.h5")
+    system = Pipeline(case, out / "results.h5").system()
     t_build = time.perf_counter() - t0
     model = system.model
     sea = SeaSpec(kind="jonswap", heading=np.pi / 2, hs=2.0, tp=9.0, gamma=3.3, seed=1)

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ..case import Case
 from ..casefile import Table
 from .fem import Element, FrameModel, Joint, Section
 from .superelement import Superelement, read_superelement
@@ -77,13 +78,13 @@ class ConnectorSpec:
     superelement: Superelement | None = None
 
 
-def parse_connectors(tables: Any, case: Any) -> tuple[ConnectorSpec, ...]:
+def parse_connectors(tables: Any, case: Case) -> tuple[ConnectorSpec, ...]:
     """Parse the ``[[connectors]]`` array of tables of a case (registered in ``STAGE_TABLES``).
 
     Parameters
     ----------
     tables : list of Table
-        The entries, as :func:`simcat.case.load_case` hands them over.
+        The entries, as :func:`simcat.app.loader.load_case` hands them over.
     case : Case
         The case with its foundation tables read (body and group names, folder).
 

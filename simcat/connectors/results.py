@@ -1,10 +1,12 @@
 """The connectors' groups of the results file.
 
-Depends on: :mod:`simcat.results`, :mod:`simcat.connectors.assembly`.
+Depends on: :mod:`simcat.h5io`, :mod:`simcat.connectors.assembly`.
 
 Layout (every dataset has a ``units`` attribute)::
 
-    connectors/dof_names, mass (n, n), stiffness (n, n), damping (n, n), force_names, node_names
+    connectors/dof_names, mass (n, n), stiffness (n, n), damping (n, n), force_names, node_names,
+               force_from_motion, force_from_acceleration, force_from_velocity (m, n),
+               node_transform (6k, n)
     connectors/<name>/  attrs kind;  master_nodes, master_coordinates (k, 3), master_bodies,
                         mass (6k, 6k), stiffness (6k, 6k), damping (6k, 6k), attachment (6k, n),
                         slave_nodes, slave_coordinates (s, 3), slave_transform (6s, 6k)
@@ -16,7 +18,7 @@ import h5py
 import numpy as np
 
 from ..errors import ResultsError
-from ..results import read_strings, replace_group, write_dataset
+from ..h5io import read_strings, replace_group, write_dataset
 from .assembly import ConnectorItem, Connectors
 
 _MASS = "kg, kg m, kg m^2 (by DOF pair)"
@@ -33,6 +35,11 @@ def write_connectors(root: h5py.Group, conn: Connectors) -> None:
     write_dataset(g, "damping", conn.damping, _DAMPING)
     write_dataset(g, "force_names", list(conn.force_names) or np.zeros(0, dtype="S1"), "")
     write_dataset(g, "node_names", list(conn.node_names) or np.zeros(0, dtype="S1"), "")
+    write_dataset(g, "force_from_motion", conn.force_from_motion, "N/m, N/rad, ... (force by DOF)")
+    write_dataset(g, "force_from_acceleration", conn.force_from_acceleration,
+                  "N s^2/m, ... (force by DOF acceleration)")
+    write_dataset(g, "force_from_velocity", conn.force_from_velocity, "N s/m, ... (force by DOF velocity)")
+    write_dataset(g, "node_transform", conn.node_transform, "m/m, m/rad, rad/rad (node by DOF)")
     g.attrs["names"] = [it.name for it in conn.items] if conn.items else np.zeros(0, dtype="S1")
     for it in conn.items:
         c = g.create_group(it.name)
@@ -66,3 +73,33 @@ def read_connector_items(root: h5py.Group) -> tuple[ConnectorItem, ...]:
             slave_nodes=tuple(read_strings(c["slave_nodes"])),
             slave_coordinates=c["slave_coordinates"][()], slave_transform=c["slave_transform"][()]))
     return tuple(out)
+
+
+def read_connectors(root: h5py.Group) -> Connectors:
+    """The :class:`Connectors` written by :func:`write_connectors` (a whole record: summed
+    matrices, force and node transforms, every item).
+
+    Raises
+    ------
+    ResultsError
+        The group is missing or incomplete (written by an older simcat), or holds non-finite
+        values.
+    """
+    if "connectors" not in root:
+        raise ResultsError(f"{root.file.filename}: has no 'connectors' group")
+    g = root["connectors"]
+    keys = ("mass", "stiffness", "damping", "force_from_motion", "force_from_acceleration",
+            "force_from_velocity", "node_transform")
+    missing = [k for k in keys if k not in g]
+    if missing:
+        raise ResultsError(f"{root.file.filename}: {g.name} lacks {missing[0]!r}")
+    arrays = {k: g[k][()] for k in keys}
+    for k, v in arrays.items():
+        if not np.all(np.isfinite(v)):
+            raise ResultsError(f"{root.file.filename}: {g.name}/{k} holds non-finite values")
+
+    def names(key: str) -> tuple[str, ...]:
+        return tuple(n for n in read_strings(g[key]) if n)
+
+    return Connectors(dof_names=tuple(read_strings(g["dof_names"])), force_names=names("force_names"),
+                      node_names=names("node_names"), items=read_connector_items(root), **arrays)

@@ -3,7 +3,7 @@ extra linear damping, variants of a case, and the gap-resonance analysis.
 
 Depends on: :mod:`simcat.conventions`, :mod:`simcat.hydro` (the :class:`HydroDB`),
 :mod:`simcat.connectors` (the condensed connector matrices; optional, duck-typed),
-:mod:`simcat.case`, :mod:`simcat.results`.
+:mod:`simcat.case`, :mod:`simcat.h5io`.
 """
 
 from .solve import RAOResult, extra_damping, move_motion, solve_rao

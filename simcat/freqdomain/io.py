@@ -22,7 +22,7 @@ import h5py
 
 from ..conventions import heading_to_deg, heading_to_rad
 from ..errors import ResultsError
-from ..results import read_strings, replace_group, write_dataset
+from ..h5io import read_strings, replace_group, write_dataset
 from .solve import RAOResult
 
 

@@ -14,8 +14,11 @@ symmetric, are unchanged, so the results are the plain path's within round-off.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import logging
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -240,3 +243,39 @@ def _assemble(case: Case, bodies: list[RigidBody], model: BEMModel, results: lis
                    froude_krylov_force=fk, diffraction_force=diffraction, added_mass_inf=A_inf,
                    hydrostatic_stiffness=stiffness, mass_matrix=mass, water_depth=env.water_depth,
                    rho=env.rho, g=env.g)
+
+
+BEM_FORMAT = 1
+"""Bumped whenever the way simcat sets up the BEM changes, to invalidate stored databases."""
+
+
+def bem_input_hash(case: Case, configuration: str | None = None) -> str:
+    """SHA-256 of everything the BEM of a configuration depends on.
+
+    Hull geometry and placement, mesh file contents, each body's reference point, mesh options,
+    frequencies, headings, environment, Capytaine's version; not the mass properties (the body
+    matrices are recomputed from the case, :func:`simcat.hydro.bodies.with_body_matrices`).
+    """
+    import capytaine
+
+    bodies = configuration_bodies(case, configuration)
+    hulls = []
+    for b in bodies:
+        for h in b.hulls:
+            entry = {"kind": h.hull.kind, "length": h.hull.length, "beam": h.hull.beam,
+                     "radius": h.hull.radius, "draft": h.hull.draft, "omit": list(h.hull.omit_faces),
+                     "position": h.position.tolist()}
+            if h.hull.file is not None:
+                entry["file"] = hashlib.sha256(Path(h.hull.file).read_bytes()).hexdigest()
+            hulls.append(entry)
+    key = {
+        "format": BEM_FORMAT, "capytaine": capytaine.__version__,
+        "bodies": [[b.name, b.reference_point.tolist(), [h.name for h in b.hulls]] for b in bodies],
+        "hulls": hulls, "mesh": [case.mesh.panel_size, case.mesh.lid, case.mesh.lid_z, case.mesh.symmetry],
+        "omega": np.asarray(case.hydrodynamics.omega).tolist(),
+        "heading": np.asarray(case.hydrodynamics.heading).tolist(),
+        "inf": case.hydrodynamics.infinite_frequency,
+        "env": [case.environment.water_depth, case.environment.rho, case.environment.g],
+    }
+    text = json.dumps(key, sort_keys=True, default=float)
+    return hashlib.sha256(text.encode()).hexdigest()

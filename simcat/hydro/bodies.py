@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -143,3 +144,13 @@ def body_matrices(bodies: list[RigidBody], *, rho: float, g: float) -> tuple[np.
     mass = block_diag(*[b.mass_matrix for b in bodies])
     stiffness = block_diag(*[b.hydrostatic_stiffness(rho=rho, g=g) for b in bodies])
     return mass, stiffness
+
+
+def with_body_matrices(case: Case, db: Any, configuration: str | None = None) -> Any:
+    """``db`` (a :class:`~simcat.hydro.database.HydroDB`) with the mass, hydrostatic stiffness
+    and body records the case gives now: mass properties are no BEM inputs, so a stored
+    database follows a change of them without a new BEM run."""
+    bodies = configuration_bodies(case, configuration)
+    mass, stiffness = body_matrices(bodies, rho=case.environment.rho, g=case.environment.g)
+    return db.replace(mass_matrix=mass, hydrostatic_stiffness=stiffness,
+                      bodies=tuple(b.info() for b in bodies))

@@ -1,6 +1,6 @@
 """The hydrodynamic database: :class:`HydroDB`, the exchange object of the BEM stage.
 
-Depends on: :mod:`simcat.conventions`, :mod:`simcat.results`.
+Depends on: :mod:`simcat.conventions`, :mod:`simcat.h5io`.
 
 Every later stage (connectors, frequency domain, radiation, time domain) reads the body
 matrices and the BEM coefficients from a :class:`HydroDB`, whether the BEM core computed them
@@ -18,7 +18,7 @@ import numpy as np
 
 from ..conventions import heading_to_deg, heading_to_rad
 from ..errors import ResultsError
-from ..results import read_strings, replace_group, write_dataset
+from ..h5io import read_strings, replace_group, write_dataset
 
 
 @dataclass(frozen=True)

@@ -1,19 +1,18 @@
-"""Hydrodynamic databases in and out: one entry point over the format modules, and the CLI.
+"""Hydrodynamic databases in and out: one entry point over the format modules.
 
 Depends on: :mod:`simcat.hydro.io_wamit`, :mod:`~simcat.hydro.io_nemoh`,
 :mod:`~simcat.hydro.io_aqwa`, :mod:`~simcat.hydro.io_capytaine`, :mod:`~simcat.hydro.io_bemio`,
-:mod:`simcat.hydro.database`, :mod:`simcat.results`, :mod:`simcat.case`.
+:mod:`simcat.hydro.database`, :mod:`simcat.case`.
 
-``simcat import FILE --format F --out DIR`` writes ``DIR/results.h5`` with ``dof_names``,
-``hydro/`` and ``bodies/`` (plus ``hydro/added_mass_zero``, ``hydro/motion_rao`` and
-``hydro.attrs["import_notes"]`` where the format gives them); ``--case`` takes the mass
-properties, reference points, rho and g a format lacks from a case file.
-``simcat export RESULTS.h5 --format wamit|bemio|capytaine --out DIR`` writes the other way.
+:func:`read_imported` reads another code's files (with what the format holds beside the
+:class:`HydroDB`), :func:`apply_case` takes the mass properties, reference points, rho and g a
+format lacks from a case, :func:`write_imported_group` writes an import into a results file's
+root group, :func:`export_results` writes a results file's database as another code's files.
+The commands ``simcat import`` / ``simcat export`` are :mod:`simcat.app.cli`'s.
 """
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +20,7 @@ import h5py
 import numpy as np
 
 from ..errors import CaseError, ResultsError
-from ..results import update, write_dataset
+from ..h5io import write_dataset
 from .database import BodyInfo, HydroDB, read_hydrodb, write_hydrodb
 from .io_common import FormatError, ImportedDB
 
@@ -151,21 +150,6 @@ def apply_case(db: HydroDB, case: Any) -> HydroDB:
                       g=case.environment.g)
 
 
-def write_imported(path: str | Path, imported: ImportedDB, *, case_text: str | None = None) -> Path:
-    """Write an import into a results file (atomically)."""
-    path = Path(path)
-    with update(path, case_text=case_text) as f:
-        write_hydrodb(f, imported.db)
-        h = f["hydro"]
-        h.attrs["source_format"] = imported.source_format
-        h.attrs["import_notes"] = "\n".join(imported.notes)
-        if imported.added_mass_zero is not None:
-            write_dataset(h, "added_mass_zero", imported.added_mass_zero, "kg, kg m, kg m^2 (by DOF pair)")
-        if imported.motion_rao is not None:
-            write_dataset(h, "motion_rao", imported.motion_rao, "m/m, rad/m (per unit wave amplitude)")
-    return path
-
-
 def export_results(results: str | Path, format: str, out: str | Path) -> list[Path]:
     """Write the database of a results file as WAMIT, BEMIO or Capytaine files into ``out``."""
     results = Path(results)
@@ -190,45 +174,15 @@ def export_results(results: str | Path, format: str, out: str | Path) -> list[Pa
     raise ResultsError(f"{results}: export format must be wamit, bemio or capytaine (got {format!r})")
 
 
-# -- CLI ---------------------------------------------------------------------------------------
-def _cmd_import(args: argparse.Namespace) -> int:
-    case = None
-    if args.case:
-        from ..case import load_case
-        case = load_case(args.case)
-    imported = read_imported(args.file, args.format, rho=args.rho if args.rho else
-                             (case.environment.rho if case else None))
-    if case is not None:
-        imported = ImportedDB(db=apply_case(imported.db, case), added_mass_zero=imported.added_mass_zero,
-                              motion_rao=imported.motion_rao, irf_time=imported.irf_time, irf=imported.irf,
-                              source_format=imported.source_format, notes=imported.notes)
-    path = write_imported(Path(args.out) / "results.h5", imported, case_text=case.text if case else None)
-    db = imported.db
-    print(f"{args.file}: {len(db.bodies)} bodies, {len(db.omega)} frequencies, {len(db.heading)} headings")
-    for note in imported.notes:
-        print(f"  note: {note}")
-    print(f"results: {path}")
-    return 0
-
-
-def _cmd_export(args: argparse.Namespace) -> int:
-    for p in export_results(args.results, args.format, args.out):
-        print(p)
-    return 0
-
-
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``simcat import`` and ``simcat export``."""
-    p = subparsers.add_parser("import", help="read another code's hydrodynamic database into a results file")
-    p.add_argument("file", help="a database file or run folder")
-    p.add_argument("--format", choices=FORMATS, help="default: guessed from the name")
-    p.add_argument("--out", metavar="DIR", required=True, help="output folder (results.h5 is written there)")
-    p.add_argument("--case", help="a case file giving the mass properties, rho and g the format lacks")
-    p.add_argument("--rho", type=float, help="water density [kg/m^3] (WAMIT runs without RHO in .frc)")
-    p.set_defaults(func=_cmd_import)
-    p = subparsers.add_parser("export",
-                              help="write a results file's database as WAMIT, BEMIO or Capytaine files")
-    p.add_argument("results", help="a results file (.h5)")
-    p.add_argument("--format", choices=("wamit", "bemio", "capytaine"), required=True)
-    p.add_argument("--out", metavar="DIR", required=True, help="output folder")
-    p.set_defaults(func=_cmd_export)
+def write_imported_group(root: h5py.Group, imported: ImportedDB) -> None:
+    """Write an import (database, and ``hydro/added_mass_zero``, ``hydro/motion_rao``,
+    ``hydro.attrs["source_format"]``, ``hydro.attrs["import_notes"]`` where the format gives
+    them) into the root group of a results file."""
+    write_hydrodb(root, imported.db)
+    h = root["hydro"]
+    h.attrs["source_format"] = imported.source_format
+    h.attrs["import_notes"] = "\n".join(imported.notes)
+    if imported.added_mass_zero is not None:
+        write_dataset(h, "added_mass_zero", imported.added_mass_zero, "kg, kg m, kg m^2 (by DOF pair)")
+    if imported.motion_rao is not None:
+        write_dataset(h, "motion_rao", imported.motion_rao, "m/m, rad/m (per unit wave amplitude)")

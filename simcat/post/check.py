@@ -287,7 +287,7 @@ def format_table(rows: list[CheckRow]) -> str:
 
 def write_check(group: Any, rows: list[CheckRow], *, table: str) -> None:
     """Write the table into a results-file group (``check/``)."""
-    from ..results import write_dataset
+    from ..h5io import write_dataset
 
     write_dataset(group, "test", [r.test for r in rows] or [""], "")
     write_dataset(group, "quantity", [r.quantity for r in rows] or [""], "")

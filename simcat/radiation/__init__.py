@@ -1,6 +1,6 @@
 """Radiation memory: retardation functions K(t), A_inf, and a stable, passive state-space model.
 
-Depends on: :mod:`simcat.hydro` (HydroDB), :mod:`simcat.casefile`, :mod:`simcat.results`,
+Depends on: :mod:`simcat.hydro` (HydroDB), :mod:`simcat.casefile`, :mod:`simcat.h5io`,
 :mod:`simcat.errors`; numpy, scipy, h5py, matplotlib (figures only).
 
     fit = fit_radiation(db, spec)       # z' = A z + B xdot, mu = C z (D = 0)

@@ -5,15 +5,14 @@ Depends on: :mod:`simcat.casefile`, :mod:`simcat.radiation.fit`.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
+from ..case import Case
 from ..casefile import Table
 from .fit import WEIGHTINGS, RadiationSpec
 
 
-def parse_radiation(table: Table | list, case: Any) -> RadiationSpec:
+def parse_radiation(table: Table | list, case: Case) -> RadiationSpec:
     """Validate ``[radiation]`` and return a :class:`RadiationSpec` (keys in docs/radiation.md)."""
     if isinstance(table, list):
         raise table[0].error("", "radiation must be one table [radiation], not [[radiation]]")

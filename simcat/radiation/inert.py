@@ -4,8 +4,8 @@ Depends on: :mod:`simcat.radiation.fit`, :mod:`simcat.hydro.database`, numpy.
 
 A DOF whose BEM radiation is rounding noise cannot be fitted (normalised by its own scale the
 noise is indefinite, and no passive fit exists). :func:`radiating_subset` cuts the database to
-the other DOFs (``simcat fit`` stores that fit, naming the DOFs it left out);
-:func:`fit_radiation_model` embeds the fit on them in the whole DOF set with zero input
+the other DOFs and :func:`fit_radiation_model` fits them (the results file stores that fit,
+naming the DOFs it left out); :func:`embed_fit` embeds it in the whole DOF set with zero input
 columns and output rows (the time domain's model).
 """
 
@@ -64,28 +64,44 @@ def radiating_subset(db: HydroDB, system: tuple[np.ndarray, ...] | None = None
 
 
 @dataclass(frozen=True)
-class _ExpandedFit:
+class EmbeddedFit:
+    """A radiation state space on the radiating DOFs, embedded in the whole DOF set.
+
+    Attributes
+    ----------
+    A, B, C, D : ndarray
+        z' = A z + B xdot, mu = C z + D xdot; B has zero columns and C zero rows for the DOFs
+        without radiation.
+    added_mass_inf : ndarray (n, n)
+        The fit's A_inf on the radiating DOFs, the database's on the others [kg, kg m, kg m^2].
+    dof_names : tuple of str (n,)
+    fit : object
+        The fit on the radiating DOFs (a :class:`~simcat.radiation.fit.RadiationFit`, or the
+        stored model of :func:`simcat.radiation.io.read_radiation_model`).
+    """
+
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
     added_mass_inf: np.ndarray
     dof_names: tuple[str, ...]
-    fit: Any                                  # the fit on the other DOFs
+    fit: Any
 
 
-def fit_radiation_model(db: Any, *, spec: Any = None,
-                        system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Any:
-    """:func:`simcat.radiation.fit_radiation`, leaving out the DOFs without radiation
-    (:func:`radiation_inert_dofs`): the state space is fitted on the others and embedded with
-    zero input columns and output rows for them; their A_inf is the database's. ``system``
-    (mass, damping, stiffness of the connectors and extra damping, (n, n)) enters the fit's
-    impedance weighting."""
-    keep, sub, sub_system = radiating_subset(db, system)
-    if sub is db:
-        return fit_radiation(db, spec=spec, system=system)
+def embed_fit(fit: Any, db: HydroDB) -> Any:
+    """``fit`` (on a subset of ``db``'s DOFs, named by ``fit.dof_names``) embedded in all of
+    ``db``'s DOFs with zero input columns and output rows for the others, whose A_inf is the
+    database's; ``fit`` itself when it covers every DOF."""
+    names = tuple(db.dof_names)
+    if tuple(fit.dof_names) == names:
+        return fit
+    index = {nm: i for i, nm in enumerate(names)}
+    try:
+        keep = np.array([index[nm] for nm in fit.dof_names], dtype=int)
+    except KeyError as exc:
+        raise ValueError(f"the radiation fit names DOF {exc.args[0]!r}, which the database lacks") from None
     ix = np.ix_(keep, keep)
-    fit = fit_radiation(sub, spec=spec, system=sub_system)
     n, nr = db.n_dof, np.shape(fit.A)[0]
     b = np.zeros((nr, n))
     b[:, keep] = fit.B
@@ -97,5 +113,16 @@ def fit_radiation_model(db: Any, *, spec: Any = None,
                      dtype=float)
     a_inf = 0.5 * (a_inf + a_inf.T)
     a_inf[ix] = fit.added_mass_inf
-    return _ExpandedFit(A=np.asarray(fit.A), B=b, C=c, D=d, added_mass_inf=a_inf,
-                        dof_names=tuple(db.dof_names), fit=fit)
+    return EmbeddedFit(A=np.asarray(fit.A), B=b, C=c, D=d, added_mass_inf=a_inf, dof_names=names,
+                       fit=fit)
+
+
+def fit_radiation_model(db: Any, *, spec: Any = None,
+                        system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> Any:
+    """:func:`simcat.radiation.fit_radiation` on the DOFs with radiation
+    (:func:`radiation_inert_dofs`): the fit on the radiating subset (its ``dof_names`` name
+    them). ``system`` (mass, damping, stiffness of the connectors and extra damping, (n, n)
+    over all of ``db``'s DOFs) enters the fit's impedance weighting. :func:`embed_fit` makes
+    it a model of every DOF."""
+    _, sub, sub_system = radiating_subset(db, system)
+    return fit_radiation(sub, spec=spec, system=sub_system)

@@ -1,17 +1,19 @@
 """The ``radiation`` group of the results file.
 
-Depends on: :mod:`simcat.results`, :mod:`simcat.radiation.fit`, h5py.
+Depends on: :mod:`simcat.h5io`, :mod:`simcat.radiation.fit`, h5py.
 """
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
+from typing import Any
 
 import h5py
 import numpy as np
 
 from ..errors import ResultsError
-from ..results import read_strings, replace_group, write_dataset
+from ..h5io import read_strings, replace_group, write_dataset
 from .fit import RadiationFit
 
 _K_UNITS = "kg/s^2, kg m/s^2, kg m^2/s^2 (by DOF pair)"
@@ -56,6 +58,7 @@ def write_radiation(root: h5py.Group, fit: RadiationFit) -> None:
     g.attrs["spread_dofs"] = json.dumps(list(r.spread_dofs))
     g.attrs["warnings"] = json.dumps(list(r.warnings))
     g.attrs["peaks"] = json.dumps([p.__dict__ for p in r.peaks])
+    g.attrs["summary"] = r.summary()
 
 
 def read_radiation(root: h5py.Group) -> dict:
@@ -76,3 +79,47 @@ def read_radiation(root: h5py.Group) -> dict:
     for k, v in g.attrs.items():
         out[k] = json.loads(v) if k in ("failing", "spread_dofs", "warnings", "peaks") else v
     return out
+
+
+@dataclass(frozen=True)
+class StoredRadiation:
+    """A radiation state space read back from a results file: what the time domain needs.
+
+    Attributes
+    ----------
+    A, B, C, D : ndarray
+        z' = A z + B xdot, mu = C z + D xdot [1/s, 1, N/s per state, kg/s].
+    added_mass_inf : ndarray (n, n)
+        [kg, kg m, kg m^2].
+    dof_names : tuple of str (n,)
+    summary : str
+        The report's terminal lines as written with the fit.
+    attributes : dict
+        Every stored array and attribute (:func:`read_radiation`).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    added_mass_inf: np.ndarray
+    dof_names: tuple[str, ...]
+    summary: str = ""
+    attributes: dict[str, Any] = field(default_factory=dict, repr=False)
+
+
+def read_radiation_model(root: h5py.Group) -> StoredRadiation:
+    """The state space of the ``radiation`` group (:func:`write_radiation`) as a model.
+
+    Raises
+    ------
+    ResultsError
+        The group is missing, or its state space holds non-finite values.
+    """
+    out = read_radiation(root)
+    for key in ("A", "B", "C", "D", "added_mass_inf"):
+        if not np.all(np.isfinite(out[key])):
+            raise ResultsError(f"{root.file.filename}: radiation/{key} holds non-finite values")
+    return StoredRadiation(A=out["A"], B=out["B"], C=out["C"], D=out["D"],
+                           added_mass_inf=out["added_mass_inf"], dof_names=out["dof_names"],
+                           summary=str(out.get("summary", "")), attributes=out)

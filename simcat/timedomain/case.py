@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ..case import Case
 from ..casefile import Table
 from ..conventions import heading_to_rad
 from ..errors import CaseError
@@ -177,7 +178,7 @@ def _sea(t: Table, folder: Path, *, kinds: tuple[str, ...] = WAVE_KINDS) -> SeaS
     return SeaSpec(**kw)
 
 
-def _configuration(t: Table, case: Any) -> str | None:
+def _configuration(t: Table, case: Case) -> str | None:
     name = t.str("configuration", None)
     if name is not None:
         known = [c.name for c in case.configurations]
@@ -186,8 +187,8 @@ def _configuration(t: Table, case: Any) -> str | None:
     return name
 
 
-def parse_simulations(tables: list[Table], case: Any) -> tuple[SimulationSpec, ...]:
-    """Parse ``[[simulations]]`` (registered in :data:`simcat.case.STAGE_TABLES`)."""
+def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, ...]:
+    """Parse ``[[simulations]]`` (registered in :data:`simcat.app.loader.STAGE_TABLES`)."""
     if isinstance(tables, Table):
         raise CaseError(tables.file, "simulations", "must be an array of tables [[simulations]]")
     folder = Path(case.path).parent
@@ -214,8 +215,8 @@ def parse_simulations(tables: list[Table], case: Any) -> tuple[SimulationSpec, .
     return tuple(out)
 
 
-def parse_check(t: Table, case: Any) -> CheckSpec:
-    """Parse ``[check]`` (registered in :data:`simcat.case.STAGE_TABLES`)."""
+def parse_check(t: Table, case: Case) -> CheckSpec:
+    """Parse ``[check]`` (registered in :data:`simcat.app.loader.STAGE_TABLES`)."""
     folder = Path(case.path).parent
     heading = float(heading_to_rad(t.float("heading", 90.0)))
     periods = t.array("periods", positive=True)

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from ..case import Case
 from ..casefile import Table
 from ..conventions import point_transform
 from ..errors import CaseError
@@ -119,8 +120,8 @@ def build_elements(specs: tuple[ElementSpec, ...], db: Any) -> UnilateralElement
                               damping=np.array([s.damping for s in specs]))
 
 
-def parse_nonlinear_forces(tables: list[Table], case: Any) -> tuple[ElementSpec, ...]:
-    """Parse ``[[nonlinear_forces]]`` (registered in :data:`simcat.case.STAGE_TABLES`)."""
+def parse_nonlinear_forces(tables: list[Table], case: Case) -> tuple[ElementSpec, ...]:
+    """Parse ``[[nonlinear_forces]]`` (registered in :data:`simcat.app.loader.STAGE_TABLES`)."""
     if isinstance(tables, Table):
         raise CaseError(tables.file, "nonlinear_forces", "must be an array of tables")
     known = [b.name for b in case.bodies] + [g.name for g in case.groups]

@@ -2,8 +2,10 @@
 
 Depends on: :mod:`simcat.timedomain.model`, :mod:`simcat.timedomain.integrate`,
 :mod:`simcat.timedomain.excitation`, :mod:`simcat.waves`, :mod:`simcat.freqdomain`
-(``solve_rao``), and for :func:`build_system` :mod:`simcat.hydro`, :mod:`simcat.connectors`,
-:mod:`simcat.radiation`.
+(``solve_rao``), :mod:`simcat.radiation.kernel` (``clean_damping``).
+
+:func:`coupled_system` assembles it from the stages' objects (the application,
+:mod:`simcat.app.pipeline`, finds them: stored or computed).
 
 :class:`CoupledSystem` holds the parameters (database, connectors, extra damping, the Cummins
 model); :meth:`CoupledSystem.simulate` takes a sea state (the input) and returns a
@@ -17,12 +19,10 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..radiation.inert import fit_radiation_model
 from ..waves import WaveComponents, elevation, interpolate_transfer
 from .excitation import dof_points, excitation_force
 from .integrate import TimeResponse, discretise, simulate_general, simulate_linear
@@ -220,35 +220,25 @@ class CoupledSystem:
         return out
 
 
-def build_system(case: Any, results_path: str | Path, *, configuration: str | None = None,
-                 db: Any = None) -> CoupledSystem:
-    """Wire a case's stages into a :class:`CoupledSystem`.
+def coupled_system(db: Any, connectors: Any, extra_damping: np.ndarray, radiation: Any
+                   ) -> CoupledSystem:
+    """The :class:`CoupledSystem` of a configuration from the stages' objects.
 
-    The database comes from :func:`simcat.hydro.commands.ensure_hydrodb` (reused when stored)
-    unless given; the connectors are the case's ``[[connectors]]`` (main configuration only),
-    the extra damping :func:`simcat.freqdomain.extra_damping`, the radiation state space
-    :func:`simcat.radiation.fit_radiation` with the case's ``[radiation]`` table.
+    Parameters
+    ----------
+    db : HydroDB
+    connectors : Connectors or None
+        The condensed connectors (:func:`simcat.connectors.build_connectors`); None for none.
+    extra_damping : ndarray (n, n)
+        B_v [kg/s, ...] (:func:`simcat.freqdomain.extra_damping`).
+    radiation : object
+        The radiation state space on all of ``db``'s DOFs (``A, B, C, D, added_mass_inf,
+        dof_names``; :func:`simcat.radiation.inert.embed_fit`).
     """
-    from ..freqdomain import extra_damping
-    from ..freqdomain.commands import case_system_matrices
-
-    if db is None:
-        from ..hydro.commands import ensure_hydrodb
-
-        db = ensure_hydrodb(case, Path(results_path), configuration=configuration)
-    main = case.configuration(None).name
-    specs = case.stages.get("connectors", ()) if configuration in (None, main) else ()
-    conn = None
-    if specs:
-        from ..connectors import build_connectors
-
-        conn = build_connectors(specs, db)
-    b_v = extra_damping(case, db, conn)
-    zero = _ZeroConnectors(db.dof_names) if conn is None else conn
-    fit = fit_radiation_model(db, spec=case.stages.get("radiation"),
-                              system=case_system_matrices(case, db, zero))
-    model = build_model(db, zero, fit, extra_damping=b_v)
-    return CoupledSystem(db=db, connectors=conn, extra_damping=b_v, model=model, radiation=fit)
+    zero = _ZeroConnectors(db.dof_names) if connectors is None else connectors
+    model = build_model(db, zero, radiation, extra_damping=extra_damping)
+    return CoupledSystem(db=db, connectors=connectors, extra_damping=np.asarray(extra_damping),
+                         model=model, radiation=radiation)
 
 
 class _ZeroConnectors:
@@ -256,5 +246,3 @@ class _ZeroConnectors:
         n = len(dof_names)
         self.dof_names = tuple(dof_names)
         self.mass = self.stiffness = self.damping = np.zeros((n, n))
-
-

@@ -1,7 +1,7 @@
 """Running a case's ``[[simulations]]``: chunked integration and the results file.
 
-Depends on: :mod:`simcat.timedomain.system`, :mod:`simcat.timedomain.excitation`,
-:mod:`simcat.results`, :mod:`simcat.post.statistics`.
+Depends on: :mod:`simcat.timedomain` (system, excitation, integrators),
+:mod:`simcat.app.results`, :mod:`simcat.post.statistics`.
 
 Layout written for a simulation ``<name>`` (units in each dataset's ``units`` attribute)::
 
@@ -25,7 +25,7 @@ Statistics and spectra are of the record after the ramp.
 Long runs are integrated in chunks; each finished chunk goes at once into a side file
 ``<results folder>/partial/<name>.h5`` (flushed), so an interrupted run keeps what it
 finished there; at the end the whole record moves into the results file in one atomic change
-(:func:`simcat.results.update`) and the side file is removed. On Ctrl-C the finished part is
+(:func:`simcat.app.results.update`) and the side file is removed. On Ctrl-C the finished part is
 moved in with ``complete = False``.
 """
 
@@ -39,10 +39,12 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ..h5io import replace_group, write_dataset
 from ..post.statistics import response_spectrum, response_statistics
-from ..results import replace_group, update, write_dataset
-from .excitation import excitation_force
-from .integrate import discretise, simulate_general, simulate_linear
+from ..timedomain.excitation import excitation_force
+from ..timedomain.integrate import discretise, simulate_general, simulate_linear
+from .results import update
+from .store import KEY_ATTRIBUTE
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +57,7 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
                    nonlinear_force: Callable[..., Any] | None = None,
                    chunk_steps: int = 36000,
                    progress: Callable[[int, int], None] | None = None,
-                   case_text: str | None = None) -> dict[str, Any]:
+                   case_text: str | None = None, key: str | None = None) -> dict[str, Any]:
     """Integrate one ``[[simulations]]`` entry and write it to the results file.
 
     Parameters
@@ -72,6 +74,9 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
         ``progress(done_steps, total_steps)``.
     case_text : str, optional
         Stored as the results file's ``case_toml``.
+    key : str, optional
+        The run's input key (:meth:`simcat.app.pipeline.Pipeline.simulation_key`), stored as
+        the group's ``input_hash`` when the run completes.
 
     Returns
     -------
@@ -129,10 +134,10 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
             log.warning("simulation %s interrupted after %.1f s of %.1f s; keeping what finished",
                         spec.name, t[max(done - 1, 0)], spec.duration)
             _move_in(f, results_path, spec.name, names, done, complete=False, ramp=spec.ramp,
-                     case_text=case_text, elements=nonlinear_force)
+                     case_text=case_text, elements=nonlinear_force, key=None)
             raise
         stats = _move_in(f, results_path, spec.name, names, done, complete=True, ramp=spec.ramp,
-                         case_text=case_text, elements=nonlinear_force)
+                         case_text=case_text, elements=nonlinear_force, key=key)
     partial.unlink()
     return stats
 
@@ -161,7 +166,7 @@ def _prepare_partial(f: h5py.File, system: Any, t: np.ndarray, attrs: dict[str, 
 
 def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple[str, ...]],
              done: int, *, complete: bool, ramp: float, case_text: str | None,
-             elements: Any = None) -> dict[str, Any]:
+             elements: Any = None, key: str | None = None) -> dict[str, Any]:
     t = f["time"][:done]
     data = {key: f[key][:done] for key in SERIES}
     eta = f["wave_elevation"][:done]
@@ -173,6 +178,8 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
         for k, v in f.attrs.items():
             g.attrs[k] = v
         g.attrs["complete"] = complete
+        if key is not None:
+            g.attrs[KEY_ATTRIBUTE] = key
         write_dataset(g, "time", t, "s")
         for key, units in SERIES.items():
             write_dataset(g, key, data[key], units)
@@ -208,3 +215,19 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
                          "maximum": st.maximum,
                          "most_probable_maximum": st.most_probable_maximum}
     return stats_out
+
+
+def stored_statistics(results_path: str | Path, name: str) -> dict[str, Any]:
+    """The statistics of a stored simulation as :func:`run_simulation` returns them ({} when
+    the record was too short for statistics)."""
+    from ..h5io import read_strings
+
+    with h5py.File(results_path, "r") as f:
+        g = f[f"simulations/{name}"]
+        if "statistics" not in g:
+            return {}
+        sg = g["statistics"]
+        out: dict[str, Any] = {"names": tuple(read_strings(sg["names"]))}
+        for key in ("std", "significant_amplitude", "maximum", "most_probable_maximum"):
+            out[key] = sg[key][()]
+    return out

@@ -1,0 +1,337 @@
+"""The ``simcat`` command. The CLI owns the terminal; the library only logs.
+
+Depends on: :mod:`simcat.app.loader`, :mod:`simcat.app.pipeline`, :mod:`simcat.app.results`,
+:mod:`simcat.hydro.formats` (import / export).
+
+Every case-driven command loads the case, takes the results file's lock for the whole command
+and prepares the file (:func:`simcat.app.results.session`: an unreadable file is moved aside
+before any work, leftover temporaries removed), then asks a
+:class:`~simcat.app.pipeline.Pipeline` for what it prints. ``simcat run CASE`` runs, in
+pipeline order, every stage the case asks for; each artefact is computed at most once and
+reused from the results file when its inputs are unchanged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from .. import __version__
+from ..errors import SimcatError
+from .loader import load_case
+from .pipeline import Pipeline
+from .results import results_path_for, session, update
+
+log = logging.getLogger("simcat")
+
+
+class ProgressBar:
+    """A one-line progress bar on stderr (the CLI owns the terminal)."""
+
+    def __init__(self, label: str, *, quiet: bool = False) -> None:
+        self.label = label
+        self.quiet = quiet or not sys.stderr.isatty()
+        self.start = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        frac = done / max(total, 1)
+        bar = "#" * int(30 * frac)
+        spent = time.perf_counter() - self.start
+        print(f"\r{self.label}: [{bar:<30}] {100 * frac:5.1f}%  {spent:6.1f} s", end="",
+              file=sys.stderr, flush=True)
+        if done >= total:
+            print(file=sys.stderr)
+
+
+def add_case_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments every case-driven command takes: CASE and ``--out``."""
+    parser.add_argument("case", help="the case file (TOML)")
+    parser.add_argument("--out", metavar="DIR", help="output folder (default results/<case name>)")
+
+
+def _case_command(func: Callable[[Pipeline, argparse.Namespace], int]
+                  ) -> Callable[[argparse.Namespace], int]:
+    """A command on a case: the case loaded, its results file locked and prepared first."""
+
+    def command(args: argparse.Namespace) -> int:
+        case = load_case(args.case)
+        path = results_path_for(case.name, args.out)
+        with session(path):
+            return func(Pipeline(case, path, progress=not getattr(args, "quiet", False)), args)
+
+    command.__doc__ = func.__doc__
+    return command
+
+
+# -- the stages as commands --------------------------------------------------------------------
+def _bem(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat bem``."""
+    names = [args.configuration] if args.configuration else [c.name for c in p.case.configurations]
+    for name in names:
+        db = p.database(name)
+        print(f"{name}: {db.n_dof} DOFs, {len(db.omega)} frequencies, {len(db.heading)} headings")
+    print(f"results: {p.path}")
+    return 0
+
+
+def _connectors(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat connectors``."""
+    conn = p.connectors()
+    if conn is None:
+        print(f"{p.case.path}: no [[connectors]]")
+    else:
+        for it in conn.items:
+            nodes = ", ".join(f"{n}@{b}" for n, b in zip(it.master_nodes, it.master_bodies, strict=True))
+            print(f"{it.name:16s} {it.kind:7s} masters: {nodes}; slaves: {len(it.slave_nodes)}")
+    for variant in p.case.stages.get("variants", ()):
+        p.connectors(None, variant)
+    print(f"results: {p.path}")
+    return 0
+
+
+def _write_rao_figures(p: Pipeline, run: object, *, enabled: bool) -> list[Path]:
+    spec = p.case.stages.get("frequency_domain")
+    if not enabled or (spec is not None and not spec.figures):
+        return []
+    from ..freqdomain.figures import write_figures
+
+    return write_figures(p.case, run, p.path.parent / "figures", spec=spec)
+
+
+def _rao(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat rao``."""
+    run = p.raos()
+    written = _write_rao_figures(p, run, enabled=not args.no_figures)
+    print(f"RAOs: {p.path} ({', '.join(run.raos)}"
+          + (f"; variants {', '.join(run.variants)}" if run.variants else "") + ")")
+    if written:
+        print(f"figures: {p.path.parent / 'figures'} ({len(written)} PNG)")
+    return 0
+
+
+def fit_and_report(p: Pipeline, *, plots: bool) -> str:
+    p.radiation()
+    fresh = p.fresh_fits.get(p.main)
+    if fresh is None:
+        import h5py
+
+        with h5py.File(p.path, "r") as f:
+            summary = str(f["radiation"].attrs.get("summary", ""))
+        return "radiation fit reused (inputs unchanged)\n" + summary
+    if plots:
+        from ..radiation.inert import radiating_subset
+        from ..radiation.plots import plot_radiation
+
+        plot_radiation(fresh, radiating_subset(p.database())[1], p.path.parent)
+    return fresh.report.summary()
+
+
+def _fit(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat fit``."""
+    print(fit_and_report(p, plots=not args.no_plots))
+    print(f"results: {p.path}")
+    return 0
+
+
+def _print_statistics(outcome: object, spec: object) -> None:
+    stats = outcome.statistics
+    note = " (stored run, inputs unchanged)" if outcome.reused else ""
+    print(f"simulation {outcome.name}: {spec.duration:.0f} s, {spec.integrator} path{note}")
+    if not stats:
+        return
+    print(f"  {'quantity':<34} {'std':>11} {'sig. ampl.':>11} {'max':>11} {'MPM':>11}")
+    for i, nm in enumerate(stats["names"]):
+        print(f"  {nm:<34} {stats['std'][i]:>11.4g} {stats['significant_amplitude'][i]:>11.4g} "
+              f"{stats['maximum'][i]:>11.4g} {stats['most_probable_maximum'][i]:>11.4g}")
+
+
+def _simulate_all(p: Pipeline, *, only: str | None, quiet: bool, force: bool = False) -> list[str]:
+    outcomes = p.simulate(only, progress=lambda name: ProgressBar(name, quiet=quiet), force=force)
+    specs = {s.name: s for s in p.case.stages.get("simulations", ())}
+    if not quiet:
+        for o in outcomes:
+            _print_statistics(o, specs[o.name])
+    return [o.name for o in outcomes]
+
+
+def _simulate(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat simulate``."""
+    names = _simulate_all(p, only=args.only, quiet=args.quiet, force=args.force)
+    if not names:
+        print(f"{p.case.path}: no [[simulations]] to run")
+    print(f"results: {p.path}")
+    return 0
+
+
+def _check(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat check``."""
+    passed, table = p.check(quick=args.quick)
+    print(table)
+    print(f"results: {p.path} (check/), report: {p.path.parent / 'check.md'}")
+    return 0 if passed else 1
+
+
+def _run(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat run``: every stage the case asks for, in pipeline order."""
+    case = p.case
+    for config in case.configurations:
+        p.database(config.name)
+    if case.stages.get("connectors"):
+        p.connectors()
+        for variant in case.stages.get("variants", ()):
+            p.connectors(None, variant)
+    if case.stages.get("frequency_domain") is not None:
+        run = p.raos(case.stages["frequency_domain"])
+        _write_rao_figures(p, run, enabled=True)
+    if "radiation" in case.stages:
+        print(fit_and_report(p, plots=True))
+    if case.stages.get("simulations"):
+        _simulate_all(p, only=None, quiet=args.quiet)
+    print(f"results: {p.path}")
+    return 0
+
+
+# -- files of other codes, and the results file ------------------------------------------------
+def _cmd_import(args: argparse.Namespace) -> int:
+    from ..hydro.formats import ImportedDB, apply_case, read_imported, write_imported_group
+
+    case = load_case(args.case) if args.case else None
+    imported = read_imported(args.file, args.format, rho=args.rho if args.rho else
+                             (case.environment.rho if case else None))
+    if case is not None:
+        imported = ImportedDB(db=apply_case(imported.db, case), added_mass_zero=imported.added_mass_zero,
+                              motion_rao=imported.motion_rao, irf_time=imported.irf_time, irf=imported.irf,
+                              source_format=imported.source_format, notes=imported.notes)
+    path = Path(args.out) / "results.h5"
+    with session(path), update(path, case_text=case.text if case else None) as f:
+        write_imported_group(f, imported)
+    db = imported.db
+    print(f"{args.file}: {len(db.bodies)} bodies, {len(db.omega)} frequencies, {len(db.heading)} headings")
+    for note in imported.notes:
+        print(f"  note: {note}")
+    print(f"results: {path}")
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from ..hydro.formats import export_results
+    from .results import readable_problem
+
+    problem = readable_problem(args.results) if Path(args.results).exists() else "does not exist"
+    if problem is not None:
+        raise SimcatError(f"{args.results}: {problem}")
+    for p in export_results(args.results, args.format, args.out):
+        print(p)
+    return 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    import h5py
+
+    from .results import readable_problem
+
+    path = Path(args.file)
+    if not path.is_file():
+        raise SimcatError(f"{path}: no such file")
+    problem = readable_problem(path)
+    if problem is not None:
+        raise SimcatError(f"{path}: {problem}")
+    with h5py.File(path, "r") as f:
+        print(f"{path}")
+        for key in ("simcat_version", "time_convention"):
+            if key in f.attrs:
+                print(f"  {key}: {f.attrs[key]}")
+
+        def show(name: str, obj: object) -> None:
+            depth = name.count("/")
+            if isinstance(obj, h5py.Dataset):
+                units = obj.attrs.get("units", "")
+                units = f" [{units}]" if units else ""
+                print(f"  {'  ' * depth}{name.split('/')[-1]}: {obj.dtype} {obj.shape}{units}")
+            else:
+                print(f"  {'  ' * depth}{name.split('/')[-1]}/")
+
+        f.visititems(show)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    from ..hydro.formats import FORMATS
+
+    parser = argparse.ArgumentParser(prog="simcat", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"simcat {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def case_parser(name: str, func: Callable[[Pipeline, argparse.Namespace], int],
+                    help: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help)
+        add_case_arguments(p)
+        p.set_defaults(func=_case_command(func))
+        return p
+
+    case_parser("run", _run, "run every stage the case asks for")
+    p = case_parser("bem", _bem, "run the BEM core (reuses a stored, unchanged database)")
+    p.add_argument("--configuration", help="only this configuration")
+    case_parser("connectors", _connectors, "condense the case's connectors onto its bodies")
+    p = case_parser("rao", _rao, "RAOs, connector forces and node motions of a case")
+    p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    p = case_parser("fit", _fit, "fit the radiation memory (K(t), A_inf, state space)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p = case_parser("simulate", _simulate, "run the case's [[simulations]] (time domain)")
+    p.add_argument("--only", metavar="NAME", help="run only this simulation")
+    p.add_argument("--force", action="store_true", help="run again even when a stored run is current")
+    p = case_parser("check", _check, "cross-validate the time and frequency domains")
+    p.add_argument("--quick", action="store_true", help="irregular sea of 1 h instead of 3 h")
+
+    p = sub.add_parser("import", help="read another code's hydrodynamic database into a results file")
+    p.add_argument("file", help="a database file or run folder")
+    p.add_argument("--format", choices=FORMATS, help="default: guessed from the name")
+    p.add_argument("--out", metavar="DIR", required=True, help="output folder (results.h5 is written there)")
+    p.add_argument("--case", help="a case file giving the mass properties, rho and g the format lacks")
+    p.add_argument("--rho", type=float, help="water density [kg/m^3] (WAMIT runs without RHO in .frc)")
+    p.set_defaults(func=_cmd_import)
+    p = sub.add_parser("export", help="write a results file's database as WAMIT, BEMIO or Capytaine files")
+    p.add_argument("results", help="a results file (.h5)")
+    p.add_argument("--format", choices=("wamit", "bemio", "capytaine"), required=True)
+    p.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    p.set_defaults(func=_cmd_export)
+    p = sub.add_parser("info", help="print what a results file holds")
+    p.add_argument("file", help="a results file (.h5)")
+    p.set_defaults(func=_cmd_info)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``simcat`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.debug else logging.INFO,
+                        format="%(levelname)s %(name)s: %(message)s")
+    if not args.debug:
+        logging.getLogger("capytaine").setLevel(logging.WARNING)
+    try:
+        return int(args.func(args) or 0)
+    except (SimcatError, ValueError, OSError) as exc:
+        if args.debug:
+            raise
+        print(f"simcat: error: {exc}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:  # output piped into head & co.
+        sys.stderr.close()
+        return 0
+    except KeyboardInterrupt:
+        print("simcat: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,178 @@
+"""Reading a case file: the foundation tables, then each stage's table by its own parser.
+
+Depends on: :mod:`simcat.case` (the typed foundation), the stages' table parsers
+(:mod:`simcat.connectors.case`, :mod:`simcat.freqdomain.case`, :mod:`simcat.radiation.case`,
+:mod:`simcat.timedomain.case`, :mod:`simcat.timedomain.nonlinear`).
+
+Each stage owns and validates its table and returns a frozen spec; :data:`STAGE_TABLES`
+registers the parser with the type of spec it returns, and :func:`case_from_dict` checks that
+every parsed table is of that type. ``[[variants]]`` (dotted overrides of a whole case, the BEM
+shared) is read here: each variant is re-parsed as a whole case, its stage tables included.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..case import FOUNDATION_TABLES, Case, read_foundation, with_overrides
+from ..casefile import Table
+from ..connectors.case import ConnectorSpec, parse_connectors
+from ..errors import CaseError
+from ..freqdomain.case import FrequencyDomainSpec, parse_frequency_domain
+from ..radiation.case import RadiationSpec, parse_radiation
+from ..timedomain.case import CheckSpec, SimulationSpec, parse_check, parse_simulations
+from ..timedomain.nonlinear import ElementSpec, parse_nonlinear_forces
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One ``[[variants]]`` entry: a name, its overrides, and the case they give."""
+
+    name: str
+    overrides: Mapping[str, Any]
+    case: Case
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class StageTable:
+    """A registered stage table: its parser, the spec type it returns, array of tables or not."""
+
+    parse: Callable[[Any, Case], Any]
+    spec: type
+    array: bool
+
+
+STAGE_TABLES: dict[str, StageTable] = {
+    "connectors": StageTable(parse_connectors, ConnectorSpec, array=True),
+    "frequency_domain": StageTable(parse_frequency_domain, FrequencyDomainSpec, array=False),
+    "variants": StageTable(lambda t, case: parse_variants(t, case), Variant, array=True),
+    "radiation": StageTable(parse_radiation, RadiationSpec, array=False),
+    "simulations": StageTable(parse_simulations, SimulationSpec, array=True),
+    "check": StageTable(parse_check, CheckSpec, array=False),
+    "nonlinear_forces": StageTable(parse_nonlinear_forces, ElementSpec, array=True),
+}
+"""Top-level table name -> its parser and spec type.
+
+A parser is called as ``parse(table, case)`` where ``table`` is the raw TOML value wrapped in a
+:class:`Table` (or a list of them for an array of tables) and ``case`` is the case with its
+foundation tables read; it validates every key and returns the spec (an array of tables: a
+tuple of specs).
+"""
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a case file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML case file.
+
+    Returns
+    -------
+    Case
+
+    Raises
+    ------
+    CaseError
+        Naming the file, the key and the value of the first bad entry.
+    """
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CaseError(file, "", f"cannot be read: {exc.strerror}") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(file, "", f"is not valid TOML: {exc}") from None
+    return case_from_dict(raw, path=path, text=text)
+
+
+def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Case:
+    """Build a :class:`Case` from an already parsed TOML mapping (see :func:`load_case`).
+
+    ``extends`` is resolved relative to ``path.parent``; ``text`` is the file's own text.
+    """
+    file = str(path)
+    case, top = read_foundation(raw, path=path, text=text)
+    stages: dict[str, Any] = {}
+    for key in case.raw:
+        if key in FOUNDATION_TABLES:
+            continue
+        if key not in STAGE_TABLES:
+            raise CaseError(file, key, "is not a known table; known: "
+                            + ", ".join(sorted((*FOUNDATION_TABLES, *STAGE_TABLES))))
+        top.raw(key)
+        entry = STAGE_TABLES[key]
+        spec = entry.parse(_wrap(case.raw[key], file, key), case)
+        items = spec if entry.array else (spec,)
+        if not all(isinstance(s, entry.spec) for s in items):
+            raise TypeError(f"the parser of [{key}] returned {type(spec).__name__}, not "
+                            f"{entry.spec.__name__}" + (" entries" if entry.array else ""))
+        stages[key] = spec
+    top.finish()
+    return dataclasses.replace(case, stages=stages)
+
+
+def _wrap(value: Any, file: str, key: str) -> Any:
+    if isinstance(value, list):
+        return [Table(v, file=file, key=f"{key}[{i}]") for i, v in enumerate(value)]
+    return Table(value, file=file, key=key)
+
+
+# -- [[variants]] ----------------------------------------------------------------------------
+# Top-level tables whose change would change the BEM inputs; a variant may not touch them,
+# except the extra damping of bodies and groups.
+_SHARED = ("name", "description", "environment", "bodies", "groups", "configurations", "mesh",
+           "hydrodynamics", "variants")
+_DAMPING_KEY = re.compile(r"^(bodies|groups)\[\d+\]\.extra_damping(\.|$)")
+_NAME = re.compile(r"^[A-Za-z0-9_\-]+$")
+
+
+def parse_variants(tables: list[Table], case: Case) -> tuple[Variant, ...]:
+    """Validate ``[[variants]]`` and build each variant's case.
+
+    ``set`` holds dotted keys of the case file (see :func:`simcat.case.with_overrides`). A
+    variant may change the stage tables (connectors, ...) and the bodies' and groups'
+    ``extra_damping``; what the BEM sees (geometry, masses, mesh, frequencies, environment,
+    configurations) is shared and cannot be overridden.
+    """
+    if isinstance(tables, Table):
+        raise tables.error("", "must be an array of tables: write [[variants]]")
+    base = {k: v for k, v in case.raw.items() if k != "variants"}
+    out: list[Variant] = []
+    for t in tables:
+        name = t.str("name")
+        if not _NAME.match(name) or name == "base":
+            raise t.error("name", "must be letters, digits, '_' or '-' (and not 'base')", name)
+        if name in [v.name for v in out]:
+            raise t.error("name", "is used by another variant", name)
+        overrides = t.raw("set")
+        if not isinstance(overrides, Mapping) or not overrides:
+            raise t.error("set", 'must be a table of dotted keys, e.g. { "connectors[0].EI" = 1e20 }',
+                          overrides)
+        for key in overrides:
+            if key.split(".")[0].split("[")[0] in _SHARED and not _DAMPING_KEY.match(key):
+                raise t.error(f"set.{key}", "changes what the BEM sees (shared by all variants); "
+                              "a variant may change stage tables and extra_damping only")
+        try:
+            raw = with_overrides(base, overrides)
+        except KeyError as exc:
+            raise t.error(f"set.{exc.args[0]}", "names no entry of the case file") from None
+        try:
+            variant_case = case_from_dict(raw, path=case.path, text=case.text)
+        except CaseError as exc:
+            raise t.error("set", f"gives an invalid case: {exc}") from None
+        out.append(Variant(name=name, overrides=dict(overrides), case=variant_case,
+                           description=t.str("description", "")))
+        t.finish()
+    return tuple(out)

@@ -1,0 +1,464 @@
+"""The wiring between the stages for one case and its results file, every artefact computed once.
+
+Depends on: every stage (:mod:`simcat.hydro`, :mod:`simcat.connectors`,
+:mod:`simcat.freqdomain`, :mod:`simcat.radiation`, :mod:`simcat.timedomain`,
+:mod:`simcat.post`), :mod:`simcat.app.results`, :mod:`simcat.app.store`,
+:mod:`simcat.app.simulations`.
+
+A :class:`Pipeline` answers for each artefact of a configuration: the BEM database, the
+condensed connectors (of the case and of each variant), the system matrices the case adds to
+the bodies (connectors and extra damping), the radiation fit, the coupled time-domain system,
+and each simulation. An artefact is taken, in this order, from memory (computed earlier by the
+same command), from the results file when its inputs' key is unchanged (the log says
+"reused"), or computed and stored with its key (:mod:`simcat.app.store`).
+
+Policy of the connectors: they act on the main configuration (and each variant, on the main
+configuration's database); the other configurations are solved free floating, as the seed
+compares the single and the catamaran barge without connectors.
+
+Layout of the artefacts (``<c>`` is the configuration's group: the root for the main one,
+``configurations/<name>/`` for the others)::
+
+    <c>/hydro/...            BEM database          attrs input_hash (the BEM's own key)
+    connectors/...           the main configuration's connectors   attrs input_hash
+    variants/<v>/connectors  a variant's connectors                attrs input_hash
+    <c>/system/              mass, damping, stiffness (n, n) the case adds   attrs input_hash
+    <c>/radiation/...        radiation fit on the radiating DOFs   attrs input_hash, inert_dofs
+    simulations/<name>/...   one run                               attrs input_hash
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..case import Case
+from ..connectors import Connectors, build_connectors, read_connectors, write_connectors
+from ..errors import CaseError
+from ..freqdomain import RAOResult, extra_damping, solve_rao
+from ..freqdomain.case import FrequencyDomainSpec
+from ..freqdomain.io import write_rao
+from ..h5io import replace_group, write_dataset
+from ..hydro.bem import bem_input_hash, solve_case
+from ..hydro.bodies import with_body_matrices
+from ..hydro.database import HydroDB, read_hydrodb, write_hydrodb
+from ..hydro.formats import read_database
+from ..radiation.fit import RadiationSpec
+from ..radiation.inert import embed_fit, fit_radiation_model
+from ..radiation.io import read_radiation_model, write_radiation
+from ..timedomain.case import CheckSpec, SimulationSpec
+from ..timedomain.nonlinear import build_elements
+from ..timedomain.system import CoupledSystem, coupled_system
+from . import store
+from .loader import Variant
+from .results import update
+
+log = logging.getLogger(__name__)
+
+FIT_FORMAT = 1
+"""Bumped when the radiation fit's method changes, to invalidate stored fits."""
+
+SIMULATION_FORMAT = 1
+"""Bumped when the time-domain integration changes, to invalidate stored simulations."""
+
+
+@dataclass(frozen=True)
+class FrequencyDomainRun:
+    """What one frequency-domain run computed (also what the figures draw).
+
+    Attributes
+    ----------
+    databases : dict
+        Configuration name -> HydroDB.
+    raos : dict
+        Configuration name -> RAOResult (the main one with the connectors).
+    variants : dict
+        Variant name -> RAOResult on the main configuration's database.
+    free_floating : RAOResult or None
+        The main configuration without connectors, when the case has connectors.
+    """
+
+    databases: dict[str, HydroDB] = field(default_factory=dict)
+    raos: dict[str, RAOResult] = field(default_factory=dict)
+    variants: dict[str, RAOResult] = field(default_factory=dict)
+    free_floating: RAOResult | None = None
+
+
+@dataclass(frozen=True)
+class SimulationOutcome:
+    """One ``[[simulations]]`` entry as the pipeline ran it (or found it stored)."""
+
+    name: str
+    reused: bool
+    statistics: dict[str, Any]
+    wall_time: float
+
+
+def configuration_group(case: Case, configuration: str | None) -> str:
+    """Group of a configuration's artefacts in the results file: root for the main one."""
+    main = case.configuration(None).name
+    if configuration is None or configuration == main:
+        return "/"
+    return f"/configurations/{configuration}"
+
+
+def _sub(group: str, name: str) -> str:
+    return f"{group.rstrip('/')}/{name}".lstrip("/") or name
+
+
+class Pipeline:
+    """One case and its results file: the stages wired, each artefact computed at most once.
+
+    Parameters
+    ----------
+    case : Case
+        The case (:func:`simcat.app.loader.load_case`).
+    results_path : path
+        Its results file (created if absent).
+    progress : bool
+        Show the BEM's progress bar.
+    databases : dict, optional
+        Configuration name -> HydroDB to use as given (neither solved nor read nor stored):
+        for scripts and tests that hold the databases already.
+    """
+
+    def __init__(self, case: Case, results_path: str | Path, *, progress: bool = False,
+                 databases: dict[str, HydroDB] | None = None) -> None:
+        self.case = case
+        self.path = Path(results_path)
+        self.progress = progress
+        self._db: dict[str, HydroDB] = dict(databases or {})
+        self._conn: dict[str, Connectors | None] = {}
+        self._matrices: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._fit: dict[str, Any] = {}
+        self._system: dict[str, CoupledSystem] = {}
+        self.fresh_fits: dict[str, Any] = {}
+        """Configuration name -> the :class:`~simcat.radiation.fit.RadiationFit` computed by this
+        pipeline (absent when the stored fit was reused)."""
+
+    # -- names and keys ----------------------------------------------------------------------
+    def _name(self, configuration: str | None) -> str:
+        return self.case.configuration(configuration).name
+
+    @property
+    def main(self) -> str:
+        """The main configuration's name."""
+        return self.case.configuration(None).name
+
+    def database_key(self, configuration: str | None = None) -> str:
+        """The key of a configuration's database (the BEM's inputs, or the imported file)."""
+        if self.case.hydrodynamics.source is not None:
+            return store.artefact_key("imported", source=Path(self.case.hydrodynamics.source),
+                                      format=self.case.hydrodynamics.source_format)
+        return bem_input_hash(self.case, configuration)
+
+    def _body_key(self, db: HydroDB) -> str:
+        return store.digest(db.mass_matrix, db.hydrostatic_stiffness,
+                            *[b.reference_point for b in db.bodies])
+
+    def connectors_key(self, configuration: str | None = None, variant: Variant | None = None) -> str:
+        """The key of a configuration's (or a variant's) condensed connectors."""
+        case = variant.case if variant is not None else self.case
+        db = self.database(configuration)
+        return store.artefact_key("connectors", database=self.database_key(configuration),
+                                  bodies=self._body_key(db),
+                                  specs=case.stages.get("connectors", ()))
+
+    def system_key(self, configuration: str | None = None) -> str:
+        """The key of the system matrices (connectors and extra damping) of a configuration."""
+        name = self._name(configuration)
+        conn = self.connectors_key(configuration) if name == self.main else None
+        return store.artefact_key("system", connectors=conn, database=self.database_key(configuration),
+                                  bodies=self._body_key(self.database(configuration)),
+                                  extra_damping=[(b.name, b.extra_damping) for b in self.case.bodies]
+                                  + [(g.name, g.extra_damping) for g in self.case.groups])
+
+    def radiation_spec(self) -> RadiationSpec:
+        """The case's ``[radiation]`` table (defaults when absent)."""
+        return self.case.stages.get("radiation") or RadiationSpec()
+
+    def fit_key(self, configuration: str | None = None) -> str:
+        """The key of a configuration's radiation fit: its database, body matrices, system
+        matrices (they weigh the fit) and ``[radiation]`` table."""
+        return store.artefact_key("radiation", format=FIT_FORMAT,
+                                  database=self.database_key(configuration),
+                                  bodies=self._body_key(self.database(configuration)),
+                                  system=self.system_key(configuration), spec=self.radiation_spec())
+
+    # -- artefacts ---------------------------------------------------------------------------
+    def database(self, configuration: str | None = None) -> HydroDB:
+        """The database of a configuration: stored, or solved (imported) and stored."""
+        name = self._name(configuration)
+        if name in self._db:
+            return self._db[name]
+        case, group = self.case, configuration_group(self.case, name)
+        if case.hydrodynamics.source is not None:
+            db = read_database(case.hydrodynamics.source, case.hydrodynamics.source_format, case=case)
+            with update(self.path, case_text=case.text) as f:
+                write_hydrodb(f, db)
+            self._db[name] = db
+            return db
+        key = bem_input_hash(case, name)
+        if store.current(self.path, _sub(group, "hydro"), key, what=f"configuration {name!r}: BEM database"):
+            stored = read_hydrodb(self.path, group=group)
+            db = with_body_matrices(case, stored, name)
+            log.info("configuration %r: stored BEM database reused (%s)", name, self.path)
+            if not _same_body_matrices(db, stored):   # rewrite only what a mass change made stale
+                with update(self.path, case_text=case.text) as f:
+                    write_hydrodb(f.require_group(group), db, key=key)
+        else:
+            log.info("configuration %r: solving the BEM problems", name)
+            db = solve_case(case, name, progress=self.progress)
+            with update(self.path, case_text=case.text) as f:
+                write_hydrodb(f.require_group(group), db, key=key)
+        self._db[name] = db
+        return db
+
+    def connectors(self, configuration: str | None = None, variant: Variant | None = None
+                   ) -> Connectors | None:
+        """The condensed connectors of the main configuration (or of a variant on it); None
+        for another configuration or a case without connectors."""
+        name = self._name(configuration)
+        case = variant.case if variant is not None else self.case
+        if name != self.main or not case.stages.get("connectors"):
+            return None
+        memo = f"variant:{variant.name}" if variant is not None else name
+        if memo in self._conn:
+            return self._conn[memo]
+        group = f"variants/{variant.name}" if variant is not None else ""
+        key = self.connectors_key(name, variant)
+        what = f"variant {variant.name!r}: connectors" if variant is not None else "connectors"
+        conn = None
+        if store.current(self.path, _sub(group, "connectors"), key, what=what):
+            try:
+                with h5py.File(self.path, "r") as f:
+                    conn = read_connectors(f[group] if group else f)
+                log.info("%s: stored condensation reused", what)
+            except Exception as exc:   # an older layout: condense again
+                log.info("%s: stored record not usable (%s); condensing again", what, exc)
+                conn = None
+        if conn is None:
+            conn = build_connectors(case.stages["connectors"], self.database(name))
+            with update(self.path, case_text=self.case.text) as f:
+                root = f.require_group(group) if group else f
+                write_connectors(root, conn)
+                store.mark(root["connectors"], key)
+            log.info("%s: %d condensed onto %d DOFs", what, len(conn.items), len(conn.dof_names))
+        self._conn[memo] = conn
+        return conn
+
+    def system_matrices(self, configuration: str | None = None
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(mass, damping, stiffness) (n, n) the case adds to a configuration's bodies: its
+        connectors and the extra damping [kg.., kg/s.., N/m..]."""
+        name = self._name(configuration)
+        if name in self._matrices:
+            return self._matrices[name]
+        group = _sub(configuration_group(self.case, name), "system")
+        key = self.system_key(name)
+        if store.current(self.path, group, key, what=f"configuration {name!r}: system matrices"):
+            with h5py.File(self.path, "r") as f:
+                out = tuple(f[group][k][()] for k in ("mass", "damping", "stiffness"))
+        else:
+            db = self.database(name)
+            conn = self.connectors(name)
+            n = db.n_dof
+            b_v = extra_damping(self.case, db, conn)
+            if conn is None:
+                out = (np.zeros((n, n)), b_v, np.zeros((n, n)))
+            else:
+                out = (np.asarray(conn.mass, float), b_v + np.asarray(conn.damping, float),
+                       np.asarray(conn.stiffness, float))
+            with update(self.path, case_text=self.case.text) as f:
+                g = replace_group(f.require_group(configuration_group(self.case, name)), "system")
+                for k, units, v in zip(("mass", "damping", "stiffness"),
+                                       ("kg, kg m, kg m^2", "kg/s, kg m/s, kg m^2/s", "N/m, N, N m/rad"),
+                                       out, strict=True):
+                    write_dataset(g, k, v, units + " (by DOF pair)")
+                store.mark(g, key)
+        self._matrices[name] = out   # type: ignore[assignment]
+        return self._matrices[name]
+
+    def radiation(self, configuration: str | None = None) -> Any:
+        """The radiation state space of a configuration on all its DOFs
+        (:func:`simcat.radiation.inert.embed_fit`): the stored fit when its key is unchanged
+        ("reused" in the log), else fitted once and stored."""
+        name = self._name(configuration)
+        if name in self._fit:
+            return self._fit[name]
+        db = self.database(name)
+        cgroup = configuration_group(self.case, name)
+        group = _sub(cgroup, "radiation")
+        key = self.fit_key(name)
+        model = None
+        if store.current(self.path, group, key, what=f"configuration {name!r}: radiation fit"):
+            with h5py.File(self.path, "r") as f:
+                model = read_radiation_model(f[cgroup])
+            log.info("configuration %r: stored radiation fit reused (%d states)", name,
+                     np.shape(model.A)[0])
+        else:
+            t0 = time.perf_counter()
+            fit = fit_radiation_model(db, spec=self.radiation_spec(),
+                                      system=self.system_matrices(name))
+            inert = [nm for nm in db.dof_names if nm not in fit.dof_names]
+            with update(self.path, case_text=self.case.text) as f:
+                root = f.require_group(cgroup)
+                write_radiation(root, fit)
+                root["radiation"].attrs["inert_dofs"] = json.dumps(inert)
+                store.mark(root["radiation"], key)
+            log.info("configuration %r: radiation fitted (%d states, %.1f s)", name, fit.n_states,
+                     time.perf_counter() - t0)
+            self.fresh_fits[name] = fit
+            model = fit
+        self._fit[name] = embed_fit(model, db)
+        return self._fit[name]
+
+    def system(self, configuration: str | None = None) -> CoupledSystem:
+        """The coupled time-domain system of a configuration."""
+        name = self._name(configuration)
+        if name not in self._system:
+            db = self.database(name)
+            conn = self.connectors(name)
+            self._system[name] = coupled_system(db, conn, extra_damping(self.case, db, conn),
+                                                self.radiation(name))
+        return self._system[name]
+
+    # -- the frequency domain ----------------------------------------------------------------
+    def raos(self, spec: FrequencyDomainSpec | None = None) -> FrequencyDomainRun:
+        """RAOs of every configuration ``spec`` names (the main one with the connectors, the
+        others free floating) and of every variant (on the main configuration's database),
+        written in one atomic change: ``rao/``, ``configurations/<name>/rao/``,
+        ``variants/<name>/rao/``."""
+        case, main = self.case, self.main
+        if spec is None:
+            spec = case.stages.get("frequency_domain") or FrequencyDomainSpec(configurations=(main,))
+        databases: dict[str, HydroDB] = {}
+        raos: dict[str, RAOResult] = {}
+        for name in spec.configurations:
+            db = self.database(name)
+            conn = self.connectors(name)
+            databases[name] = db
+            raos[name] = solve_rao(db, conn, extra_damping=extra_damping(case, db, conn))
+            log.info("RAOs of configuration %r: %d DOFs, %d frequencies, %d headings",
+                     name, db.n_dof, len(db.omega), len(db.heading))
+        db_main = databases[main]
+        variants: dict[str, RAOResult] = {}
+        for variant in case.stages.get("variants", ()):
+            conn = self.connectors(main, variant)
+            variants[variant.name] = solve_rao(db_main, conn,
+                                               extra_damping=extra_damping(variant.case, db_main, conn))
+            log.info("RAOs of variant %r", variant.name)
+        free = None
+        if self.connectors(main) is not None:
+            free = solve_rao(db_main, None, extra_damping=extra_damping(case, db_main))
+        with update(self.path, case_text=case.text) as f:
+            write_rao(f, raos[main])
+            for name in spec.configurations[1:]:
+                write_rao(f.require_group(f"configurations/{name}"), raos[name])
+            for name in list(f.get("variants", {})):
+                if name not in variants:
+                    del f[f"variants/{name}"]
+            for name, result in variants.items():
+                write_rao(f.require_group(f"variants/{name}"), result)
+        return FrequencyDomainRun(databases=databases, raos=raos, variants=variants,
+                                  free_floating=free)
+
+    # -- the time domain ---------------------------------------------------------------------
+    def simulation_key(self, spec: SimulationSpec) -> str:
+        """The key of one simulation: its system (database, connectors, extra damping, fit),
+        its own spec and the case's nonlinear forces."""
+        name = spec.configuration
+        return store.artefact_key("simulation", format=SIMULATION_FORMAT,
+                                  radiation=self.fit_key(name), system=self.system_key(name),
+                                  spec=spec, elements=self.case.stages.get("nonlinear_forces", ()))
+
+    def simulate(self, only: str | None = None, *,
+                 progress: Callable[[str], Callable[[int, int], None] | None] | None = None,
+                 force: bool = False) -> list[SimulationOutcome]:
+        """Run the case's ``[[simulations]]`` (or only the one named); a stored run with an
+        unchanged key and ``complete = True`` is reused unless ``force``."""
+        from .simulations import run_simulation, stored_statistics
+
+        case = self.case
+        specs = case.stages.get("simulations", ())
+        if only is not None:
+            specs = tuple(s for s in specs if s.name == only)
+            if not specs:
+                known = [s.name for s in case.stages.get("simulations", ())]
+                raise CaseError(str(case.path), "simulations", f"has no simulation {only!r}; "
+                                f"known: {known}")
+        element_specs = case.stages.get("nonlinear_forces", ())
+        out = []
+        for spec in specs:
+            if element_specs and spec.integrator == "linear":
+                raise CaseError(str(case.path), "simulations",
+                                f"simulation {spec.name!r} asks for the linear path but the case has "
+                                "[[nonlinear_forces]]: set integrator = \"general\"")
+            key = self.simulation_key(spec)
+            group = f"simulations/{spec.name}"
+            if not force and store.current(self.path, group, key, what=f"simulation {spec.name}") \
+                    and _complete(self.path, group):
+                log.info("simulation %s: stored run reused (inputs unchanged)", spec.name)
+                out.append(SimulationOutcome(spec.name, True, stored_statistics(self.path, spec.name), 0.0))
+                continue
+            system = self.system(spec.configuration)
+            elements = build_elements(element_specs, system.db) if element_specs else None
+            t0 = time.perf_counter()
+            stats = run_simulation(system, spec, self.path, nonlinear_force=elements,
+                                   progress=progress(spec.name) if progress else None,
+                                   case_text=case.text, key=key)
+            wall = time.perf_counter() - t0
+            log.info("simulation %s: %.0f s simulated in %.2f s", spec.name, spec.duration, wall)
+            out.append(SimulationOutcome(spec.name, False, stats, wall))
+        return out
+
+    def check(self, *, quick: bool = False) -> tuple[bool, str]:
+        """``simcat check``: the FD/TD comparisons of the case's ``[check]`` table, written to
+        ``check/`` and ``check.md`` beside the results file. Returns (all passed, the table).
+
+        ``quick`` runs the irregular sea for 1 h instead of its stated duration (the tolerances
+        stay; a shorter record scatters more in (b)).
+        """
+        import dataclasses
+
+        from ..post.check import format_table, irregular_checks, regular_checks, write_check
+
+        case = self.case
+        spec: CheckSpec | None = case.stages.get("check")
+        if spec is None:
+            raise CaseError(str(case.path), "check", "is required by simcat check (see "
+                            "docs/timedomain.md)")
+        if quick and spec.irregular is not None:
+            spec = dataclasses.replace(spec, irregular_duration=min(spec.irregular_duration, 3600.0))
+        system = self.system(spec.configuration)
+        rows = regular_checks(system, spec)
+        if spec.irregular is not None:
+            rows += irregular_checks(system, spec)[0]
+        table = format_table(rows)
+        passed = all(r.passed for r in rows)
+        with update(self.path, case_text=case.text) as f:
+            write_check(replace_group(f, "check"), rows, table=table)
+        report = self.path.parent / "check.md"
+        report.write_text(f"# simcat check: {case.name}\n\n```\n{table}\n```\n\n"
+                          f"Result: {'PASSED' if passed else 'FAILED'}\n", encoding="utf-8")
+        return passed, table
+
+
+def _same_body_matrices(a: HydroDB, b: HydroDB) -> bool:
+    return (np.array_equal(a.mass_matrix, b.mass_matrix)
+            and np.array_equal(a.hydrostatic_stiffness, b.hydrostatic_stiffness)
+            and all(x.mass == y.mass and np.array_equal(x.center_of_gravity, y.center_of_gravity)
+                    for x, y in zip(a.bodies, b.bodies, strict=True)))
+
+
+def _complete(path: Path, group: str) -> bool:
+    with h5py.File(path, "r") as f:
+        return bool(f[group].attrs.get("complete", False))

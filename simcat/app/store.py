@@ -1,0 +1,138 @@
+"""The artefact store: each derived artefact in the results file with the hash of its inputs.
+
+Depends on: :mod:`simcat` (the version), numpy, h5py.
+
+An artefact (a configuration's BEM database, its condensed connectors, its system matrices,
+its radiation fit, a simulation) is an HDF5 group whose attribute ``input_hash`` is
+:func:`artefact_key` of exactly the inputs it was computed from: the keys of the artefacts it
+builds on and the typed specs of the case tables it reads. :func:`current` finds a stored
+artefact whose key matches and whose numbers are all finite; anything else is computed again.
+A change to an input changes the key; a change to anything else (a plot option, another
+simulation's sea state) does not.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import hashlib
+import json
+import logging
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from .. import __version__
+
+log = logging.getLogger(__name__)
+
+KEY_ATTRIBUTE = "input_hash"
+
+
+def canonical(value: Any) -> Any:
+    """A JSON-able form of ``value`` that two equal inputs share and two different ones do not.
+
+    Dataclasses by type name and fields, arrays by dtype, shape and a digest of their bytes,
+    paths of existing files by a digest of their contents, floats by ``repr`` (NaN and inf
+    included). Raises ``TypeError`` for what it cannot represent faithfully (rather than
+    hashing an object's address).
+    """
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {"__type__": type(value).__qualname__,
+                **{f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}}
+    if isinstance(value, np.ndarray):
+        arr = np.ascontiguousarray(value)
+        if arr.dtype == object:
+            return {"object_array": [canonical(v) for v in arr.ravel().tolist()], "shape": arr.shape}
+        return {"dtype": arr.dtype.str, "shape": list(arr.shape),
+                "sha256": hashlib.sha256(arr.tobytes()).hexdigest()}
+    if isinstance(value, Path):
+        if value.is_file():
+            return {"file": value.name, "sha256": hashlib.sha256(value.read_bytes()).hexdigest()}
+        return {"path": str(value)}
+    if isinstance(value, enum.Enum):
+        return f"{type(value).__qualname__}.{value.name}"
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return repr(float(value))
+    if isinstance(value, complex | np.complexfloating):
+        return [repr(float(value.real)), repr(float(value.imag))]
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, Mapping):
+        return {str(k): canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(value, list | tuple):
+        return [canonical(v) for v in value]
+    raise TypeError(f"cannot key an input of type {type(value).__name__}")
+
+
+def artefact_key(kind: str, **inputs: Any) -> str:
+    """SHA-256 of an artefact's kind, simcat's version and its ``inputs`` (:func:`canonical`)."""
+    text = json.dumps({"kind": kind, "simcat": __version__, "inputs": canonical(inputs)},
+                      sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def digest(*arrays: Any) -> str:
+    """A short digest of some arrays (for keys that depend on computed matrices)."""
+    h = hashlib.sha256()
+    for a in arrays:
+        arr = np.ascontiguousarray(np.asarray(a))
+        h.update(arr.dtype.str.encode())
+        h.update(str(arr.shape).encode())
+        h.update(arr.tobytes())
+    return h.hexdigest()
+
+
+def current(path: str | Path, group: str, key: str, *, what: str,
+            allow_non_finite: tuple[str, ...] = ()) -> bool:
+    """Whether ``path`` holds ``group`` stored under ``key`` with finite numbers.
+
+    Logs why a stored artefact is not reused when it exists but is stale or holds NaN/inf
+    (``allow_non_finite``: dataset names, relative to ``group``, where NaN is a stored
+    value's meaning, e.g. "not computed").
+    """
+    path = Path(path)
+    if not path.is_file():
+        return False
+    with h5py.File(path, "r") as f:
+        if group not in f:
+            return False
+        g = f[group]
+        if g.attrs.get(KEY_ATTRIBUTE) != key:
+            if KEY_ATTRIBUTE in g.attrs:
+                log.info("%s: inputs changed since it was stored; computing it again", what)
+            return False
+        skip = {f"{g.name.rstrip('/')}/{n}" for n in allow_non_finite}
+        bad = None
+        for name in _numeric_datasets(g):
+            if name not in skip and not np.all(np.isfinite(f[name][()])):
+                bad = name
+                break
+        if bad is not None:
+            log.warning("%s: stored %s holds non-finite values; not reused, computing it again",
+                        what, bad)
+            return False
+    return True
+
+
+def _numeric_datasets(group: h5py.Group) -> list[str]:
+    names: list[str] = []
+
+    def visit(name: str, obj: Any) -> None:
+        if isinstance(obj, h5py.Dataset) and obj.dtype.kind in "fc":
+            names.append(obj.name)
+
+    group.visititems(visit)
+    return names
+
+
+def mark(group: h5py.Group, key: str) -> None:
+    """Record ``key`` as the inputs of the artefact stored in ``group``."""
+    group.attrs[KEY_ATTRIBUTE] = key
