@@ -7,8 +7,10 @@ The pipeline, one subpackage a stage::
     waves (spectra, realisations) --------------------------> timedomain (Cummins equation)
                                                              post (statistics, checks, plots)
 
-Dependencies run one way: conventions <- hydro <- connectors <- {freqdomain, radiation}
-<- timedomain <- post; waves depends on conventions only. Nothing happens at import.
+Each stage is a library of typed objects; the application layer, :mod:`simcat.app`, reads the
+case, wires the stages, keeps the results file and holds the command line. Dependencies run one
+way: conventions <- hydro <- connectors <- {freqdomain, radiation} <- timedomain <- post <- app;
+waves depends on conventions only (tests/test_architecture.py). Nothing happens at import.
 """
 
 __version__ = "0.1.0"

@@ -404,8 +404,9 @@ class Pipeline:
                                 "[[nonlinear_forces]]: set integrator = \"general\"")
             key = self.simulation_key(spec)
             group = f"simulations/{spec.name}"
-            if not force and store.current(self.path, group, key, what=f"simulation {spec.name}") \
-                    and _complete(self.path, group):
+            if not force and _complete(self.path, group) and store.current(
+                    self.path, group, key, what=f"simulation {spec.name}",
+                    allow_non_finite=("statistics", "spectra")):
                 log.info("simulation %s: stored run reused (inputs unchanged)", spec.name)
                 out.append(SimulationOutcome(spec.name, True, stored_statistics(self.path, spec.name), 0.0))
                 continue
@@ -414,7 +415,7 @@ class Pipeline:
             t0 = time.perf_counter()
             stats = run_simulation(system, spec, self.path, nonlinear_force=elements,
                                    progress=progress(spec.name) if progress else None,
-                                   case_text=case.text, key=key)
+                                   case_text=case.text, input_key=key)
             wall = time.perf_counter() - t0
             log.info("simulation %s: %.0f s simulated in %.2f s", spec.name, spec.duration, wall)
             out.append(SimulationOutcome(spec.name, False, stats, wall))
@@ -460,5 +461,7 @@ def _same_body_matrices(a: HydroDB, b: HydroDB) -> bool:
 
 
 def _complete(path: Path, group: str) -> bool:
+    if not path.is_file():
+        return False
     with h5py.File(path, "r") as f:
-        return bool(f[group].attrs.get("complete", False))
+        return group in f and bool(f[group].attrs.get("complete", False))

@@ -57,7 +57,7 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
                    nonlinear_force: Callable[..., Any] | None = None,
                    chunk_steps: int = 36000,
                    progress: Callable[[int, int], None] | None = None,
-                   case_text: str | None = None, key: str | None = None) -> dict[str, Any]:
+                   case_text: str | None = None, input_key: str | None = None) -> dict[str, Any]:
     """Integrate one ``[[simulations]]`` entry and write it to the results file.
 
     Parameters
@@ -74,7 +74,7 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
         ``progress(done_steps, total_steps)``.
     case_text : str, optional
         Stored as the results file's ``case_toml``.
-    key : str, optional
+    input_key : str, optional
         The run's input key (:meth:`simcat.app.pipeline.Pipeline.simulation_key`), stored as
         the group's ``input_hash`` when the run completes.
 
@@ -134,10 +134,10 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
             log.warning("simulation %s interrupted after %.1f s of %.1f s; keeping what finished",
                         spec.name, t[max(done - 1, 0)], spec.duration)
             _move_in(f, results_path, spec.name, names, done, complete=False, ramp=spec.ramp,
-                     case_text=case_text, elements=nonlinear_force, key=None)
+                     case_text=case_text, elements=nonlinear_force, input_key=None)
             raise
         stats = _move_in(f, results_path, spec.name, names, done, complete=True, ramp=spec.ramp,
-                         case_text=case_text, elements=nonlinear_force, key=key)
+                         case_text=case_text, elements=nonlinear_force, input_key=input_key)
     partial.unlink()
     return stats
 
@@ -166,7 +166,7 @@ def _prepare_partial(f: h5py.File, system: Any, t: np.ndarray, attrs: dict[str, 
 
 def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple[str, ...]],
              done: int, *, complete: bool, ramp: float, case_text: str | None,
-             elements: Any = None, key: str | None = None) -> dict[str, Any]:
+             elements: Any = None, input_key: str | None = None) -> dict[str, Any]:
     t = f["time"][:done]
     data = {key: f[key][:done] for key in SERIES}
     eta = f["wave_elevation"][:done]
@@ -178,8 +178,8 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
         for k, v in f.attrs.items():
             g.attrs[k] = v
         g.attrs["complete"] = complete
-        if key is not None:
-            g.attrs[KEY_ATTRIBUTE] = key
+        if input_key is not None:
+            g.attrs[KEY_ATTRIBUTE] = input_key
         write_dataset(g, "time", t, "s")
         for key, units in SERIES.items():
             write_dataset(g, key, data[key], units)

@@ -94,9 +94,9 @@ def current(path: str | Path, group: str, key: str, *, what: str,
             allow_non_finite: tuple[str, ...] = ()) -> bool:
     """Whether ``path`` holds ``group`` stored under ``key`` with finite numbers.
 
-    Logs why a stored artefact is not reused when it exists but is stale or holds NaN/inf
-    (``allow_non_finite``: dataset names, relative to ``group``, where NaN is a stored
-    value's meaning, e.g. "not computed").
+    Logs why a stored artefact is not reused when it exists but is stale or holds NaN/inf.
+    ``allow_non_finite``: names of datasets or groups, relative to ``group``, where NaN is a
+    stored value's meaning (e.g. the zero-crossing period of a quantity that never crosses).
     """
     path = Path(path)
     if not path.is_file():
@@ -109,10 +109,12 @@ def current(path: str | Path, group: str, key: str, *, what: str,
             if KEY_ATTRIBUTE in g.attrs:
                 log.info("%s: inputs changed since it was stored; computing it again", what)
             return False
-        skip = {f"{g.name.rstrip('/')}/{n}" for n in allow_non_finite}
+        skip = tuple(f"{g.name.rstrip('/')}/{n}" for n in allow_non_finite)
         bad = None
         for name in _numeric_datasets(g):
-            if name not in skip and not np.all(np.isfinite(f[name][()])):
+            if name.startswith(skip) if skip else False:
+                continue
+            if not np.all(np.isfinite(f[name][()])):
                 bad = name
                 break
         if bad is not None:
