@@ -292,3 +292,17 @@ def test_lock_is_released_when_its_holder_dies(tmp_path):
     with update(path) as f:           # no stale lock: the kernel dropped it with the process
         f["x"] = 1
     assert time.monotonic() - t0 < 5
+
+
+def test_export_refuses_a_database_with_nan(tmp_path, counting, capsys):
+    out = tmp_path / "out"
+    assert main(["--quiet", "bem", _case(tmp_path), "--out", str(out)]) == 0
+    with h5py.File(out / "results.h5", "r+") as f:
+        a = f["hydro/added_mass"]
+        bad = a[()]
+        bad[0, 0, 0] = np.nan
+        a[...] = bad
+    assert main(["export", str(out / "results.h5"), "--format", "wamit", "--out", str(tmp_path / "w")]) == 1
+    err = capsys.readouterr().err
+    assert "hydro/added_mass holds non-finite values" in err and str(out / "results.h5") in err
+    assert not (tmp_path / "w").exists() or not any((tmp_path / "w").iterdir())

@@ -154,6 +154,12 @@ def export_results(results: str | Path, format: str, out: str | Path) -> list[Pa
     """Write the database of a results file as WAMIT, BEMIO or Capytaine files into ``out``."""
     results = Path(results)
     db = read_hydrodb(results)
+    for name in ("added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness",
+                 "mass_matrix", "added_mass_inf"):
+        value = getattr(db, name)
+        if value is not None and not np.all(np.isfinite(value)):
+            raise ResultsError(f"{results}: hydro/{name} holds non-finite values; not exported "
+                               "(solve the BEM again: simcat bem)")
     a0 = irf_time = irf = None
     with h5py.File(results, "r") as f:
         if "added_mass_zero" in f["hydro"]:
