@@ -107,3 +107,30 @@ def test_response_weighting_lowers_the_motion_error(single_db) -> None:
     assert resp.report.weighting == "response"
     assert resp.report.motion_error < 0.8 * peak.report.motion_error, (
         peak.report.summary(), resp.report.summary())
+
+
+def test_fast_path_gives_the_former_methods_fit(single_db, monkeypatch) -> None:
+    """The fast path (idle cuts of the passivity repair dropped, the response metric's rows
+    compressed to their triangular factor, the reduction's trials fitted to the motions
+    directly) against the former method on the same data, response weighting with a mooring:
+    the same reduction (states), and the same fit to the repair's tolerance."""
+    import simcat.radiation.fit as fit_module
+
+    db = single_db
+    n = db.n_dof
+    system = (np.zeros((n, n)), np.diag([2e5, 2e5, 0, 1e8, 0, 1e8]),
+              np.diag([4e4, 4e4, 0, 0, 0, 2e7]))
+    spec = dataclasses.replace(RadiationSpec(), weighting="response", motion_accuracy=0.02)
+    fast = fit_radiation(db, spec, system=system)
+    monkeypatch.setattr(fit_module, "METHOD", fit_module.FORMER_METHOD)
+    former = fit_radiation(db, spec, system=system)
+    assert fast.n_states == former.n_states
+    for fit in (fast, former):
+        assert fit.report.passivity_margin >= 0 and np.all(np.linalg.eigvals(fit.A).real < 0)
+    s = 1j * db.omega
+    k_fast, k_former = fast.kernel.frequency_response(s), former.kernel.frequency_response(s)
+    d = np.sqrt(np.diagonal(np.abs(k_former).max(axis=0)))
+    # the two repairs stop at the same margin by different iterations: their fits differ far
+    # below the fit's own error (per entry ~1 %), in the DOF scaling of the fit's measure
+    assert (np.abs(k_fast - k_former).max(axis=0) / np.outer(d, d)).max() < 1e-4
+    assert abs(fast.report.motion_error - former.report.motion_error) <= 1e-3 * former.report.motion_error

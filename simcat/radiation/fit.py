@@ -30,9 +30,9 @@ from ..errors import FitError
 from ..hydro.database import HydroDB
 from . import kernel as kern
 from .metric import response_metric
-from .model import PoleResidueKernel, drop_unused, refit
+from .model import CUT_AGE, PoleResidueKernel, compress_metric, drop_unused, refit
 from .passive import make_passive
-from .reduce import balanced_modes, hankel_singular_values
+from .reduce import Balancing
 from .vectfit import coefficients_to_residues, fit_residues, n_real, vector_fit
 
 log = logging.getLogger(__name__)
@@ -43,6 +43,41 @@ RESIDUAL_VIOLATION = 1e-4
 closed by a constant damping D instead of failing the fit: D <= 1e-4 of each DOF's peak
 radiation damping, far below any viscous damping (seen: 4e-8 on the mating case's 4 m mesh,
 1.1e-6 on its 6 m mesh)."""
+
+
+@dataclass(frozen=True)
+class FitMethod:
+    """How the fit computes (not what it fits): the default is the fast path; every field
+    False is the former method, kept for the benchmark (validation/radiation_fit_speed.py)
+    and the tests that hold the fast path against it.
+
+    Attributes
+    ----------
+    prune_cuts : bool
+        Drop idle cuts in the passivity repair (:data:`simcat.radiation.model.CUT_AGE`).
+    compress_rows : bool
+        The response metric's rows per frequency reduced to its triangular factor
+        (:func:`simcat.radiation.model.compress_metric`): the same least-squares problems.
+    direct_response_refit : bool
+        With the response weighting, each trial of the reduction fits its cores to the motions
+        directly, without the per-entry refit whose cores it then replaced.
+    """
+
+    prune_cuts: bool = True
+    compress_rows: bool = True
+    direct_response_refit: bool = True
+
+
+FORMER_METHOD = FitMethod(prune_cuts=False, compress_rows=False, direct_response_refit=False)
+
+METHOD = FitMethod()
+"""The method :func:`fit_radiation` uses (module-level, for the benchmark)."""
+
+
+STATIC_TOLERANCE = 1e-6
+"""Largest |K^(0)| / peak the report accepts as K^(0) = 0: the fit imposes it exactly in its
+parameters (a null space), and the nearly cancelling residues of nearby poles leave ~1e-8 of
+rounding in the sum (seen: 7.5e-8 on the single barge of tests/data)."""
 
 
 RESPONSE_ENTRY_WEIGHT = 0.1
@@ -124,9 +159,10 @@ class RadiationReport:
         RMS of K^(i omega) - K(i omega) over the band, and of K^(t) - K(t) over the trusted
         time, each divided by the entry's peak magnitude.
     accuracy_met : bool
-        Every significant entry within ``accuracy`` in both measures.
+        Peak weighting: every significant entry within ``accuracy`` (frequency error); response
+        weighting: the motion error within ``motion_accuracy``.
     failing : tuple of str
-        Significant entries above the target.
+        Significant entries above the target (peak weighting).
     passivity_margin_raw, passivity_margin : float
         Smallest eigenvalue of S B^(omega) S (S = diag(1/sqrt(peak K_ii))) over the dense grid
         and the asymptote, before and after enforcement; >= 0 is passive.
@@ -156,6 +192,15 @@ class RadiationReport:
         The fit's error as the motions see it (:func:`simcat.radiation.metric.response_metric`, linearised): the
         largest RMS over the band of a motion's relative error (every heading and DOF of the
         database, with the connectors the fit was given), and the largest single value.
+    motion_accuracy : float
+        The target of ``motion_error`` (response weighting).
+    max_pole_real : float
+        Largest real part of the realisation's eigenvalues [rad/s] (< 0: stable).
+    static_ratio : float
+        Largest |K^_e(0)| over the entry's peak (K(0) = 0 for a radiation kernel).
+    notes : tuple of str
+        What the data are like (no action needed); ``warnings`` hold what to act on, each with
+        what to do.
     """
 
     order: int
@@ -183,21 +228,63 @@ class RadiationReport:
     weighting: str = "peak"
     motion_error: float = float("nan")
     motion_error_max: float = float("nan")
+    motion_accuracy: float = float("nan")
+    max_pole_real: float = float("nan")
+    static_ratio: float = float("nan")
+    notes: tuple[str, ...] = ()
+
+    @property
+    def worst_entry(self) -> tuple[str, float]:
+        """The significant entry with the largest frequency error, and that error."""
+        k = int(np.argmax(np.where(self.significant, self.frequency_error, -1.0)))
+        return self.entry_names[k], float(self.frequency_error[k])
+
+    def criteria(self) -> list[tuple[str, str, str, str]]:
+        """The report's table: (criterion, figure, target, "pass" | "FAIL" | "info") rows."""
+        sig = self.significant
+        name, worst = self.worst_entry
+        response = self.weighting == "response"
+        rows = [
+            ("per-entry error (worst significant entry)",
+             f"{100 * worst:.2f} % ({name})",
+             "reported (the motions decide)" if response else f"<= {100 * self.accuracy:.1f} %",
+             "info" if response else ("pass" if worst <= self.accuracy else "FAIL")),
+            ("per-entry error (median of the significant)",
+             f"{100 * float(np.median(self.frequency_error[sig])):.2f} %", "", "info"),
+        ]
+        if response:
+            rows.append(("motion error (largest RMS over the band)", f"{100 * self.motion_error:.2f} %",
+                         f"<= {100 * self.motion_accuracy:.2f} %",
+                         "pass" if self.motion_error <= self.motion_accuracy else "FAIL"))
+        rows += [
+            ("states", f"{self.n_states} ({self.order} poles, real count)", "", "info"),
+            ("stability: largest Re(pole)", f"{self.max_pole_real:.3g} rad/s", "< 0",
+             "pass" if self.max_pole_real < 0 else "FAIL"),
+            ("K^(0) = 0: largest |K^(0)| / peak", f"{self.static_ratio:.1e}",
+             f"<= {STATIC_TOLERANCE:.0e}", "pass" if self.static_ratio <= STATIC_TOLERANCE else "FAIL"),
+            ("passivity: smallest eig of S B^ S", f"{self.passivity_margin:.2g}", ">= 0",
+             "pass" if self.passivity_margin >= 0 else "FAIL"),
+            ("  change made by the passivity repair", f"{100 * self.passivity_change:.2f} %", "", "info"),
+            (f"A_inf ({self.added_mass_inf_source}) against Ogilvie: largest spread",
+             f"{100 * float(self.added_mass_inf_spread.max()):.1f} %", "", "info"),
+            ("time error against the BEM K(t) (worst)",
+             f"{100 * float(self.time_error[sig].max()):.1f} %", "", "info"),
+            ("fit time", f"{self.fit_time:.1f} s", "", "info"),
+        ]
+        return rows
 
     def summary(self) -> str:
-        """A few lines for the terminal."""
-        sig = self.significant
-        lines = [f"radiation fit: {self.order} poles, {self.n_states} states, {self.fit_time:.1f} s",
-                 f"  significant entries {int(sig.sum())}/{len(sig)}: max error "
-                 f"{100 * self.frequency_error[sig].max():.2f}% (frequency), "
-                 f"{100 * self.time_error[sig].max():.2f}% (time); target {100 * self.accuracy:.1f}%",
-                 f"  motion error ({self.weighting} weighting): {100 * self.motion_error:.2f}% "
-                 f"RMS over the band, {100 * self.motion_error_max:.1f}% at worst",
-                 f"  passivity margin {self.passivity_margin:.3g} (raw fit {self.passivity_margin_raw:.3g},"
-                 f" enforcement moved the fit {100 * self.passivity_change:.2f}%)",
-                 f"  A_inf ({self.added_mass_inf_source}): Ogilvie spread max "
-                 f"{100 * self.added_mass_inf_spread.max():.1f}%",
-                 f"  K(t) trusted to {self.t_trusted:.1f} s"]
+        """The report for the terminal: one table, then the notes and the warnings (each with
+        what to do)."""
+        rows = self.criteria()
+        w0 = max(len(r[0]) for r in rows)
+        w1 = max(len(r[1]) for r in rows)
+        w2 = max(len(r[2]) for r in rows)
+        verdict = "PASSED" if all(r[3] != "FAIL" for r in rows) else "FAILED"
+        lines = [f"radiation fit ({self.weighting} weighting, {self.n_states} states): {verdict}",
+                 f"  {'criterion':<{w0}}  {'figure':<{w1}}  {'target':<{w2}}  result"]
+        lines += [f"  {a:<{w0}}  {b:<{w1}}  {c:<{w2}}  {d}" for a, b, c, d in rows]
+        lines += [f"  note: {n}" for n in self.notes]
         lines += [f"  warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
@@ -380,6 +467,8 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         diag = np.zeros((len(omega), len(iu), len(iu)), complex)
         diag[:, np.arange(len(iu)), np.arange(len(iu))] = RESPONSE_ENTRY_WEIGHT * weights
         objective = np.concatenate([metric, diag], axis=1)
+        if METHOD.compress_rows:
+            objective = compress_metric(objective)
     s = 1j * omega
     # beyond the band the fit follows the same tail K(t) assumes: B ~ beta / omega^2, and
     # so K^(t) and K(t) agree on what the BEM grid does not know
@@ -443,21 +532,27 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     #    the fewest states meeting the frequency target (the time error is reported: K(t) of
     #    the BEM carries the quadrature of unresolved peaks, it is not a sharper reference)
     omega_dense = _dense_grid(omega, spec)
-    hsv = hankel_singular_values(full_model, dof_scale)
+    balancing = Balancing(full_model, dof_scale)      # the Gramians once, for every order
+    hsv = balancing.sig
     r = min(n, len(hsv))
     # real poles above the band with full residues: they carry the extrapolation (the tail
     # target and, later, the passivity repair) so that the band modes need not
     extra = -omega[-1] * np.asarray(spec.passivity_poles, float) if spec.tail_weight > 0 \
         else np.zeros(0)
     def reduced(r: int) -> tuple[PoleResidueKernel, float, float]:
-        p_r, b_r = balanced_modes(full_model, dof_scale, r)
+        p_r, b_r = balancing.modes(r)
         p_r = np.concatenate([p_r, extra.astype(complex)])
         b_r = b_r + tuple(np.eye(n) for _ in extra)
+        if metric is not None and METHOD.direct_response_refit:
+            # the motions decide, cores fitted for them (no tail poles: tail_weight is refused
+            # with this weighting)
+            m, _ = refit(s, resp, objective, p_r, b_r, entries)
+            return m, motion_error(m), float("nan")
         m, _ = refit(s_fit, resp_fit, w_fit, p_r, b_r, entries)
         m = drop_unused(m, len(p_r) - len(extra), dof_scale)
         fe, te = errors(m)
         f_err, t_err = float(fe[significant].max()), float(te[significant].max())
-        if metric is not None:   # response weighting: the motions decide, cores refitted for them
+        if metric is not None:   # the former method: the per-entry cores, then the motions'
             m, _ = refit(s, resp, objective, m.poles, m.bases, entries)
             f_err = motion_error(m)
         log.debug("balanced order %d: %d states, errors %.4f (frequency) %.4f (time)", r,
@@ -500,7 +595,7 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     model, margin_raw, margin, iterations, change = make_passive(
         model, rows=(s_fit, w_fit) if objective is None else (s, objective), omega=omega,
         weights=weights, entries=entries, grid=omega_dense, dof_scale=dof_scale,
-        repair_poles=repair_poles)
+        repair_poles=repair_poles, cut_age=CUT_AGE if METHOD.prune_cuts else None)
     # a small residual violation left by the enforcement (its target is a 1e-7 margin) is closed
     # by a constant damping D = |margin| x the DOF scales (S (K + D) S = S K S + |margin| I)
     d_floor = np.zeros(n)
@@ -520,24 +615,40 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     fe, te = errors(model)
     if metric is None:
         metric = response_metric(omega, db, am, bd, system)
-    failing = tuple(nm for nm, f, t, sg in zip(entry_names, fe, te, significant, strict=True)
-                    if sg and max(f, t) > spec.accuracy)
+    # the criterion is the frequency error (the BEM's K(t) carries the quadrature of unresolved
+    # peaks: it is reported, no sharper reference); with the response weighting the motions decide
+    failing = tuple(nm for nm, f, sg in zip(entry_names, fe, significant, strict=True)
+                    if sg and f > spec.accuracy) if spec.weighting == "peak" else ()
     if failing:
         warnings.append(f"{len(failing)} significant entries above the {100 * spec.accuracy:.1f}% "
-                        f"target: {', '.join(failing[:12])}{' ...' if len(failing) > 12 else ''}; "
-                        "the time-domain memory force of these entries carries that error")
+                        f"target: {', '.join(failing[:12])}{' ...' if len(failing) > 12 else ''}. "
+                        "What to do: raise [radiation] max_order, refine [hydrodynamics] where "
+                        "the peaks are (see the coarse-peak note), or accept it knowingly by a "
+                        "larger accuracy")
+    if spec.weighting == "response" and motion_error(model) > spec.motion_accuracy:
+        warnings.append(f"motion error {100 * motion_error(model):.2f}% above motion_accuracy "
+                        f"{100 * spec.motion_accuracy:.2f}%. What to do: raise [radiation] "
+                        "max_order or refine [hydrodynamics] across the gap resonances")
+    static = model.frequency_response(np.zeros(1, complex))[0][iu, ju]
+    static_ratio = float((np.abs(static) / np.maximum(scale, ref)).max())
+    warnings, notes = _actionable(warnings)
     report = RadiationReport(
         order=n_real(model.poles), n_states=model.n_states, entry_names=entry_names,
         significant=significant, frequency_error=fe, time_error=te, accuracy=spec.accuracy,
-        accuracy_met=not failing, failing=failing, passivity_margin_raw=float(margin_raw),
+        accuracy_met=not failing and not (spec.weighting == "response"
+                                          and motion_error(model) > spec.motion_accuracy),
+        failing=failing, passivity_margin_raw=float(margin_raw),
         passivity_margin=float(margin), passivity_change=change, passivity_iterations=iterations,
         added_mass_inf_source=source, added_mass_inf_spread=spread, spread_dofs=spread_dofs,
         peaks=peaks, t_trusted=t_trusted, fit_time=time.perf_counter() - start,
         warnings=tuple(warnings), damping_asymmetry=asymmetry, damping_psd_change=psd_change,
         weighting=spec.weighting, motion_error=motion_error(model),
-        motion_error_max=motion_error(model, worst=True))
+        motion_error_max=motion_error(model, worst=True), motion_accuracy=spec.motion_accuracy,
+        max_pole_real=float(eig.real.max()), static_ratio=static_ratio, notes=notes)
     for w in warnings:
         log.warning(w)
+    for w in notes:
+        log.info(w)
     return RadiationFit(A=A, B=B, C=C, D=np.diag(d_floor), added_mass_inf=a_inf, dof_names=names,
                         irf_time=irf_time, irf=irf, irf_fit=model.impulse_response(irf_time),
                         poles=model.poles, omega=omega, kernel=model, report=report)
@@ -548,3 +659,28 @@ def _dense_grid(omega: np.ndarray, spec: RadiationSpec) -> np.ndarray:
     top = spec.passivity_factor * omega[-1]
     grid = np.geomspace(omega[0] / 20, top, spec.passivity_points)
     return np.unique(np.concatenate([grid, omega]))
+
+
+_NOTES = ("BEM damping cleaned", "Ogilvie's A_inf varies", "K(t) has not decayed")
+"""Messages that describe the data rather than ask for an action: printed as notes."""
+
+
+def _actionable(messages: list[str]) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(warnings, notes): the messages a user should act on, each with what to do, and the rest."""
+    warnings, notes = [], []
+    for m in messages:
+        if m.startswith(_NOTES):
+            notes.append(m)
+        elif m.startswith("BEM grid too coarse"):
+            warnings.append(m + ". What to do: refine [hydrodynamics] there (refine = [{from, to, "
+                            "step}] with a step below a third of the width), or damp the gap "
+                            "resonance (damping lid)")
+        elif m.startswith("B is linear from 0"):
+            warnings.append(m + ". What to do: add lower frequencies to [hydrodynamics]")
+        elif m.startswith("K(t) asked to"):
+            warnings.append(m + ". What to do: refine [hydrodynamics] or shorten [radiation] t_max")
+        elif m.startswith("no BEM added mass at omega = inf"):
+            warnings.append(m + ". What to do: set [hydrodynamics] infinite_frequency = true")
+        else:
+            warnings.append(m)
+    return tuple(warnings), tuple(notes)

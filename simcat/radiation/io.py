@@ -57,6 +57,9 @@ def write_radiation(root: h5py.Group, fit: RadiationFit) -> None:
     g.attrs["failing"] = json.dumps(list(r.failing))
     g.attrs["spread_dofs"] = json.dumps(list(r.spread_dofs))
     g.attrs["warnings"] = json.dumps(list(r.warnings))
+    g.attrs["notes"] = json.dumps(list(r.notes))
+    for key in ("motion_accuracy", "max_pole_real", "static_ratio"):
+        g.attrs[key] = float(getattr(r, key))
     g.attrs["peaks"] = json.dumps([p.__dict__ for p in r.peaks])
     g.attrs["summary"] = r.summary()
 
@@ -77,7 +80,7 @@ def read_radiation(root: h5py.Group) -> dict:
     out["dof_names"] = tuple(read_strings(g["dof_names"]))
     out["entry_names"] = tuple(read_strings(g["entry_names"]))
     for k, v in g.attrs.items():
-        out[k] = json.loads(v) if k in ("failing", "spread_dofs", "warnings", "peaks") else v
+        out[k] = json.loads(v) if k in ("failing", "spread_dofs", "warnings", "notes", "peaks") else v
     return out
 
 

@@ -134,16 +134,14 @@ def design_matrix(s: np.ndarray, poles: np.ndarray, bases: tuple[np.ndarray, ...
     iu, ju = entries
     params = _param_blocks(poles, bases)
     terms = _pole_terms(np.asarray(s, complex), poles)
-    out = np.empty((len(s), len(iu), len(params)), complex)
-    for j, (k, g, kind) in enumerate(params):
-        ge = g[iu, ju]
-        if kind == "real":
-            out[:, :, j] = terms[:, k, :1] * ge[None, :]
-        elif kind == "c1":
-            out[:, :, j] = terms[:, k, :1] * ge + terms[:, k, 1:] * ge.conj()
-        else:
-            out[:, :, j] = 1j * terms[:, k, :1] * ge - 1j * terms[:, k, 1:] * ge.conj()
-    return out
+    k = np.array([p[0] for p in params], dtype=int)
+    ge = np.array([p[1][iu, ju] for p in params]).T                 # (ne, P)
+    second = np.array([p[2] == "c2" for p in params])
+    # d/d theta of R/(s - p) + conj(R)/(s - p*): G for the real part of the core entry, i G
+    # for its imaginary part; a real pole has no conjugate term (terms[..., 1] = 0)
+    a = terms[:, None, k, 0] * ge[None]
+    b = terms[:, None, k, 1] * ge.conj()[None]
+    return np.where(second[None, None, :], 1j * (a - b), a + b)
 
 
 def kernel_from_params(poles, bases, theta) -> PoleResidueKernel:
@@ -176,13 +174,27 @@ def _stack(design: np.ndarray, weights: np.ndarray) -> np.ndarray:
     w = np.asarray(weights, complex)
     x = design if design.ndim == 3 else design[..., None]
     if w.ndim == 3:
-        y = np.einsum("sre,sep->srp", w, x).reshape(-1, x.shape[-1])
+        y = np.matmul(w, x).reshape(-1, x.shape[-1])          # batched BLAS, not einsum's loop
         out = np.vstack([y.real, y.imag])
     else:
         d = x.reshape(-1, x.shape[-1])
         wf = w.reshape(-1)
         out = np.vstack([wf.real[:, None] * d.real, wf.imag[:, None] * d.imag])
     return out if design.ndim == 3 else out[:, 0]
+
+
+def compress_metric(weights: np.ndarray) -> np.ndarray:
+    """The same least-squares rows in fewer: per frequency, the triangular factor of W(s).
+
+    A response metric W (ns, nr, ne) enters the objective only as sum_s |W(s) d(s)|^2 for
+    complex d; with W(s) = Q R (Q unitary) that equals sum_s |R(s) d(s)|^2, so R (ns,
+    min(nr, ne), ne) gives every fit the same solution with fewer rows. Per-entry weights
+    (ns, ne) are returned as they are.
+    """
+    w = np.asarray(weights, complex)
+    if w.ndim != 3 or w.shape[1] <= w.shape[2]:
+        return w
+    return np.linalg.qr(w, mode="r")
 
 
 def refit(s: np.ndarray, response: np.ndarray, weights: np.ndarray, poles: np.ndarray,
@@ -232,10 +244,19 @@ repair 6.9 % instead of 2.5 %). Directions the band does not see are bounded ins
 out-of-band rows of the objective (:data:`simcat.radiation.passive.OUT_OF_BAND_WEIGHT`)."""
 
 
+CUT_AGE = 2
+"""Solves without a multiplier after which a cut of the passivity repair that holds with slack
+is dropped (:func:`enforce_passivity`)."""
+
+CUT_SLACK = 1e-9
+"""Slack (in the normalised cut, a share of the scaled margin) below which a cut is kept
+whatever its age: it is (nearly) active."""
+
+
 def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndarray,
                       entries: tuple[np.ndarray, np.ndarray], omega_dense: np.ndarray,
                       dof_scale: np.ndarray, *, margin: float = 1e-7, iterations: int = 60,
-                      ) -> tuple[PoleResidueKernel, int]:
+                      cut_age: int | None = CUT_AGE) -> tuple[PoleResidueKernel, int]:
     """Perturb the cores as little as possible (weighted change of K^ over the band ``s``) so
     that S B^(omega) S >= ``margin`` on ``omega_dense`` and at the asymptote, keeping K^(0) = 0.
     The margin must stay tiny: B^ of a physical kernel itself tends to 0 as omega -> 0 and
@@ -245,6 +266,8 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     solves the least-distance problem by non-negative least squares (Lawson & Hanson).
     A ridge of :data:`REPAIR_RIDGE` x the largest singular value of the weighted design bounds
     the change in directions no row of ``weights`` sees.
+    ``cut_age``: cuts idle for that many solves and slack are dropped (None keeps every cut:
+    the former method, far slower, same answer to the iteration's tolerance).
     Returns the new kernel and the number of iterations used (0 if it was already passive).
     """
     poles, bases = kernel.poles, kernel.bases
@@ -252,9 +275,12 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     dc = design_matrix(np.zeros(1, complex), poles, bases, entries)[0].real
     null = scipy.linalg.null_space(dc, rcond=1e-10)
     g = _stack(design, weights) @ null
-    # a small ridge keeps the change bounded in directions the rows hardly see
-    rg = np.linalg.qr(np.vstack([g, REPAIR_RIDGE * np.linalg.norm(g, 2) * np.eye(g.shape[1])]),
-                      mode="r")
+    # a small ridge keeps the change bounded in directions the rows hardly see; |g|_2 and the
+    # factor of [g; ridge I] come from g's own (small, square) R factor: same numbers, without
+    # an SVD and a second QR of the tall g
+    r0 = np.linalg.qr(g, mode="r")
+    ridge = REPAIR_RIDGE * np.linalg.svd(r0, compute_uv=False)[0]
+    rg = np.linalg.qr(np.vstack([r0, ridge * np.eye(g.shape[1])]), mode="r")
     rg_inv = scipy.linalg.solve_triangular(rg, np.eye(rg.shape[0]))
     theta0 = _params_of(kernel)
     x = np.zeros(null.shape[1])          # total deviation from the raw fit, in null-space coords
@@ -264,6 +290,7 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     points: list[float] = []             # constraint frequencies, kept across iterations
     rows: list[np.ndarray] = []          # cutting planes v^T B(x) v >= margin, in the total x
     rhs: list[float] = []
+    ages: list[int] = []                 # consecutive solves in which a cut carried no multiplier
     dmats: dict[float, np.ndarray] = {}
     for it in range(iterations + 1):
         current = kernel_from_params(poles, bases, theta0 + null @ x)
@@ -282,10 +309,14 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             points.append(np.inf)
         finite = np.array([w for w in points if np.isfinite(w)])
         b_all = current.frequency_response(1j * finite).real if len(finite) else None
+        new = [w for w in points if w not in dmats]   # the design at a point does not change
+        new_finite = np.array([w for w in new if np.isfinite(w)])
+        if len(new_finite):          # all new points in one design: one matrix product
+            block = np.matmul(design_matrix(1j * new_finite, poles, bases, entries).real, null)
+            dmats.update(zip(new_finite.tolist(), block, strict=True))
+        if np.inf in new:
+            dmats[np.inf] = _asymptote_design(poles, bases, entries) @ null
         for w in points:
-            if w not in dmats:   # the design at a point does not change: build it once
-                dmats[w] = (_asymptote_design(poles, bases, entries) if np.isinf(w) else
-                            design_matrix(np.array([1j * w]), poles, bases, entries)[0].real) @ null
             dmat = dmats[w]
             if np.isinf(w):
                 bmat = current.asymptote()
@@ -301,6 +332,7 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
                 row = (twice * v[iu] * v[ju]) @ dmat
                 rows.append(row)
                 rhs.append(margin - val[j] + row @ x)
+                ages.append(0)
         e = np.array(rows) @ rg_inv
         h = np.array(rhs)
         norm = np.linalg.norm(e, axis=1).clip(1e-300)    # same constraints, balanced for NNLS
@@ -314,8 +346,20 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             log.warning("passivity enforcement: the linearised constraints are infeasible")
             return current, it
         y = -resid[:-1] / resid[-1]
-        log.debug("LDP: min(Ey - h) = %.3g, |y| = %.3g", (e @ y - h).min(), np.linalg.norm(y))
+        log.debug("LDP: %d cuts, min(Ey - h) = %.3g, |y| = %.3g", len(rows), (e @ y - h).min(),
+                  np.linalg.norm(y))
         x = rg_inv @ y
+        # cut management: a cut that carried no multiplier in CUT_AGE consecutive solves and
+        # holds with slack at the new point is dropped (every cut stays valid, the smallest
+        # eigenvalue being concave, so dropping one only loosens the next linearisation; the
+        # loop ends only on the true margin). Without it the cuts of every iteration pile up
+        # (tens of thousands) and the NNLS took 63 % of a 12-DOF fit.
+        if cut_age is None:
+            continue
+        idle = [a + 1 if u[k] <= 0 else 0 for k, a in enumerate(ages)]
+        slack = e @ y - h
+        keep = [k for k in range(len(rows)) if idle[k] < cut_age or slack[k] <= CUT_SLACK]
+        rows, rhs, ages = [rows[k] for k in keep], [rhs[k] for k in keep], [idle[k] for k in keep]
     return kernel_from_params(poles, bases, theta0 + null @ x), iterations
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import (
+    CUT_AGE,
     PoleResidueKernel,
     drop_unused,
     enforce_passivity,
@@ -42,8 +43,8 @@ OUT_OF_BAND_POINTS = 40
 def out_of_band_rows(top: float, end: float, weights: np.ndarray, rows_like: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Objective rows of the change of K^ beyond the band: (s (no,), weights) shaped as
-    ``rows_like`` (per-entry (ns, ne) or a response metric (ns, nr + ne, ne) whose last ne rows
-    are the per-entry ones; the motions beyond the band are not known, so only those)."""
+    ``rows_like`` (per-entry (ns, ne), or a response metric (ns, nr, ne): the motions beyond
+    the band are not known, so only the per-entry rows, placed in the last ne of the nr)."""
     s_out = 1j * top * np.geomspace(OUT_OF_BAND_START, end / top, OUT_OF_BAND_POINTS)
     ne = len(weights)
     if rows_like.ndim == 2:
@@ -56,7 +57,7 @@ def out_of_band_rows(top: float, end: float, weights: np.ndarray, rows_like: np.
 def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray],
                  omega: np.ndarray, weights: np.ndarray,
                  entries: tuple[np.ndarray, np.ndarray], grid: np.ndarray,
-                 dof_scale: np.ndarray, repair_poles: np.ndarray
+                 dof_scale: np.ndarray, repair_poles: np.ndarray, cut_age: int | None = CUT_AGE
                  ) -> tuple[PoleResidueKernel, float, float, int, float]:
     """The passive model nearest ``model`` in the fit's own weighted measure.
 
@@ -78,6 +79,8 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
         Peak |K_ii| per DOF (the scaling of the margin).
     repair_poles : ndarray
         Real poles [rad/s] (negative) the repair may add with full residues.
+    cut_age : int or None
+        Cut management of :func:`simcat.radiation.model.enforce_passivity`.
 
     Returns
     -------
@@ -104,7 +107,8 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
             poles=np.concatenate([model.poles, np.asarray(repair_poles, float).astype(complex)]),
             bases=model.bases + tuple(np.eye(n) for _ in repair_poles),
             cores=model.cores + tuple(np.zeros((n, n)) for _ in repair_poles))
-        trial, iterations = enforce_passivity(trial, *fit_rows, entries, grid, dof_scale)
+        trial, iterations = enforce_passivity(trial, *fit_rows, entries, grid, dof_scale,
+                                              cut_age=cut_age)
         model = drop_unused(trial, len(model.poles), dof_scale)
         # the repaired model's own dips between the grid's points (Hamiltonian test) join the
         # grid, and the repair goes on from there
@@ -113,7 +117,8 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
             grid = np.union1d(grid, found)
             if not len(found) or passivity_margin(model, found, dof_scale)[0] >= 0:
                 break
-            model, more = enforce_passivity(model, *fit_rows, entries, grid, dof_scale)
+            model, more = enforce_passivity(model, *fit_rows, entries, grid, dof_scale,
+                                             cut_age=cut_age)
             iterations += more
         else:      # the last round changed the model: its own points for the margin
             grid = np.union1d(grid, violation_points(model, dof_scale, span))

@@ -41,6 +41,28 @@ def hankel_singular_values_and_projection(A: np.ndarray, B: np.ndarray, C: np.nd
     return sig, T, Ti
 
 
+class Balancing:
+    """The balancing of a kernel's realisation, computed once for every truncation order.
+
+    Parameters
+    ----------
+    kernel : PoleResidueKernel
+    dof_scale : ndarray (n,)
+        Peak |K_ii| per DOF: the balancing is of the scaled kernel S K S, S = diag(1/sqrt).
+    """
+
+    def __init__(self, kernel: PoleResidueKernel, dof_scale: np.ndarray) -> None:
+        self.A, self.B, self.C = kernel.state_space()
+        self.scale = 1.0 / np.sqrt(dof_scale)
+        s = self.scale
+        self.sig, self.T, self.Ti = hankel_singular_values_and_projection(
+            self.A, self.B * s[None, :], s[:, None] * self.C)
+
+    def modes(self, order: int) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """:func:`balanced_modes` of the balanced kernel truncated to ``order``."""
+        return _modes(self.A, self.B, self.C, self.T, self.Ti, self.scale, min(order, len(self.sig)))
+
+
 def balanced_modes(kernel: PoleResidueKernel, dof_scale: np.ndarray, order: int
                    ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
     """Poles and rank-one residue bases of the balanced truncation of ``kernel`` to ``order``.
@@ -52,10 +74,11 @@ def balanced_modes(kernel: PoleResidueKernel, dof_scale: np.ndarray, order: int
     bases : tuple of ndarray (n, 1)
         The direction u_j of each residue R_j ~ u_j m_j u_j^T (physical coordinates).
     """
-    A, B, C = kernel.state_space()
-    s = 1.0 / np.sqrt(dof_scale)
-    sig, T, Ti = hankel_singular_values_and_projection(A, B * s[None, :], s[:, None] * C)
-    r = min(order, len(sig))
+    return Balancing(kernel, dof_scale).modes(order)
+
+
+def _modes(A: np.ndarray, B: np.ndarray, C: np.ndarray, T: np.ndarray, Ti: np.ndarray,
+           s: np.ndarray, r: int) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
     Ar = Ti[:r] @ A @ T[:, :r]
     Br = Ti[:r] @ B
     Cr = C @ T[:, :r]
