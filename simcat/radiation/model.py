@@ -289,6 +289,7 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     twice = np.where(iu == ju, 1.0, 2.0)
     points: list[float] = []             # constraint frequencies, kept across iterations
     rows: list[np.ndarray] = []          # cutting planes v^T B(x) v >= margin, in the total x
+    mapped: list[np.ndarray] = []        # the same rows mapped by rg_inv (each mapped once)
     rhs: list[float] = []
     ages: list[int] = []                 # consecutive solves in which a cut carried no multiplier
     dmats: dict[float, np.ndarray] = {}
@@ -331,9 +332,10 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
                 v = vec[:, j] * sc
                 row = (twice * v[iu] * v[ju]) @ dmat
                 rows.append(row)
+                mapped.append(row @ rg_inv)
                 rhs.append(margin - val[j] + row @ x)
                 ages.append(0)
-        e = np.array(rows) @ rg_inv
+        e = np.array(mapped)
         h = np.array(rhs)
         norm = np.linalg.norm(e, axis=1).clip(1e-300)    # same constraints, balanced for NNLS
         e, h = e / norm[:, None], h / norm
@@ -360,6 +362,7 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
         slack = e @ y - h
         keep = [k for k in range(len(rows)) if idle[k] < cut_age or slack[k] <= CUT_SLACK]
         rows, rhs, ages = [rows[k] for k in keep], [rhs[k] for k in keep], [idle[k] for k in keep]
+        mapped = [mapped[k] for k in keep]
     return kernel_from_params(poles, bases, theta0 + null @ x), iterations
 
 
