@@ -117,8 +117,10 @@ def test_fit_stage_writes_results_and_figures(tmp_path, monkeypatch):
         assert g["irf"].shape == (len(g["irf_time"]), 6, 6)
         assert g.attrs["n_states"] == g["A"].shape[0]
         assert g.attrs["passivity_margin"] >= 0
-    assert (tmp_path / "radiation_diagonal.png").is_file()
-    assert (tmp_path / "radiation_coupling.png").is_file()
+    from PIL import Image
+
+    with Image.open(tmp_path / "figures" / "radiation_fit.png") as im:
+        assert im.size == (1200, 800)             # legible at 100 %: 9-point text at 100 dpi
     assert "fit" in build_parser()._subparsers._group_actions[0].choices
 
 
