@@ -15,7 +15,9 @@ Geometry of a body
 ------------------
 Each hull is described in its *hull frame*: origin on the still waterline at the middle of the
 hull's waterplane (for a box, mid-length and mid-beam; for a cylinder, on its axis), x along
-the hull, z up. ``position`` places that origin in the global frame. ``center_of_gravity`` and
+the hull, z up. ``position`` places that origin in the global frame (its z is 0: a hull
+crosses the still waterline; checked before the BEM by :mod:`simcat.hydro.sanity`, with the
+sea floor, overlaps and statics). ``center_of_gravity`` and
 ``reference_point`` are given in the hull frame; the reference point, about which the six DOFs
 are defined, defaults to the centre of gravity.
 """
@@ -23,6 +25,8 @@ are defined, defaults to the centre of gravity.
 from __future__ import annotations
 
 import copy
+import logging
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +42,13 @@ from .extends import resolve_extends as resolve_extends  # public here: simcat.c
 
 FOUNDATION_TABLES = ("name", "description", "environment", "bodies", "groups", "configurations",
                      "mesh", "hydrodynamics")
+
+log = logging.getLogger(__name__)
+
+CASE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+-]{0,99}")
+"""A case name: one path component of letters, digits, ``_``, ``.``, ``+``, ``-`` (at most 100
+characters, not starting with ``.`` or ``-``), so that ``results/<name>/`` stays a folder
+directly under ``results/``: ``""``, ``"."``, ``".."``, ``"a/b"`` and ``"-x"`` are refused."""
 
 
 @dataclass(frozen=True)
@@ -66,8 +77,10 @@ class Hull:
     ``kind`` is ``"box"`` (``length``, ``beam``, ``draft`` [m], ``omit_faces`` a list of
     ``"fore"``, ``"aft"``, ``"port"``, ``"starboard"`` left unmeshed, e.g. the cut face of one
     half of a hinged barge), ``"cylinder"`` (vertical,
-    ``radius``, ``draft`` [m]) or ``"mesh"`` (``file``, a mesh Capytaine loads, in the hull
-    frame, ``file_format`` optional).
+    ``radius``, ``draft`` [m]) or ``"mesh"`` (``file``, a mesh Capytaine loads -- GDF, Nemoh,
+    STL, OBJ, ... the latter through meshio -- in the hull frame, cut at its z = 0,
+    ``file_format`` optional; checked when the case loads,
+    :func:`simcat.hydro.sanity.check_mesh_file`).
     """
 
     kind: str
@@ -110,6 +123,11 @@ class BodySpec:
         Full rigid-body mass matrix about the reference point [kg, kg m, kg m^2].
     allow_mass_mismatch : bool
         Set when the mass is intentionally not the displaced mass.
+    allow_unstable : bool
+        Set when the body's statics are intentionally not those of a free-floating, stable body
+        (something simcat does not model holds it): its metacentric heights may be <= 0 and its
+        centre of gravity off the vertical through its centre of buoyancy
+        (:mod:`simcat.hydro.sanity`).
     extra_damping : Mapping
         ``{"fraction_of_critical": (6,)}`` or ``{"matrix": (6, 6)}`` or empty.
     """
@@ -124,6 +142,7 @@ class BodySpec:
     inertia_matrix: np.ndarray | None
     allow_mass_mismatch: bool = False
     extra_damping: Mapping[str, np.ndarray] = field(default_factory=dict)
+    allow_unstable: bool = False
 
     @property
     def reference_point_global(self) -> np.ndarray:
@@ -273,6 +292,13 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
         text = record_text(text, parents)
     top = Table(raw, file=file)
     name = top.str("name", path.stem)
+    if not CASE_NAME.fullmatch(name):
+        given = "name" in raw
+        raise CaseError(file, "name", "must be one folder name of letters, digits, '_', '.', '+' or "
+                        "'-' (not starting with '.' or '-', at most 100 characters), so that the "
+                        "results stay under results/<name>/"
+                        + ("" if given else "; it defaults to the file's stem: set name = \"...\""),
+                        name)
     top.str("description", "")
     environment = _read_environment(top.table("environment", None), file)
     mesh = _read_mesh(top.table("mesh", None), file)
@@ -398,7 +424,8 @@ def _read_body(t: Table, folder: Path) -> BodySpec:
     body = BodySpec(name=name, hull=hull, position=position, center_of_gravity=cog,
                     reference_point=ref, mass=mass, radii_of_gyration=gyr, inertia_matrix=inertia,
                     allow_mass_mismatch=t.bool("allow_mass_mismatch", False),
-                    extra_damping=_read_damping(t, "extra_damping"))
+                    extra_damping=_read_damping(t, "extra_damping"),
+                    allow_unstable=t.bool("allow_unstable", False))
     t.finish()
     return body
 
@@ -445,9 +472,15 @@ def _read_configurations(tables: list[Table] | None, bodies: tuple[BodySpec, ...
 
 
 def _read_frequencies(t: Table) -> np.ndarray:
+    """The BEM frequencies [rad/s] of ``[hydrodynamics]``: the grid (``omega`` or ``periods``),
+    then each ``refine`` range, which must lie within the grid's band (its smallest to its
+    largest value, in the grid's own unit). A value the user's list repeats is an error;
+    refinement points that coincide with others (to 12 decimals) are merged, and the log
+    (level INFO, shown by the command line) says how many."""
     if t.has("omega") == t.has("periods"):
         raise t.error("omega", "give exactly one of omega [rad/s] or periods [s]")
     key = "omega" if t.has("omega") else "periods"
+    unit = "rad/s" if key == "omega" else "s"
     value = t.raw(key)
     if isinstance(value, Mapping):
         sub = Table(value, file=t.file, key=t.path(key))
@@ -455,23 +488,53 @@ def _read_frequencies(t: Table) -> np.ndarray:
         stop = sub.float("stop", positive=True)
         num = sub.int("num", min=1)
         sub.finish()
+        if num > 1 and start == stop:
+            raise sub.error("stop", f"equals start with num = {num}: the grid would repeat one "
+                            "value; give num = 1 or a stop beyond start", stop)
         values = np.linspace(start, stop, num)
     else:
         values = t.array(key, positive=True)
         if values.ndim != 1 or values.size == 0:
             raise t.error(key, "must be a non-empty list of numbers", value)
-    omega = values if key == "omega" else 2 * np.pi / values
+        repeated = _first_repeat(values)
+        if repeated is not None:
+            raise t.error(key, f"lists {repeated:g} {unit} twice; give each value once", repeated)
+    lo, hi = float(values.min()), float(values.max())
+    grid = values if key == "omega" else 2 * np.pi / values
+    extras = []
     for r in t.tables("refine", []):
-        lo = r.float("from", positive=True)
-        hi = r.float("to", positive=True)
+        start = r.float("from", positive=True)
+        stop = r.float("to", positive=True)
         step = r.float("step", positive=True)
         r.finish()
-        if hi <= lo:
-            raise r.error("to", f"must exceed from = {lo}", hi)
-        extra = np.arange(lo, hi + 0.5 * step, step)  # in the grid's own unit, rad/s or s
-        omega = np.concatenate([omega, extra if key == "omega" else 2 * np.pi / extra])
-    omega = np.unique(np.round(omega, 12))
-    return omega
+        if stop <= start:
+            raise r.error("to", f"must exceed from = {start}", stop)
+        slack = 1e-9 * hi
+        for name, v in (("from", start), ("to", stop)):
+            if not lo - slack <= v <= hi + slack:
+                raise r.error(name, f"lies outside the band {lo:g}-{hi:g} {unit} of "
+                              f"{t.path(key)}; a refinement only adds points within the band: "
+                              "move the range into it or widen the band", v)
+        extra = np.arange(start, stop + 0.5 * step, step)  # in the grid's own unit, rad/s or s
+        extra = extra[extra <= stop * (1 + 1e-9)]             # never beyond `to`
+        extras.append(extra if key == "omega" else 2 * np.pi / extra)
+    omega = np.concatenate([grid, *extras])
+    merged = np.unique(np.round(omega, 12))
+    if extras and merged.size < omega.size:
+        log.info("%s: %s: %d refinement frequencies coincide with others of the grid and were "
+                 "merged; %d BEM frequencies", t.file, t.path("refine"), omega.size - merged.size,
+                 merged.size)
+    return merged
+
+
+def _first_repeat(values: np.ndarray) -> float | None:
+    """The first value of ``values`` that an earlier one repeats (to 12 decimals), or None."""
+    seen: set[float] = set()
+    for v in np.round(values, 12):
+        if float(v) in seen:
+            return float(v)
+        seen.add(float(v))
+    return None
 
 
 def _read_hydrodynamics(t: Table, folder: Path) -> HydroSpec:
@@ -489,6 +552,9 @@ def _read_hydrodynamics(t: Table, folder: Path) -> HydroSpec:
     heading = np.atleast_1d(heading)
     if heading.ndim != 1:
         raise t.error("headings", "must be a list of headings in degrees", heading.tolist())
+    if heading.size == 0:
+        raise t.error("headings", "must list at least one wave heading [deg] (or leave the key "
+                      "out for 0 deg)", [])
     bad = heading[(heading < -360) | (heading > 360)]
     if bad.size:
         raise t.error("headings", "must lie in [-360, 360] deg", float(bad[0]))

@@ -68,6 +68,7 @@ hs = 2.0
 tp = 9.0
 heading = 90.0
 seed = 1
+allow_outside_band = true   # 6.5 % of the variance above the 1.3 rad/s of this small BEM
 duration = 300.0
 dt = 0.2
 ramp = 50.0

@@ -100,10 +100,11 @@ def test_mass_far_from_displacement_is_refused_unless_said(tmp_path):
 
 
 def test_periods_and_refinement(tmp_path):
-    text = GOOD.replace("omega = [0.5, 1.0]", "periods = [10.0, 5.0]\nrefine = [{from = 4.0, to = 6.0, step = 1.0}]")
+    text = GOOD.replace("omega = [0.5, 1.0]", "periods = [10.0, 5.0]\nrefine = [{from = 5.0, to = 7.0, step = 1.0}]")
     case = load_case(write(tmp_path, text))
-    # periods 10 and 5 s, refined by periods 4, 5 and 6 s (5 s once)
-    np.testing.assert_allclose(np.sort(2 * np.pi / case.hydrodynamics.omega), [4.0, 5.0, 6.0, 10.0],
+    # periods 10 and 5 s, refined by periods 5, 6 and 7 s (5 s once; a refinement stays within
+    # the band, tests/test_model_sanity.py)
+    np.testing.assert_allclose(np.sort(2 * np.pi / case.hydrodynamics.omega), [5.0, 6.0, 7.0, 10.0],
                                rtol=1e-3)
 
 

@@ -22,7 +22,8 @@ def test_timedomain_cases_extend_their_originals(name: str) -> None:
     """The time-domain case is the original (every table, by ``extends``) plus springs to the
     earth appended to its connectors, [check], [radiation] and [[simulations]], and, where the
     original's grid does not already resolve the gap resonances, the original's frequencies
-    with finer steps added; the file holds nothing else."""
+    with finer steps added (and its headings with those its spread sea needs); the file holds
+    nothing else."""
     own = tomllib.loads((CASES / f"{name}_timedomain.toml").read_text())
     assert own["extends"] == f"{name}.toml"
     assert set(own) - {"hydrodynamics"} == {"extends", "name", "description", "connectors",
@@ -38,6 +39,8 @@ def test_timedomain_cases_extend_their_originals(name: str) -> None:
         assert hydro == hydro0
     else:
         refine, refine0 = hydro.pop("refine"), hydro0.pop("refine", [])
+        heads, heads0 = hydro.pop("headings", [0.0]), hydro0.pop("headings", [0.0])
+        assert set(heads0) <= set(heads)           # the original's headings, perhaps more
         assert hydro == hydro0
         assert refine[:len(refine0)] == refine0                   # the original's grid, plus
         finest = min(r["step"] for r in refine0) if refine0 else np.inf
@@ -188,7 +191,8 @@ def test_elevation_record_from_file(tmp_path) -> None:
     path = CASES / "catamaran_tow_timedomain.toml"
     raw = resolve_extends(tomllib.loads(path.read_text()), CASES, file=str(path))
     raw["simulations"] = [{"name": "rec", "waves": "elevation_record", "file": "eta.csv",
-                           "heading": 90.0, "duration": 59.5, "dt": 0.5}]
+                           "heading": 90.0, "duration": 59.5, "dt": 0.5,
+                           "allow_outside_band": True}]   # 2.1 rad/s lies above the BEM band
     case = case_from_dict(raw, path=tmp_path / "case.toml")
     sea = case.stages["simulations"][0].sea.components(duration=59.5, dt=0.5)
     np.testing.assert_allclose(elevation(sea, t), eta, atol=1e-12)

@@ -58,8 +58,20 @@ def _model(case, db, *, extra: np.ndarray | None = None):
 
 
 def _gaps(value: float, names=LMUS + FENDERS) -> dict:
+    """Overrides giving the named elements the gap ``value`` [m]. A preload (value < 0) also
+    moves point_b to point + value * normal: a stated gap must have the sign of the points'
+    separation along the normal (moving point_b along the normal leaves the element's
+    kinematics as they are)."""
     order = LMUS + FENDERS
-    return {f"nonlinear_forces[{order.index(n)}].gap": value for n in names}
+    out: dict = {f"nonlinear_forces[{order.index(n)}].gap": value for n in names}
+    if value < 0:
+        raw = shipped_case("float_over_mating").raw["nonlinear_forces"]
+        for n in names:
+            entry = raw[order.index(n)]
+            normal = np.asarray(entry["normal"], float) / np.linalg.norm(entry["normal"])
+            out[f"nonlinear_forces[{order.index(n)}].point_b"] = (np.asarray(entry["point"], float)
+                                                                   + value * normal).tolist()
+    return out
 
 
 def _hand_separation(case, db, motion, velocity):

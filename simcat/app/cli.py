@@ -1,7 +1,8 @@
 """The ``simcat`` command. The CLI owns the terminal; the library only logs.
 
 Depends on: :mod:`simcat.app.loader`, :mod:`simcat.app.pipeline`, :mod:`simcat.app.results`,
-:mod:`simcat.hydro.formats` (import / export).
+:mod:`simcat.app.guards` (the BEM's cost limits, lifted by ``--force``), :mod:`simcat.hydro.formats`
+(import / export).
 
 Every case-driven command loads the case, takes the results file's lock for the whole command
 and prepares the file (:func:`simcat.app.results.session`: an unreadable file is moved aside
@@ -15,18 +16,41 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from .. import __version__
 from ..errors import SimcatError
+from . import guards
 from .loader import load_case
 from .pipeline import Pipeline
 from .results import results_path_for, session, update
 
 log = logging.getLogger("simcat")
+
+DESCRIPTION = """\
+simcat: dynamics of floating bodies that lie close together and are tied by connectors (twin
+barges of a float-over tow, a spar between barges, hinged pontoons). From one case file (TOML)
+it solves the hydrodynamics of all bodies together (BEM, Capytaine), condenses the connectors
+(beams, hinges, springs), and gives RAOs, connector forces and gap resonances in the frequency
+domain, a radiation state space, and time-domain simulations checked against the frequency
+domain. Results go to results/<case name>/results.h5; an unchanged input is never recomputed.
+"""
+
+EPILOG = """\
+Each command runs what it needs before it and reuses what the results file holds.
+
+examples:
+  simcat run cases/catamaran_tow.toml
+  simcat rao cases/catamaran_tow.toml --no-figures
+  simcat info results/catamaran_tow/results.h5 | head
+
+'simcat COMMAND -h' lists a command's options; --quiet and --debug go before or after COMMAND.
+"""
 
 
 class ProgressBar:
@@ -63,7 +87,8 @@ def _case_command(func: Callable[[Pipeline, argparse.Namespace], int]
         case = load_case(args.case)
         path = results_path_for(case.name, args.out)
         with session(path):
-            return func(Pipeline(case, path, progress=not getattr(args, "quiet", False)), args)
+            return func(Pipeline(case, path, progress=not getattr(args, "quiet", False),
+                                 force_bem=getattr(args, "force_bem", False)), args)
 
     command.__doc__ = func.__doc__
     return command
@@ -104,14 +129,29 @@ def _write_rao_figures(p: Pipeline, run: object, *, enabled: bool) -> list[Path]
     return write_figures(p.case, run, p.path.parent / "figures", spec=spec)
 
 
+def _print_written(p: Pipeline, written: list[Path]) -> None:
+    """The figures' folder, then the gap-resonance table (its path and the B66 table)."""
+    figures = [w for w in written if w.suffix == ".png"]
+    if figures:
+        print(f"figures: {p.path.parent / 'figures'} ({len(figures)} PNG)")
+    for w in written:
+        if w.name == "gap_resonance.md":
+            parts = w.read_text(encoding="utf-8").split("\n## ")
+            b66 = next((part for part in parts if part.startswith("Identified from B66")), None)
+            if b66 is not None:
+                title, _, body = b66.partition("\n")
+                print(f"gap resonance, {title[0].lower() + title[1:]}:")
+                print(body.strip())
+            print(f"gap resonance table: {w}")
+
+
 def _rao(p: Pipeline, args: argparse.Namespace) -> int:
     """``simcat rao``."""
     run = p.raos()
     written = _write_rao_figures(p, run, enabled=not args.no_figures)
     print(f"RAOs: {p.path} ({', '.join(run.raos)}"
           + (f"; variants {', '.join(run.variants)}" if run.variants else "") + ")")
-    if written:
-        print(f"figures: {p.path.parent / 'figures'} ({len(written)} PNG)")
+    _print_written(p, written)
     return 0
 
 
@@ -128,13 +168,13 @@ def fit_and_report(p: Pipeline, *, plots: bool) -> str:
         from ..radiation.inert import radiating_subset
         from ..radiation.plots import plot_radiation
 
-        plot_radiation(fresh, radiating_subset(p.database())[1], p.path.parent)
+        plot_radiation(fresh, radiating_subset(p.database())[1], p.path.parent / "figures")
     return fresh.report.summary()
 
 
 def _fit(p: Pipeline, args: argparse.Namespace) -> int:
     """``simcat fit``."""
-    print(fit_and_report(p, plots=not args.no_plots))
+    print(fit_and_report(p, plots=not args.no_figures))
     print(f"results: {p.path}")
     return 0
 
@@ -188,9 +228,9 @@ def _run(p: Pipeline, args: argparse.Namespace) -> int:
             p.connectors(None, variant)
     if case.stages.get("frequency_domain") is not None:
         run = p.raos(case.stages["frequency_domain"])
-        _write_rao_figures(p, run, enabled=True)
+        _print_written(p, _write_rao_figures(p, run, enabled=not args.no_figures))
     if "radiation" in case.stages:
-        print(fit_and_report(p, plots=True))
+        print(fit_and_report(p, plots=not args.no_figures))
     if case.stages.get("simulations"):
         _simulate_all(p, only=None, quiet=args.quiet)
     print(f"results: {p.path}")
@@ -231,6 +271,54 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _database_groups(f: Any) -> list[str]:
+    """Groups of a results file that hold a database (``<group>/hydro/omega``), root first."""
+    import h5py
+
+    found: list[str] = []
+
+    def visit(name: str, obj: object) -> None:
+        if isinstance(obj, h5py.Group) and name.rpartition("/")[2] == "hydro" and "omega" in obj:
+            found.append(name.rpartition("/")[0] or "/")
+
+    if "hydro" in f and "omega" in f["hydro"]:
+        found.append("/")
+    f.visititems(visit)
+    return list(dict.fromkeys(found))
+
+
+def _key_values(f: Any) -> list[str]:
+    """Lines of the key values of each database of a results file: frequencies, headings,
+    environment, body masses and the radiation fit's states."""
+    import numpy as np
+
+    lines = []
+    for group in _database_groups(f):
+        g = f[group]
+        hydro = g["hydro"]
+        omega = np.asarray(hydro["omega"][()], dtype=float)
+        heading = np.asarray(hydro["heading"][()], dtype=float) if "heading" in hydro else np.zeros(0)
+        depth = float(hydro.attrs.get("water_depth", np.inf))
+        label = "main configuration (/)" if group == "/" else group
+        band = (f"{len(omega)} frequencies {omega.min():.4g}-{omega.max():.4g} rad/s" if omega.size
+                else "no frequencies")
+        heads = "[" + ", ".join(f"{h:g}" for h in heading) + "] deg"
+        lines.append(f"  {label}: {band}, headings {heads}")
+        lines.append(f"    water depth {'infinite' if not np.isfinite(depth) else f'{depth:g} m'}, "
+                     f"rho {float(hydro.attrs.get('rho', np.nan)):g} kg/m^3, "
+                     f"g {float(hydro.attrs.get('g', np.nan)):g} m/s^2")
+        if "bodies" in g:
+            masses = [f"{name} {float(b['mass'][()]):.4g} kg" for name, b in g["bodies"].items()
+                      if "mass" in b]
+            if masses:
+                lines.append("    masses: " + ", ".join(masses))
+        if "radiation" in g and "A" in g["radiation"]:
+            lines.append(f"    radiation fit: {g['radiation']['A'].shape[0]} states")
+        elif group == "/":
+            lines.append("    radiation fit: none")
+    return lines
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
     import h5py
 
@@ -247,6 +335,12 @@ def _cmd_info(args: argparse.Namespace) -> int:
         for key in ("simcat_version", "time_convention"):
             if key in f.attrs:
                 print(f"  {key}: {f.attrs[key]}")
+        values = _key_values(f)
+        if values:
+            print("key values:")
+            for line in values:
+                print(line)
+        print("contents:")
 
         def show(name: str, obj: object) -> None:
             depth = name.count("/")
@@ -262,49 +356,77 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand."""
+    """The argument parser with every subcommand, listed in pipeline order."""
     from ..hydro.formats import FORMATS
 
-    parser = argparse.ArgumentParser(prog="simcat", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="simcat", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"simcat {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
-    sub = parser.add_subparsers(dest="command", required=True)
+    # the same two after the command; SUPPRESS keeps a flag given before it
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show tracebacks and debug logging")
+    common.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
+                        help="no progress bars")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                title="commands, in pipeline order")
 
     def case_parser(name: str, func: Callable[[Pipeline, argparse.Namespace], int],
                     help: str) -> argparse.ArgumentParser:
-        p = sub.add_parser(name, help=help)
+        p = sub.add_parser(name, help=help, description=help, parents=[common])
         add_case_arguments(p)
         p.set_defaults(func=_case_command(func))
         return p
 
-    case_parser("run", _run, "run every stage the case asks for")
-    p = case_parser("bem", _bem, "run the BEM core (reuses a stored, unchanged database)")
+    def no_figures(p: argparse.ArgumentParser, *, alias: bool = False) -> None:
+        p.add_argument("--no-figures", dest="no_figures", action="store_true",
+                       help="do not write the PNG figures")
+        if alias:   # the old spelling of simcat fit, kept working
+            p.add_argument("--no-plots", dest="no_figures", action="store_true",
+                           help=argparse.SUPPRESS)
+
+    def force_bem(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--force", dest="force_bem", action="store_true",
+                       help=f"solve a BEM above the cost limits (more than {guards.PANEL_LIMIT:,} "
+                       "panels, or more memory than the machine has)")
+
+    p = case_parser("bem", _bem, "the BEM of the case's configurations (a stored, unchanged "
+                    "database is reused)")
     p.add_argument("--configuration", help="only this configuration")
+    force_bem(p)
     case_parser("connectors", _connectors, "condense the case's connectors onto its bodies")
-    p = case_parser("rao", _rao, "RAOs, connector forces and node motions of a case")
-    p.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    p = case_parser("rao", _rao, "RAOs, connector forces, node motions, figures and gap resonances")
+    no_figures(p)
     p = case_parser("fit", _fit, "fit the radiation memory (K(t), A_inf, state space)")
-    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    no_figures(p, alias=True)
     p = case_parser("simulate", _simulate, "run the case's [[simulations]] (time domain)")
     p.add_argument("--only", metavar="NAME", help="run only this simulation")
     p.add_argument("--force", action="store_true", help="run again even when a stored run is current")
-    p = case_parser("check", _check, "cross-validate the time and frequency domains")
+    p = case_parser("check", _check, "cross-validate the time and frequency domains (exit 1 "
+                    "beyond tolerance)")
     p.add_argument("--quick", action="store_true", help="irregular sea of 1 h instead of 3 h")
+    p = case_parser("run", _run, "every stage the case asks for, in pipeline order")
+    no_figures(p)
+    force_bem(p)
 
-    p = sub.add_parser("import", help="read another code's hydrodynamic database into a results file")
+    p = sub.add_parser("import", parents=[common],
+                       help="read another code's hydrodynamic database into a results file")
     p.add_argument("file", help="a database file or run folder")
     p.add_argument("--format", choices=FORMATS, help="default: guessed from the name")
     p.add_argument("--out", metavar="DIR", required=True, help="output folder (results.h5 is written there)")
     p.add_argument("--case", help="a case file giving the mass properties, rho and g the format lacks")
     p.add_argument("--rho", type=float, help="water density [kg/m^3] (WAMIT runs without RHO in .frc)")
     p.set_defaults(func=_cmd_import)
-    p = sub.add_parser("export", help="write a results file's database as WAMIT, BEMIO or Capytaine files")
+    p = sub.add_parser("export", parents=[common],
+                       help="write a results file's database as WAMIT, BEMIO or Capytaine files")
     p.add_argument("results", help="a results file (.h5)")
     p.add_argument("--format", choices=("wamit", "bemio", "capytaine"), required=True)
     p.add_argument("--out", metavar="DIR", required=True, help="output folder")
     p.set_defaults(func=_cmd_export)
-    p = sub.add_parser("info", help="print what a results file holds")
+    p = sub.add_parser("info", parents=[common],
+                       help="what a results file holds: key values and the tree")
     p.add_argument("file", help="a results file (.h5)")
     p.set_defaults(func=_cmd_info)
     return parser
@@ -320,17 +442,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         logging.getLogger("capytaine").setLevel(logging.WARNING)
     try:
         return int(args.func(args) or 0)
+    except BrokenPipeError:  # output piped into head & co.: stop quietly
+        _silence_stdout()
+        return 0
     except (SimcatError, ValueError, OSError) as exc:
         if args.debug:
             raise
         print(f"simcat: error: {exc}", file=sys.stderr)
         return 1
-    except BrokenPipeError:  # output piped into head & co.
-        sys.stderr.close()
-        return 0
     except KeyboardInterrupt:
         print("simcat: interrupted", file=sys.stderr)
         return 130
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null: the reader has gone, and Python's flush at exit would report
+    the broken pipe again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):   # stdout without a file descriptor (tests)
+        pass
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 
 Depends on: :mod:`simcat.case` (the typed foundation), the stages' table parsers
 (:mod:`simcat.connectors.case`, :mod:`simcat.freqdomain.case`, :mod:`simcat.radiation.case`,
-:mod:`simcat.timedomain.case`, :mod:`simcat.timedomain.nonlinear`).
+:mod:`simcat.timedomain.case`, :mod:`simcat.timedomain.nonlinear`), :mod:`simcat.app.preflight`
+(the mesh files, checked as the case loads).
 
 Each stage owns and validates its table and returns a frozen spec; :data:`STAGE_TABLES`
 registers the parser with the type of spec it returns, and :func:`case_from_dict` checks that
@@ -28,6 +29,7 @@ from ..freqdomain.case import FrequencyDomainSpec, parse_frequency_domain
 from ..radiation.case import RadiationSpec, parse_radiation
 from ..timedomain.case import CheckSpec, SimulationSpec, parse_check, parse_simulations
 from ..timedomain.nonlinear import ElementSpec, parse_nonlinear_forces
+from .preflight import check_on_load
 
 
 @dataclass(frozen=True)
@@ -104,8 +106,11 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Cas
     """
     file = str(path)
     case, top = read_foundation(raw, path=path, text=text)
+    check_on_load(case)    # mesh files: readable, closed, normals outward (docs/checks.md)
     stages: dict[str, Any] = {}
-    for key in case.raw:
+    # [[variants]] last: each variant re-reads the whole case, so the case's own tables are
+    # validated (and their errors named) first, not reported as an invalid variant
+    for key in sorted(case.raw, key=lambda k: k == "variants"):
         if key in FOUNDATION_TABLES:
             continue
         if key not in STAGE_TABLES:

@@ -57,8 +57,9 @@ from ..radiation.io import read_radiation_model, write_radiation
 from ..timedomain.case import CheckSpec, SimulationSpec
 from ..timedomain.nonlinear import build_elements
 from ..timedomain.system import CoupledSystem, coupled_system
-from . import store
+from . import guards, store
 from .loader import Variant
+from .preflight import check_attachments, check_configuration
 from .results import update
 
 log = logging.getLogger(__name__)
@@ -128,18 +129,22 @@ class Pipeline:
     databases : dict, optional
         Configuration name -> HydroDB to use as given (neither solved nor read nor stored):
         for scripts and tests that hold the databases already.
+    force_bem : bool
+        Solve a BEM above the cost limits (:func:`simcat.app.guards.guard_bem`).
     """
 
     def __init__(self, case: Case, results_path: str | Path, *, progress: bool = False,
-                 databases: dict[str, HydroDB] | None = None) -> None:
+                 databases: dict[str, HydroDB] | None = None, force_bem: bool = False) -> None:
         self.case = case
         self.path = Path(results_path)
         self.progress = progress
+        self.force_bem = force_bem
         self._db: dict[str, HydroDB] = dict(databases or {})
         self._conn: dict[str, Connectors | None] = {}
         self._matrices: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._fit: dict[str, Any] = {}
         self._system: dict[str, CoupledSystem] = {}
+        self._checked: set[str] = set()
         self.fresh_fits: dict[str, Any] = {}
         """Configuration name -> the :class:`~simcat.radiation.fit.RadiationFit` computed by this
         pipeline (absent when the stored fit was reused)."""
@@ -194,6 +199,17 @@ class Pipeline:
                                   system=self.system_key(configuration), spec=self.radiation_spec())
 
     # -- artefacts ---------------------------------------------------------------------------
+    def preflight(self, configuration: str | None = None) -> None:
+        """The sanity checks of a configuration's physical model (:mod:`simcat.app.preflight`),
+        once per configuration, the attachment points with the first: called by
+        :meth:`database` before anything is solved, read or written."""
+        name = self._name(configuration)
+        if name not in self._checked:
+            check_configuration(self.case, name)
+            if not self._checked:
+                check_attachments(self.case)
+            self._checked.add(name)
+
     def database(self, configuration: str | None = None) -> HydroDB:
         """The database of a configuration: stored, or solved (imported) and stored."""
         name = self._name(configuration)
@@ -206,6 +222,11 @@ class Pipeline:
                 write_hydrodb(f, db)
             self._db[name] = db
             return db
+        # the cost before the hulls are meshed (bem_input_hash meshes them); with a stored
+        # database of this configuration, only once it is known not to be reused
+        has_stored = _has_group(self.path, _sub(group, "hydro"))
+        cost = None if has_stored else guards.guard_bem(case, name, force=self.force_bem, solving=False)
+        self.preflight(name)   # the physical model's sanity, before the BEM (simcat.app.preflight)
         key = bem_input_hash(case, name)
         if store.current(self.path, _sub(group, "hydro"), key, what=f"configuration {name!r}: BEM database"):
             stored = read_hydrodb(self.path, group=group)
@@ -216,6 +237,7 @@ class Pipeline:
                     write_hydrodb(f.require_group(group), db, key=key)
         else:
             log.info("configuration %r: solving the BEM problems", name)
+            guards.guard_bem(case, name, force=self.force_bem, cost=cost)
             db = solve_case(case, name, progress=self.progress)
             with update(self.path, case_text=case.text) as f:
                 write_hydrodb(f.require_group(group), db, key=key)
@@ -331,6 +353,16 @@ class Pipeline:
                                                 self.radiation(name))
         return self._system[name]
 
+    def _coverage(self, configuration: str | None) -> Any:
+        """The frequencies and headings the time domain may use: the case's [hydrodynamics],
+        or an imported database (read, neither stored nor fitted)."""
+        hydro = self.case.hydrodynamics
+        if hydro.source is None:
+            return guards.coverage_of(self.case)
+        db = self._db.get(self._name(configuration))
+        return guards.coverage_of(self.case, db if db is not None else
+                                  read_database(hydro.source, hydro.source_format, case=self.case))
+
     # -- the frequency domain ----------------------------------------------------------------
     def raos(self, spec: FrequencyDomainSpec | None = None) -> FrequencyDomainRun:
         """RAOs of every configuration ``spec`` names (the main one with the connectors, the
@@ -396,6 +428,8 @@ class Pipeline:
                 raise CaseError(str(case.path), "simulations", f"has no simulation {only!r}; "
                                 f"known: {known}")
         element_specs = case.stages.get("nonlinear_forces", ())
+        if specs:   # before any fit: the seas against the database they will run on
+            guards.guard_seas(case, self._coverage(specs[0].configuration), simulations=specs)
         out = []
         for spec in specs:
             if element_specs and spec.integrator == "linear":
@@ -439,6 +473,7 @@ class Pipeline:
                             "docs/timedomain.md)")
         if quick and spec.irregular is not None:
             spec = dataclasses.replace(spec, irregular_duration=min(spec.irregular_duration, 3600.0))
+        guards.guard_seas(case, self._coverage(spec.configuration), check=spec)
         system = self.system(spec.configuration)
         rows = regular_checks(system, spec)
         if spec.irregular is not None:
@@ -451,6 +486,13 @@ class Pipeline:
         report.write_text(f"# simcat check: {case.name}\n\n```\n{table}\n```\n\n"
                           f"Result: {'PASSED' if passed else 'FAILED'}\n", encoding="utf-8")
         return passed, table
+
+
+def _has_group(path: Path, group: str) -> bool:
+    if not path.is_file():
+        return False
+    with h5py.File(path, "r") as f:
+        return group in f
 
 
 def _same_body_matrices(a: HydroDB, b: HydroDB) -> bool:

@@ -313,3 +313,19 @@ def _parse_one(t: Table, known: list[str], folder: Path) -> ConnectorSpec:
     t.finish()
     return spec
 
+
+def attachment_points(spec: ConnectorSpec) -> list[tuple[str, np.ndarray, str, str]]:
+    """Where a connector attaches to bodies: (body or group name, point [m, global frame],
+    dotted key of the point in the case file, what attaches there), one entry per attached node
+    and body (``"earth"`` included)."""
+    if spec.kind == "beam":
+        model = spec.model
+        return [(body, model.node_positions[i], f"{spec.key}.nodes[{i}].position",
+                 f"connector {spec.name!r} node {model.node_names[i]!r}")
+                for body, i in zip(spec.bodies, spec.master_nodes, strict=True)]
+    if spec.kind == "matrix":
+        se = spec.superelement
+        return [(body, se.node_positions[i], f"{spec.key}.file",
+                 f"connector {spec.name!r} node {se.node_names[i]!r}")
+                for i, body in enumerate(spec.bodies)]
+    return [(body, spec.point, f"{spec.key}.point", f"connector {spec.name!r}") for body in spec.bodies]

@@ -13,6 +13,10 @@ What a reader of the seed expects (Ch. 3-4):
   case and every variant (Fig. 16-17).
 
 RAOs and excitation are drawn against the wave period [s], rotations in deg/m, as the seed does.
+Every axis names its quantity and unit. A curve at most :data:`ZERO_BY_SYMMETRY` of the scale of
+its kind (a coupling against sqrt(|X_ii| |X_jj|), a moment or rotation against the forces or
+translations times the body's radius of gyration) is zero by symmetry, and is drawn as zero
+rather than as its round-off noise blown up by the autoscale.
 """
 
 from __future__ import annotations
@@ -34,6 +38,55 @@ log = logging.getLogger(__name__)
 
 _COUPLINGS = ((1, 2), (2, 3), (4, 5))   # sway-heave, heave-roll, pitch-yaw
 _RAO_UNITS = ("m/m", "m/m", "m/m", "deg/m", "deg/m", "deg/m")
+_FORCE_LABELS = ("|F| [N/m]", "|F| [N/m]", "|F| [N/m]", "|M| [N m/m]", "|M| [N m/m]", "|M| [N m/m]")
+
+ZERO_BY_SYMMETRY = 1e-6
+"""A curve whose largest value is at most this fraction of the scale of its kind is drawn as
+zero (the BEM's round-off in a term the geometry makes zero is ~1e-12-1e-8 of it; a physical
+coupling is >= 1e-3)."""
+
+
+def _coefficient_unit(quantity: str, i: int, j: int) -> str:
+    """Unit of entry (i, j) of a 6x6 block of added mass or radiation damping."""
+    unit = ("kg", "kg m", "kg m^2")[(i >= 3) + (j >= 3)]
+    return unit + ("/s" if quantity == "radiation_damping" else "")
+
+
+def _arm(db: HydroDB, body: str) -> float:
+    """The body's radius of gyration about its reference point [m] (>= 1 m): the arm that
+    makes rotations (moments) comparable with translations (forces)."""
+    s = db.body_slice(body)
+    m = np.asarray(db.mass_matrix)[s, s]
+    mass = float(m[0, 0])
+    if not mass > 0:
+        return 1.0
+    return max(1.0, float(np.sqrt(np.max(np.diag(m)[3:]) / mass)))
+
+
+def _hull_arm(dbs: dict[str, HydroDB], hull: str) -> float:
+    """:func:`_arm` of ``hull`` in the first database where it is a body of its own (1 m if none)."""
+    for db in dbs.values():
+        if hull in db.body_names:
+            return _arm(db, hull)
+    return 1.0
+
+
+def zero_by_symmetry(curves: np.ndarray, scale: np.ndarray | float) -> np.ndarray:
+    """``curves`` (..., k) with each curve (last axis: the k terms) set to 0 where its largest
+    |value| over the other axes is at most :data:`ZERO_BY_SYMMETRY` times ``scale`` (per term)."""
+    out = np.array(curves, dtype=float, copy=True)
+    peak = np.abs(out).reshape(-1, out.shape[-1]).max(axis=0)
+    zero = peak <= ZERO_BY_SYMMETRY * np.broadcast_to(np.asarray(scale, dtype=float), peak.shape)
+    out[..., zero] = 0.0
+    return out
+
+
+def _kind_scale(amplitude: np.ndarray, arm: float) -> np.ndarray:
+    """Per term of six (translations/forces first): the largest of all six, rotations
+    (moments) as translations (forces) at ``arm``, in each term's own unit."""
+    peak = np.abs(amplitude).reshape(-1, 6).max(axis=0)
+    common = max(peak[:3].max(), peak[3:].max() / arm)
+    return np.array([common] * 3 + [common * arm] * 3)
 
 
 def hull_motion(result: RAOResult, db: HydroDB, case: Case, hull: str) -> np.ndarray | None:
@@ -51,10 +104,11 @@ def hull_motion(result: RAOResult, db: HydroDB, case: Case, hull: str) -> np.nda
     return None
 
 
-def _degrees(motion: np.ndarray) -> np.ndarray:
+def _degrees(motion: np.ndarray, arm: float = 1.0) -> np.ndarray:
     out = np.abs(motion).astype(float)
-    out[..., 3:] = np.rad2deg(out[..., 3:])
     # A DOF the heading does not excite (surge in beam seas) is round-off: draw it as zero.
+    out = zero_by_symmetry(out, _kind_scale(out, arm))
+    out[..., 3:] = np.rad2deg(out[..., 3:])
     out[out < 1e-9] = 0.0
     return out
 
@@ -78,12 +132,17 @@ def plot_coefficients(dbs: dict[str, HydroDB], hull: str, quantity: str, path: P
     fig = Figure(figsize=(12, 9))
     axes = fig.subplots(3, 3).ravel()
     pairs = [(i, i) for i in range(6)] + list(_COUPLINGS)
+    sym = "A" if quantity == "added_mass" else "B"
     for ax, (i, j) in zip(axes, pairs, strict=True):
         for label, db in own.items():
             s = db.body_slice(hull).start
-            ax.plot(db.omega, getattr(db, quantity)[:, s + i, s + j], label=label)
+            values = getattr(db, quantity)
+            diag = np.abs(values[:, s:s + 6, s:s + 6].diagonal(axis1=1, axis2=2)).max(axis=0)
+            curve = zero_by_symmetry(values[:, s + i, s + j][:, None], np.sqrt(diag[i] * diag[j]))[:, 0]
+            ax.plot(db.omega, curve, label=label)
         ax.set_title(f"{RIGID_DOFS[i]}-{RIGID_DOFS[j]}")
         ax.set_xlabel("omega [rad/s]")
+        ax.set_ylabel(f"{sym}{i + 1}{j + 1} [{_coefficient_unit(quantity, i, j)}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend()
     name = "added mass" if quantity == "added_mass" else "radiation damping"
@@ -100,12 +159,13 @@ def plot_excitation(dbs: dict[str, HydroDB], hull: str, heading_index: int, path
     axes = fig.subplots(2, 3).ravel()
     for label, db in own.items():
         f = np.abs(db.excitation_force[heading_index][:, db.body_slice(hull)])
+        f = zero_by_symmetry(f, _kind_scale(f, _arm(db, hull)))
         for k, ax in enumerate(axes):
             ax.plot(2 * np.pi / db.omega, f[:, k], label=label)
     for k, ax in enumerate(axes):
         ax.set_title(RIGID_DOFS[k])
         ax.set_xlabel("T [s]")
-        ax.set_ylabel("N/m" if k < 3 else "N m/m")
+        ax.set_ylabel(_FORCE_LABELS[k])
         ax.grid(True, alpha=0.3)
     axes[0].legend()
     db0 = next(iter(own.values()))
@@ -113,18 +173,20 @@ def plot_excitation(dbs: dict[str, HydroDB], hull: str, heading_index: int, path
     return _save(fig, path)
 
 
-def plot_raos(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path: Path) -> Path:
-    """RAOs of one hull, one line per label: ``curves[label] = (omega (nw,), motion (nw, 6))``."""
+def plot_raos(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path: Path, *,
+              arm: float = 1.0) -> Path:
+    """RAOs of one hull, one line per label: ``curves[label] = (omega (nw,), motion (nw, 6))``;
+    ``arm`` [m] weighs rotations against translations in the zero-by-symmetry test."""
     fig = Figure(figsize=(12, 6.5))
     axes = fig.subplots(2, 3).ravel()
     for label, (omega, motion) in curves.items():
-        amp = _degrees(motion)
+        amp = _degrees(motion, arm)
         for k, ax in enumerate(axes):
             ax.plot(2 * np.pi / omega, amp[:, k], label=label)
     for k, ax in enumerate(axes):
         ax.set_title(RIGID_DOFS[k])
         ax.set_xlabel("T [s]")
-        ax.set_ylabel(_RAO_UNITS[k])
+        ax.set_ylabel(f"|RAO| [{_RAO_UNITS[k]}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend()
     fig.suptitle(title)
@@ -132,21 +194,22 @@ def plot_raos(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path
 
 
 def plot_variants(curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]], title: str,
-                  path: Path) -> Path:
-    """RAOs, a column per hull, a line per case variant: ``curves[hull][label] = (omega, motion)``."""
+                  path: Path, *, arms: dict[str, float] | None = None) -> Path:
+    """RAOs, a column per hull, a line per case variant: ``curves[hull][label] = (omega, motion)``;
+    ``arms[hull]`` [m] as for :func:`plot_raos`."""
     hulls = list(curves)
     fig = Figure(figsize=(5.5 * len(hulls), 15))
     axes = np.atleast_2d(fig.subplots(6, len(hulls), squeeze=False))
     for c, hull in enumerate(hulls):
         for label, (omega, motion) in curves[hull].items():
-            amp = _degrees(motion)
+            amp = _degrees(motion, (arms or {}).get(hull, 1.0))
             for k in range(6):
                 axes[k, c].plot(2 * np.pi / omega, amp[:, k], label=label)
         for k in range(6):
             axes[k, c].set_title(f"{hull} {RIGID_DOFS[k]}")
-            axes[k, c].set_ylabel(_RAO_UNITS[k])
+            axes[k, c].set_ylabel(f"|RAO| [{_RAO_UNITS[k]}]")
+            axes[k, c].set_xlabel("T [s]")
             axes[k, c].grid(True, alpha=0.3)
-        axes[5, c].set_xlabel("T [s]")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(title)
     return _save(fig, path)
@@ -179,7 +242,8 @@ def write_figures(case: Case, run: Any, folder: Path, *,
                 if motion is not None:
                     curves[name] = (result.omega, motion[jb])
             written.append(plot_raos(curves, f"RAOs of {hull}, heading {tag} deg",
-                                     folder / f"rao_{hull}_{tag}deg.png"))
+                                     folder / f"rao_{hull}_{tag}deg.png",
+                                     arm=_hull_arm(run.databases, hull)))
     if run.variants:
         for ib, beta in enumerate(db_main.heading):
             tag = _heading_label(beta)
@@ -195,7 +259,8 @@ def write_figures(case: Case, run: Any, folder: Path, *,
                     lines[name] = (db_main.omega, hull_motion(result, db_main, case, hull)[ib])
                 curves_v[hull] = lines
             written.append(plot_variants(curves_v, f"RAOs by variant, heading {tag} deg",
-                                         folder / f"variants_{tag}deg.png"))
+                                         folder / f"variants_{tag}deg.png",
+                                         arms={h: _hull_arm(run.databases, h) for h in curves_v}))
     if spec is not None and spec.gap_resonance is not None:
         written += write_gap_resonance(case, run.databases, folder, body=spec.gap_resonance.body,
                                        modes=spec.gap_resonance.modes)
@@ -218,10 +283,10 @@ def write_gap_resonance(case: Case, databases: dict[str, HydroDB], folder: Path,
              f"BEM grid {db.omega.min():.2f}-{db.omega.max():.2f} rad/s ({len(db.omega)} frequencies). "
              "Mode n >= 1: the largest peak of the named damping term in the band n/2 +- 1/4 of d/lambda; "
              "piston mode: the lowest peak of any term.", ""]
-    table = None
+    tables = {}
     for term, what in (("yaw-yaw", "B66, as the seed (Tab. 3)"),
                        ("sway-sway", "B22 (transverse modes, no node along the gap)")):
-        table = gap_resonance_table(db, geometry, body, modes=modes, reference_term=term)
+        table = tables[term] = gap_resonance_table(db, geometry, body, modes=modes, reference_term=term)
         errors = mean_abs_error(table)
         lines += [f"## Identified from {what}", "", table_markdown(table), "",
                   "Mean |error| over the identified sloshing modes: "
@@ -230,5 +295,5 @@ def write_gap_resonance(case: Case, databases: dict[str, HydroDB], folder: Path,
     lines += [f"- {k}: " + ", ".join(f"{w:.3f}" for w in v) for k, v in table.peaks.items()]
     md = folder / "gap_resonance.md"
     md.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    png = plot_gap_resonance(databases, body, geometry, folder / "gap_resonance.png", table=table)
+    png = plot_gap_resonance(databases, body, geometry, folder / "gap_resonance.png", tables=tables)
     return [md, png]

@@ -272,14 +272,21 @@ def mean_abs_error(table: GapResonanceTable, *, piston: bool = False) -> dict[st
 
 
 def plot_gap_resonance(dbs: dict[str, HydroDB], body: str, geometry: GapGeometry, path: Path, *,
-                       table: GapResonanceTable | None = None) -> Path:
-    """Seed Fig. 10: A66 and B66 (and B22) of ``body`` against d/lambda, modes marked."""
+                       tables: dict[str, GapResonanceTable] | None = None) -> Path:
+    """Seed Fig. 10: A66, B66, A22 and B22 of ``body`` against d/lambda, modes marked.
+
+    ``tables`` maps a damping term (``"yaw-yaw"``, ``"sway-sway"``) to the modes identified from
+    it (:func:`gap_resonance_table`); each panel marks the modes of its own DOF's term, so the
+    yaw panels show the modes read from B66 and the sway panels those read from B22.
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11, 8))
     axes = fig.subplots(2, 2).ravel()
     terms = (("added_mass", "yaw"), ("radiation_damping", "yaw"), ("added_mass", "sway"),
              ("radiation_damping", "sway"))
+    units = {("added_mass", "yaw"): "kg m^2", ("radiation_damping", "yaw"): "kg m^2/s",
+             ("added_mass", "sway"): "kg", ("radiation_damping", "sway"): "kg/s"}
     for ax, (quantity, dof) in zip(axes, terms, strict=True):
         for label, db in dbs.items():
             if body not in db.body_names:
@@ -289,15 +296,16 @@ def plot_gap_resonance(dbs: dict[str, HydroDB], body: str, geometry: GapGeometry
             ax.plot(ratio, getattr(db, quantity)[:, i, i], ".-", ms=3, label=label)
         for n in range(1, 8):
             ax.axvline(n / 2, color="0.7", lw=0.8, ls="--")
+        table = (tables or {}).get(f"{dof}-{dof}")
         if table is not None:
-            ident = table.identified[~np.isnan(table.identified)]
-            for w in ident:
+            for w in table.identified[~np.isnan(table.identified)]:
                 ax.axvline(geometry.gap_width * wavenumber(w, geometry.water_depth, geometry.g) / (2 * np.pi),
                            color="r", lw=0.6)
         sym = "A" if quantity == "added_mass" else "B"
         k = RIGID_DOFS.index(dof) + 1
-        ax.set_title(f"{sym}{k}{k} of {body}")
-        ax.set_xlabel("d / lambda")
+        ax.set_title(f"{sym}{k}{k} of {body}" + (f" (red: modes from B{k}{k})" if table is not None else ""))
+        ax.set_xlabel("d / lambda [-]")
+        ax.set_ylabel(f"{sym}{k}{k} [{units[quantity, dof]}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend()
     fig.suptitle(f"gap resonance: d = {geometry.gap_width:g} m (dashed: d/lambda = n/2; red: identified)")

@@ -1,6 +1,7 @@
 """Panel meshes of the hulls, and the symmetric meshes that halve or quarter the BEM work.
 
-Depends on: :mod:`simcat.case`; Capytaine (meshes).
+Depends on: :mod:`simcat.case`; Capytaine (meshes; mesh files, STL and the like through
+meshio).
 
 Boxes and vertical cylinders are panelled here so that their panel edges fall on the hull's
 own planes of symmetry (even counts across them): the wetted mesh of a symmetric arrangement of
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -207,17 +209,38 @@ def hull_mesh(body: BodySpec, *, panel_size: float) -> PanelMesh:
     return mesh.translated(body.position)
 
 
-def _load_mesh_file(body: BodySpec) -> PanelMesh:
+def load_mesh_file(file: str | Path, file_format: str | None = None) -> PanelMesh:
+    """A mesh file as Capytaine loads it (STL, OBJ, ... through meshio), clipped to its
+    immersed part z <= 0 of the file's own frame, as one plain mesh.
+
+    A file with symmetry information (a GDF with ISX/ISY, a Nemoh mesh) loads as Capytaine's
+    ``ReflectionSymmetricMesh``; it is merged into the whole mesh first (the symmetric mesh's
+    ``faces`` number each half's vertices from 0).
+
+    Raises
+    ------
+    Exception
+        Whatever Capytaine (or meshio) raises on a file it cannot read.
+    """
+    import warnings
+
     import capytaine as cpt
 
+    with warnings.catch_warnings():
+        # meshio's binary/ASCII test of an STL file overflows a 32-bit integer on ASCII files
+        warnings.filterwarnings("ignore", message="overflow encountered", category=RuntimeWarning)
+        mesh = cpt.load_mesh(str(file), file_format=file_format)
+    mesh = mesh.merged().immersed_part()
+    faces = np.array([f if len(f) == 4 else [*f, f[-1]] for f in mesh.faces], dtype=int).reshape(-1, 4)
+    return PanelMesh(np.asarray(mesh.vertices, dtype=float), faces)
+
+
+def _load_mesh_file(body: BodySpec) -> PanelMesh:
     hull = body.hull
     try:
-        mesh = cpt.load_mesh(str(hull.file), file_format=hull.file_format)
+        return load_mesh_file(hull.file, hull.file_format)
     except Exception as exc:  # capytaine raises many kinds; the user needs the file name
         raise CaseError(str(hull.file), "hull.file", f"Capytaine cannot load this mesh: {exc}") from None
-    mesh = mesh.immersed_part()
-    faces = np.array([f if len(f) == 4 else [*f, f[-1]] for f in mesh.faces], dtype=int)
-    return PanelMesh(np.asarray(mesh.vertices, dtype=float), faces)
 
 
 def mirror(points: np.ndarray, plane: str) -> np.ndarray:

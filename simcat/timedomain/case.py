@@ -17,7 +17,7 @@ import numpy as np
 
 from ..case import Case
 from ..casefile import Table
-from ..conventions import heading_to_rad
+from ..conventions import heading_to_deg, heading_to_rad
 from ..errors import CaseError
 from ..waves import (
     WaveComponents,
@@ -28,10 +28,18 @@ from ..waves import (
     regular_wave,
     tabulated_spectrum,
 )
-from ..waves.transfer import METHODS
+from ..waves.transfer import METHODS, headings_outside
 
 WAVE_KINDS = ("regular", "jonswap", "pierson_moskowitz", "spectrum_table", "elevation_record")
 INTEGRATORS = ("linear", "general")
+
+BAND_LIMIT = 0.01
+"""Largest fraction of a sea's variance that may lie outside the database's frequency band.
+
+Outside its band the database's excitation is zero (:func:`simcat.waves.interpolate_transfer`):
+a component there moves nothing, and a sea whose energy lies above the band gives motions of
+exactly 0. Beyond 1 % (Hs 0.5 % low) the sea is an error unless its table says
+``allow_outside_band = true`` (then a warning states the loss)."""
 
 
 @dataclass(frozen=True)
@@ -52,8 +60,10 @@ class SeaSpec:
     spectrum_density: np.ndarray | None = None
     record_time: np.ndarray | None = None
     record_elevation: np.ndarray | None = None
+    record_file: str | None = None
     seed: int = 0
     omega_range: tuple[float, float] | None = None
+    allow_outside_band: bool = False
 
     def components(self, *, duration: float, dt: float) -> WaveComponents:
         """The wave components for a run of ``duration`` [s] at step ``dt`` [s]."""
@@ -131,7 +141,8 @@ class CheckSpec:
 def _sea(t: Table, folder: Path, *, kinds: tuple[str, ...] = WAVE_KINDS) -> SeaSpec:
     kind = t.str("waves", choices=kinds)
     heading = float(heading_to_rad(t.float("heading", 0.0)))
-    kw: dict[str, Any] = {"kind": kind, "heading": heading}
+    kw: dict[str, Any] = {"kind": kind, "heading": heading,
+                          "allow_outside_band": t.bool("allow_outside_band", False)}
     if kind == "regular":
         kw.update(height=t.float("height", positive=True), period=t.float("period", positive=True),
                   phase=float(np.deg2rad(t.float("phase", 0.0))))
@@ -149,7 +160,7 @@ def _sea(t: Table, folder: Path, *, kinds: tuple[str, ...] = WAVE_KINDS) -> SeaS
         dtr = np.diff(data[:, 0])
         if np.any(dtr <= 0) or not np.allclose(dtr, dtr[0], rtol=1e-6):
             raise t.error("file", "must be sampled at a uniform time step", str(path))
-        kw.update(record_time=data[:, 0], record_elevation=data[:, 1])
+        kw.update(record_time=data[:, 0], record_elevation=data[:, 1], record_file=str(path))
         return SeaSpec(**kw)
     if kind in ("jonswap", "pierson_moskowitz"):
         kw.update(hs=t.float("hs", positive=True), tp=t.float("tp", positive=True))
@@ -205,6 +216,9 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
         if duration < 10 * dt:
             raise t.error("duration", f"must be at least 10 time steps (dt = {dt} s)", duration)
         ramp = t.float("ramp", min(100.0, duration / 10), min=0.0)
+        if ramp >= duration:
+            raise t.error("ramp", f"must be shorter than duration = {duration:g} s (the excitation "
+                          "would never reach its full size)", ramp)
         integrator = t.str("integrator", "linear", choices=INTEGRATORS)
         interp = t.str("interpolation", "dephased", choices=METHODS)
         config = _configuration(t, case)
@@ -212,6 +226,8 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
         out.append(SimulationSpec(name=name, sea=sea, duration=duration, dt=dt, ramp=ramp,
                                   integrator=integrator, configuration=config,
                                   interpolation=interp))
+        if case.hydrodynamics.source is None:   # an imported database: checked once it is read
+            simulation_coverage(out[-1], len(out) - 1, Coverage.of_case(case), file=t.file)
     return tuple(out)
 
 
@@ -253,4 +269,150 @@ def parse_check(t: Table, case: Case) -> CheckSpec:
         raise t.error("irregular_duration", "must exceed ramp + settle by at least 600 s",
                       spec.irregular_duration)
     t.finish()
+    if case.hydrodynamics.source is None:   # an imported database: checked once it is read
+        check_coverage(spec, Coverage.of_case(case), file=t.file)
     return spec
+
+
+# -- what the database covers --------------------------------------------------------------------
+@dataclass(frozen=True)
+class Coverage:
+    """The frequencies and headings a database holds: what the time domain can drive.
+
+    Attributes
+    ----------
+    omega : ndarray
+        [rad/s].
+    heading : ndarray
+        [rad].
+    source : str
+        Where they come from, for messages (``"[hydrodynamics]"`` or the imported file).
+    """
+
+    omega: np.ndarray
+    heading: np.ndarray
+    source: str = "[hydrodynamics]"
+
+    @classmethod
+    def of_case(cls, case: Case) -> Coverage:
+        """The BEM's frequencies and headings as the case's ``[hydrodynamics]`` gives them."""
+        spec = case.hydrodynamics
+        return cls(omega=np.asarray(spec.omega, dtype=float),
+                   heading=np.atleast_1d(heading_to_rad(np.asarray(spec.heading, dtype=float))))
+
+    @classmethod
+    def of_database(cls, db: Any, *, source: str) -> Coverage:
+        """A database's frequencies [rad/s] and headings [rad]."""
+        return cls(omega=np.asarray(db.omega, dtype=float),
+                   heading=np.atleast_1d(np.asarray(db.heading, dtype=float)), source=source)
+
+    @property
+    def band(self) -> tuple[float, float]:
+        """(lowest, highest) frequency [rad/s]."""
+        return float(np.min(self.omega)), float(np.max(self.omega))
+
+    def describe_headings(self) -> str:
+        """The headings in degrees, for messages."""
+        return "[" + ", ".join(f"{h:g}" for h in heading_to_deg(self.heading)) + "] deg"
+
+
+def _check_headings(headings_deg: np.ndarray, cover: Coverage, *, file: str, key: str) -> None:
+    bad = headings_outside(cover.heading, heading_to_rad(np.asarray(headings_deg, dtype=float)))
+    if bad.any():
+        value = round(float(np.asarray(headings_deg)[bad][0]), 9)
+        raise CaseError(file, key, f"heading {value:g} deg is outside the database's headings "
+                        f"{cover.describe_headings()} ({cover.source}), which simcat interpolates "
+                        "between but never extrapolates; add it to [hydrodynamics] headings "
+                        "(a BEM case) or choose one the database holds", value)
+
+
+def _band_key(sea: SeaSpec) -> tuple[str, Any]:
+    """The key (and its value) that puts a sea's energy where it is."""
+    if sea.omega_range is not None:
+        return "omega_range", list(sea.omega_range)
+    if sea.kind in ("jonswap", "pierson_moskowitz"):
+        return "tp", sea.tp
+    if sea.kind == "regular":
+        return "period", sea.period
+    if sea.kind == "spectrum_table":
+        return "spectrum_omega", [float(sea.spectrum_omega[0]), float(sea.spectrum_omega[-1])]
+    return "file", sea.record_file
+
+
+def sea_coverage(sea: SeaSpec, cover: Coverage, *, duration: float, dt: float, file: str,
+                 key: str) -> str | None:
+    """Check that a database covers a sea's headings and (to :data:`BAND_LIMIT`) its energy.
+
+    Parameters
+    ----------
+    sea : SeaSpec
+    cover : Coverage
+    duration, dt : float
+        Of the run [s]: the sea's components are those it will use.
+    file, key : str
+        The case file and the dotted key of the sea's table (``"simulations[0]"``).
+
+    Returns
+    -------
+    str or None
+        A warning stating the loss, for a sea with ``allow_outside_band`` that loses more
+        than :data:`BAND_LIMIT` of its variance.
+
+    Raises
+    ------
+    CaseError
+        A heading the database cannot reach, or a loss above :data:`BAND_LIMIT` not allowed.
+    """
+    if sea.spreading_headings is not None:
+        _check_headings(heading_to_deg(sea.spreading_headings), cover, file=file,
+                        key=f"{key}.spreading_headings")
+    else:
+        _check_headings(np.array([heading_to_deg(sea.heading)]), cover, file=file,
+                        key=f"{key}.heading")
+    lo, hi = cover.band
+    try:
+        waves = sea.components(duration=duration, dt=dt)
+    except ValueError as exc:
+        raise CaseError(file, key, f"gives no wave components: {exc}") from None
+    total = waves.variance - float(np.sum(np.abs(waves.amplitude[:, waves.omega == 0]) ** 2))
+    below, above = waves.variance_outside(lo, hi)
+    fraction = (below + above) / total if total > 0 else 0.0
+    if fraction <= BAND_LIMIT:
+        return None
+    name, value = _band_key(sea)
+    loss = (f"{100 * fraction:.1f} % of the sea's variance ({below + above:.3g} of {total:.3g} m^2: "
+            f"{100 * below / total:.1f} % below, {100 * above / total:.1f} % above) lies outside "
+            f"the database's frequency band {lo:.3g}-{hi:.3g} rad/s ({cover.source}), where the "
+            "bodies get no wave force")
+    if sea.allow_outside_band:
+        return f"{file}: {key}: {loss} (allow_outside_band = true: accepted)"
+    raise CaseError(file, f"{key}.{name}", f"{loss}; widen [hydrodynamics] omega, keep the sea "
+                    "inside the band with omega_range, or set allow_outside_band = true to accept "
+                    f"the loss (limit {100 * BAND_LIMIT:g} %)", value)
+
+
+def simulation_coverage(spec: SimulationSpec, index: int, cover: Coverage, *, file: str) -> list[str]:
+    """:func:`sea_coverage` of ``[[simulations]]`` entry ``index``; returns its warnings."""
+    text = sea_coverage(spec.sea, cover, duration=spec.duration, dt=spec.dt, file=file,
+                        key=f"simulations[{index}]")
+    return [text] if text else []
+
+
+def check_coverage(spec: CheckSpec, cover: Coverage, *, file: str) -> list[str]:
+    """The ``[check]`` table against a database: its heading, its regular periods (inside the
+    band: each is moved to the nearest BEM frequency, which outside it would be the band's
+    edge) and its irregular sea (:func:`sea_coverage`); returns the warnings."""
+    _check_headings(np.array([heading_to_deg(spec.heading)]), cover, file=file, key="check.heading")
+    lo, hi = cover.band
+    for period in np.asarray(spec.periods, dtype=float):
+        w = 2 * np.pi / period
+        if not lo * (1 - 1e-9) <= w <= hi * (1 + 1e-9):
+            raise CaseError(file, "check.periods", f"the period {period:g} s (omega = {w:.3g} rad/s) "
+                            f"lies outside the database's frequency band {lo:.3g}-{hi:.3g} rad/s "
+                            f"({cover.source}) and would be moved to its edge; give periods from "
+                            f"{2 * np.pi / hi:.3g} to {2 * np.pi / lo:.3g} s", float(period))
+    if spec.irregular is None:
+        return []
+    text = sea_coverage(spec.irregular, cover, duration=spec.irregular_duration, dt=spec.dt,
+                        file=file, key="check.irregular")
+    return [text] if text else []

@@ -10,7 +10,8 @@ beyond the element's free state is s = s_0 + e . (u_b - u_a), with rate s'.
 
 - ``contact``: s is the gap (s_0 the gap at rest: ``gap``, by default the distance
   between the points along the normal, >= 0; a negative ``gap`` is a preloaded contact,
-  closed at rest, pushing k |s_0| on the bodies at X = 0). Closed when s < 0; the force pushing
+  closed at rest, pushing k |s_0| on the bodies at X = 0; a stated gap must have the sign of
+  that distance unless the points touch, within :data:`TOUCH_GAP`). Closed when s < 0; the force pushing
   the bodies apart is F = max(0, -(k s + c s')) (a damper never pulls a contact shut).
 - ``slack_line``: s is the extension beyond the free length (s_0 = rest distance - length).
   Taut when s > 0; the tension pulling the points together is T = max(0, k s + c s').
@@ -34,6 +35,11 @@ from ..errors import CaseError
 
 KINDS = ("contact", "slack_line")
 EARTH = "earth"
+
+TOUCH_GAP = 1e-3
+"""[m] A contact whose points lie within 1 mm of each other along its normal touches at rest:
+its stated ``gap`` may then have either sign. Beyond it the stated gap must have the sign of
+the points' separation along the normal (open > 0, preloaded < 0)."""
 
 
 @dataclass(frozen=True)
@@ -150,6 +156,11 @@ def parse_nonlinear_forces(tables: list[Table], case: Case) -> tuple[ElementSpec
             along = float(axis @ (point_b - point))
             # a negative gap is a preload: the contact is closed (compressed) at rest
             offset = t.float("gap", max(along, 0.0))
+            if abs(along) > TOUCH_GAP and offset * along < 0:
+                raise t.error("gap", f"has the opposite sign of the points' separation along the "
+                              f"normal, normal . (point_b - point) = {along:+.4g} m: a gap > 0 is open "
+                              "at rest, < 0 preloaded (closed); correct the sign of the gap, the "
+                              "normal or the points", offset)
         else:
             dist = float(np.linalg.norm(point_b - point))
             if not dist > 0:

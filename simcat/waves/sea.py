@@ -63,6 +63,16 @@ class WaveComponents:
         return float(0.5 * np.sum(np.abs(self.amplitude[:, self.omega > 0]) ** 2)
                      + np.sum(np.abs(self.amplitude[:, self.omega == 0]) ** 2))
 
+    def variance_outside(self, low: float, high: float) -> tuple[float, float]:
+        """Variance [m^2] of the components (omega > 0) below ``low`` and above ``high``
+        [rad/s]: what a transfer function tabulated on [low, high] does not see (it is zero
+        outside its table, :func:`simcat.waves.interpolate_transfer`)."""
+        w = self.omega
+        power = 0.5 * np.sum(np.abs(self.amplitude) ** 2, axis=0)
+        below = (w > 0) & (w < low * (1 - 1e-12))
+        above = w > high * (1 + 1e-12)
+        return float(power[below].sum()), float(power[above].sum())
+
 
 def regular_wave(*, height: float, period: float, heading: float = 0.0,
                  phase: float = 0.0) -> WaveComponents:

@@ -88,6 +88,24 @@ def interpolate_transfer(omega_table: np.ndarray, heading_table: np.ndarray,
     return out
 
 
+def headings_outside(heading_table: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """Mask of the ``heading`` [rad] that :func:`interpolate_transfer` cannot reach from a
+    table of ``heading_table`` [rad]: any other than the table's own when it has one heading;
+    none when the table goes round the circle; else those outside its range (modulo 2 pi)."""
+    b_tab = np.sort(np.asarray(heading_table, dtype=float))
+    b = np.atleast_1d(np.asarray(heading, dtype=float))
+    two_pi = 2 * np.pi
+    if len(b_tab) == 0:
+        return np.ones(b.shape, dtype=bool)
+    if len(b_tab) == 1:
+        return np.abs(np.angle(np.exp(1j * (b - b_tab[0])))) > 1e-9
+    step = np.min(np.diff(b_tab))
+    if (b_tab[-1] - b_tab[0]) + step >= two_pi - 1e-9:
+        return np.zeros(b.shape, dtype=bool)
+    bn = b_tab[0] + np.mod(b - b_tab[0] + 1e-9, two_pi) - 1e-9
+    return bn > b_tab[-1] + 1e-9
+
+
 def _phase_factor(omega: np.ndarray, heading: np.ndarray, points: np.ndarray,
                   water_depth: float, g: float) -> np.ndarray:
     """exp(i k (x cos b + y sin b)), shape (nb, nw, n)."""

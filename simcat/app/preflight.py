@@ -1,0 +1,95 @@
+"""The sanity checks of a case's physical model, run before any BEM work.
+
+Depends on: :mod:`simcat.hydro.sanity` (the checks), :mod:`simcat.hydro.bodies`,
+:mod:`simcat.connectors` (the connectors' stiffness and attachment points), :mod:`simcat.case`.
+
+The checks are the stages' (:mod:`simcat.hydro.sanity`); this module decides when they run and
+with what:
+
+- :func:`check_on_load` when the case loads (:func:`simcat.app.loader.case_from_dict`): the
+  mesh files of ``type = "mesh"`` hulls;
+- :func:`check_configuration` before a configuration's database is solved, read or reused
+  (:meth:`simcat.app.pipeline.Pipeline.database`): its hulls (waterline, sea floor, volume,
+  overlaps) and statics -- the main configuration's with the stiffness of the case's connectors
+  and of each variant's, the others free floating, as the pipeline solves them;
+- :func:`check_attachments` once per case with it: where the connectors and
+  ``[[nonlinear_forces]]`` attach.
+
+A case whose ``[hydrodynamics]`` imports a database (``source``) has no BEM and its hull
+entries need not describe the imported geometry: only its mesh files and attachment points are
+checked.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..case import Case
+from ..connectors import build_connectors
+from ..connectors.case import attachment_points
+from ..hydro.bodies import configuration_bodies
+from ..hydro.meshing import PanelMesh
+from ..hydro.sanity import (
+    check_attachment,
+    check_geometry,
+    check_mesh_file,
+    check_statics,
+    static_model,
+)
+
+
+def check_on_load(case: Case) -> None:
+    """The mesh file of every ``type = "mesh"`` hull (:func:`simcat.hydro.sanity.check_mesh_file`)."""
+    for i, body in enumerate(case.bodies):
+        if body.hull.kind == "mesh":
+            check_mesh_file(body.hull, file=str(case.path), key=f"bodies[{i}].hull")
+
+
+def check_configuration(case: Case, configuration: str | None = None) -> None:
+    """Hulls and statics of one configuration, before its BEM.
+
+    Raises
+    ------
+    CaseError
+        From :func:`simcat.hydro.sanity.check_geometry` and
+        :func:`~simcat.hydro.sanity.check_statics`.
+    """
+    if case.hydrodynamics.source is not None:
+        return
+    name = case.configuration(configuration).name
+    check_geometry(case, name)
+    bodies = configuration_bodies(case, name)
+    main = name == case.configuration(None).name    # the connectors act on the main one only
+    runs: list[tuple[str, Case]] = [("", case)]
+    if main:
+        runs += [(f" (variant {v.name!r})", v.case) for v in case.stages.get("variants", ())]
+    model = None
+    for where, run in runs:
+        specs = run.stages.get("connectors", ()) if main else ()
+        stiffness = None
+        if specs:
+            model = static_model(case, bodies) if model is None else model
+            stiffness = build_connectors(specs, model).stiffness
+        check_statics(case, bodies, stiffness, where=where)
+
+
+def check_attachments(case: Case) -> None:
+    """Every connector node (of the case and of each variant) and every ``[[nonlinear_forces]]``
+    point stands near the body it attaches to (:func:`simcat.hydro.sanity.check_attachment`)."""
+    meshes: dict[str, PanelMesh] = {}
+    seen: set[tuple] = set()
+    runs = [("", case)] + [(f" (variant {v.name!r})", v.case) for v in case.stages.get("variants", ())]
+    for where, run in runs:
+        for spec in run.stages.get("connectors", ()):
+            for body, point, key, what in attachment_points(spec):
+                mark = (body, tuple(np.round(point, 9)), key)
+                if mark in seen:
+                    continue
+                seen.add(mark)
+                check_attachment(case, body, point, file=spec.file, key=key, what=what + where,
+                                 meshes=meshes)
+    for i, element in enumerate(case.stages.get("nonlinear_forces", ())):
+        for body, point, key in ((element.body, element.point, "point"),
+                                 (element.body_b, element.point_b, "point_b")):
+            check_attachment(case, body, point, file=str(case.path), key=f"nonlinear_forces[{i}].{key}",
+                             what=f"{element.kind} {element.name!r}", meshes=meshes)

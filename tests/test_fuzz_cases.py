@@ -1,0 +1,118 @@
+"""Fuzzing the case loader: random mutations of the shipped cases end in a one-line error that
+names the file, or in a valid case; never in a traceback of another kind.
+
+Each mutation edits the TOML text of one shipped case (fixed seeds): a number scaled (by 0, -1,
+1e-6, 1e6, 1e30, ...) or its sign flipped, a key's line dropped or duplicated, a value swapped
+for another type (string, boolean, array, table, nan, inf), a key renamed, a table header
+dropped. The mutated file is written beside unmutated copies of the other shipped cases (the
+time-domain cases extend their parents) and read with :func:`simcat.app.loader.load_case`
+only: no meshing, no BEM, so a few hundred mutations take seconds.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+from conftest import CASES
+
+from simcat.app.loader import load_case
+from simcat.errors import SimcatError
+
+SHIPPED = sorted(p.name for p in CASES.glob("*.toml"))
+MUTATIONS_PER_CASE = 60
+NUMBER = re.compile(r"(?<![\w.\"])-?\d+(\.\d*)?([eE][-+]?\d+)?(?![\w\"])")
+KEY_LINE = re.compile(r"^\s*[A-Za-z_][\w]*\s*=")
+SCALES = ("0", "-1", "1e-6", "1e-3", "0.5", "2", "1e3", "1e6", "1e30")
+SWAPS = ('"text"', "true", "[]", "[1.0, 2.0]", "{}", "{a = 1}", "nan", "inf", "-inf", "0", "1e400",
+         '""', "[[1.0]]")
+
+
+def _code(line: str) -> str:
+    """The part of a line before its comment (a '#' outside a double-quoted string)."""
+    quoted = False
+    for i, c in enumerate(line):
+        if c == '"':
+            quoted = not quoted
+        elif c == "#" and not quoted:
+            return line[:i]
+    return line
+
+
+def mutate(text: str, rng: random.Random) -> tuple[str, str]:
+    """One random mutation of a case's text; returns (new text, what was done)."""
+    lines = text.splitlines()
+    keyed = [i for i, ln in enumerate(lines) if KEY_LINE.match(_code(ln))]
+    numbered = [(i, m) for i, ln in enumerate(lines) for m in NUMBER.finditer(_code(ln))]
+    kind = rng.choice(("scale", "scale", "sign", "drop", "duplicate", "swap", "swap", "rename",
+                       "header"))
+    if kind in ("scale", "sign") and numbered:
+        i, m = rng.choice(numbered)
+        old = m.group(0)
+        if kind == "sign":
+            new = old[1:] if old.startswith("-") else "-" + old
+        else:
+            factor = rng.choice(SCALES)
+            new = repr(float(old) * float(factor))
+            new = {"inf": "inf", "-inf": "-inf", "nan": "nan"}.get(new, new)
+        lines[i] = lines[i][:m.start()] + new + lines[i][m.end():]
+        return "\n".join(lines), f"line {i + 1}: {old} -> {new}"
+    if kind == "drop" and keyed:
+        i = rng.choice(keyed)
+        return "\n".join(lines[:i] + lines[i + 1:]), f"line {i + 1} dropped: {lines[i].strip()}"
+    if kind == "duplicate" and keyed:
+        i = rng.choice(keyed)
+        return "\n".join(lines[:i + 1] + [lines[i]] + lines[i + 1:]), f"line {i + 1} duplicated"
+    if kind == "swap" and keyed:
+        i = rng.choice(keyed)
+        key, _, _ = lines[i].partition("=")
+        new = rng.choice(SWAPS)
+        lines[i] = f"{key}= {new}"
+        return "\n".join(lines), f"line {i + 1}: value -> {new} ({key.strip()})"
+    if kind == "rename" and keyed:
+        i = rng.choice(keyed)
+        key, eq, rest = lines[i].partition("=")
+        lines[i] = f"{key.rstrip()}_x {eq}{rest}"
+        return "\n".join(lines), f"line {i + 1}: key {key.strip()} renamed"
+    headers = [i for i, ln in enumerate(lines) if ln.startswith("[")]
+    if headers:
+        i = rng.choice(headers)
+        return "\n".join(lines[:i] + lines[i + 1:]), f"header {lines[i].strip()} dropped"
+    return text, "unchanged"
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory) -> Path:
+    """Copies of the shipped cases (the parents the mutated children extend)."""
+    out = tmp_path_factory.mktemp("fuzz")
+    for name in SHIPPED:
+        shutil.copy(CASES / name, out / name)
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SHIPPED)
+def test_mutated_cases_fail_in_one_named_line_or_load(name: str, folder: Path) -> None:
+    rng = random.Random(f"simcat-fuzz-{name}")     # fixed seed per case
+    original = (CASES / name).read_text()
+    target = folder / f"mutated_{name}"
+    outcomes = {"valid": 0, "error": 0}
+    for k in range(MUTATIONS_PER_CASE):
+        text, what = mutate(original, rng)
+        target.write_text(text)
+        try:
+            load_case(target)
+        except (SimcatError, ValueError) as exc:
+            message = str(exc)
+            where = f"{name} mutation {k} ({what}): {type(exc).__name__}: {message}"
+            assert "\n" not in message.strip(), where
+            assert ".toml" in message or str(folder) in message, where
+            outcomes["error"] += 1
+        except Exception as exc:   # noqa: BLE001 - any other kind is the bug this test looks for
+            raise AssertionError(f"{name} mutation {k} ({what}) raised {type(exc).__name__}: {exc}") from exc
+        else:
+            outcomes["valid"] += 1
+    assert outcomes["error"] > MUTATIONS_PER_CASE / 4, outcomes   # the mutations do bite
