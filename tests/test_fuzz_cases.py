@@ -5,8 +5,10 @@ Each mutation edits the TOML text of one shipped case (fixed seeds): a number sc
 1e-6, 1e6, 1e30, ...) or its sign flipped, a key's line dropped or duplicated, a value swapped
 for another type (string, boolean, array, table, nan, inf), a key renamed, a table header
 dropped. The mutated file is written beside unmutated copies of the other shipped cases (the
-time-domain cases extend their parents) and read with :func:`simcat.app.loader.load_case`
-only: no meshing, no BEM, so a few hundred mutations take seconds.
+time-domain cases extend their parents) and read with :func:`simcat.app.loader.load_case`;
+a case that loads then goes through what runs before any BEM work (the cost guard and the
+physical model's sanity, :meth:`simcat.app.pipeline.Pipeline.preflight`), which must refuse in
+one named line or pass, and write nothing.
 """
 
 from __future__ import annotations
@@ -19,7 +21,9 @@ from pathlib import Path
 import pytest
 from conftest import CASES
 
+from simcat.app.guards import guard_bem
 from simcat.app.loader import load_case
+from simcat.app.pipeline import Pipeline
 from simcat.errors import SimcatError
 
 SHIPPED = sorted(p.name for p in CASES.glob("*.toml"))
@@ -104,7 +108,13 @@ def test_mutated_cases_fail_in_one_named_line_or_load(name: str, folder: Path) -
         text, what = mutate(original, rng)
         target.write_text(text)
         try:
-            load_case(target)
+            case = load_case(target)
+            # what runs before any BEM work: the cost guard and the physical model's sanity
+            pipeline = Pipeline(case, folder / "results" / "results.h5")
+            for config in case.configurations:
+                if case.hydrodynamics.source is None:
+                    guard_bem(case, config.name, solving=False)
+                    pipeline.preflight(config.name)
         except (SimcatError, ValueError) as exc:
             message = str(exc)
             where = f"{name} mutation {k} ({what}): {type(exc).__name__}: {message}"
@@ -116,3 +126,4 @@ def test_mutated_cases_fail_in_one_named_line_or_load(name: str, folder: Path) -
         else:
             outcomes["valid"] += 1
     assert outcomes["error"] > MUTATIONS_PER_CASE / 4, outcomes   # the mutations do bite
+    assert not (folder / "results").exists()           # nothing written before the BEM

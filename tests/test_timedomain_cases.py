@@ -86,3 +86,37 @@ def test_coarse_check_integrators_are_exact(tmp_path) -> None:
     assert len(lines) == 2 * len(case.stages["check"].periods)
     errors = np.array([float(ln.split()[-3]) for ln in lines])
     assert np.all(np.abs(errors) < 1e-4), table      # amplitude (relative) and phase [deg]
+
+
+@pytest.mark.slow
+def test_fit_and_check_are_robust_to_the_bem_last_digits(tmp_path_factory) -> None:
+    """Five copies of the free twin barges' database with A, B, A_inf times 1 + 1e-5 N(0, 1)
+    (symmetric, seeds 1-5; the BEM's run-to-run noise is ~1e-6-1e-5): the states of the fit
+    vary by at most 10 %, every fit meets the case's motion_accuracy and is passive, and the
+    whole check passes on every copy (validation/radiation_robustness.py prints the same)."""
+    import shutil
+
+    import h5py
+
+    case = shipped_case("catamaran_tow_timedomain")
+    base = tmp_path_factory.mktemp("robust") / "base.h5"
+    Pipeline(case, base).database()                      # the case's own BEM, stored once
+    states = []
+    for seed in range(1, 6):
+        path = base.parent / f"copy{seed}" / "results.h5"
+        path.parent.mkdir()
+        shutil.copy(base, path)
+        rng = np.random.default_rng(seed)
+        with h5py.File(path, "r+") as f:
+            for name in ("added_mass", "radiation_damping", "added_mass_inf"):
+                x = f["hydro"][name][()]
+                noise = rng.normal(size=x.shape)
+                f["hydro"][name][...] = x * (1 + 1e-5 * 0.5 * (noise + np.swapaxes(noise, -1, -2)))
+        p = Pipeline(case, path)
+        p.radiation()
+        report = p.fresh_fits[p.main].report
+        assert report.motion_error <= report.motion_accuracy and report.passivity_margin >= 0
+        passed, table = p.check()
+        assert passed, "\n".join(ln for ln, ok in _rows(table) if not ok)
+        states.append(report.n_states)
+    assert max(states) <= 1.1 * min(states), states
