@@ -60,9 +60,9 @@ class PoleResidueKernel:
         """K^(s) (ns, n, n) complex at complex frequencies ``s``."""
         coef = _pole_terms(np.asarray(s, complex), self.poles)       # (ns, np, 2)
         res = self.residues
-        out = np.einsum("sk,kij->sij", coef[:, :, 0], res)
-        out += np.einsum("sk,kij->sij", coef[:, :, 1], res.conj())
-        return out
+        flat = res.reshape(len(res), -1)                              # BLAS, not einsum's loop
+        out = coef[:, :, 0] @ flat + coef[:, :, 1] @ flat.conj()
+        return out.reshape(len(coef), *res.shape[1:])
 
     def impulse_response(self, timepts: np.ndarray) -> np.ndarray:
         """K^(t) (nt, n, n) real."""
