@@ -59,22 +59,16 @@ class Balancing:
             self.A, self.B * s[None, :], s[:, None] * self.C)
 
     def modes(self, order: int) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-        """:func:`balanced_modes` of the balanced kernel truncated to ``order``."""
+        """Poles and rank-one residue bases of the balanced truncation to ``order``.
+
+        Returns
+        -------
+        poles : ndarray
+            One of each pair and the real poles of the reduced model.
+        bases : tuple of ndarray (n, 1)
+            The direction u_j of each residue R_j ~ u_j m_j u_j^T (physical coordinates).
+        """
         return _modes(self.A, self.B, self.C, self.T, self.Ti, self.scale, min(order, len(self.sig)))
-
-
-def balanced_modes(kernel: PoleResidueKernel, dof_scale: np.ndarray, order: int
-                   ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """Poles and rank-one residue bases of the balanced truncation of ``kernel`` to ``order``.
-
-    Returns
-    -------
-    poles : ndarray
-        One of each pair and the real poles of the reduced model.
-    bases : tuple of ndarray (n, 1)
-        The direction u_j of each residue R_j ~ u_j m_j u_j^T (physical coordinates).
-    """
-    return Balancing(kernel, dof_scale).modes(order)
 
 
 def _modes(A: np.ndarray, B: np.ndarray, C: np.ndarray, T: np.ndarray, Ti: np.ndarray,
@@ -118,10 +112,3 @@ def _modes(A: np.ndarray, B: np.ndarray, C: np.ndarray, T: np.ndarray, Ti: np.nd
         poles = np.where(poles.real >= 0, -np.abs(poles.real) - 1e-9 + 1j * poles.imag, poles)
     bases = tuple(b.real if is_real_pole(p) else b for p, b in zip(poles, bases, strict=True))
     return poles, bases
-
-
-def hankel_singular_values(kernel: PoleResidueKernel, dof_scale: np.ndarray) -> np.ndarray:
-    """Hankel singular values of the DOF-scaled kernel (decreasing)."""
-    A, B, C = kernel.state_space()
-    s = 1.0 / np.sqrt(dof_scale)
-    return hankel_singular_values_and_projection(A, B * s[None, :], s[:, None] * C)[0]
