@@ -247,3 +247,83 @@ def test_passivity_repair_is_the_least_change() -> None:
     optimum = np.sqrt(best.fun)
     # the same problem: within 1 % of the optimum (the repair's own margin is 1e-7)
     assert optimum * 0.99 <= change <= optimum * 1.01
+
+
+def _mixed_kernel(n: int = 3, seed: int = 4):
+    """Poles of every kind the fit makes: a real pole, pairs with rank-one and rank-two bases."""
+    rng = np.random.default_rng(seed)
+    poles = np.array([-0.7 + 0j, -0.05 + 0.9j, -0.2 + 1.6j])
+    bases = (rng.standard_normal((n, 1)), rng.standard_normal((n, 1)) + 1j * rng.standard_normal((n, 1)),
+             rng.standard_normal((n, 2)) + 1j * rng.standard_normal((n, 2)))
+    return poles, bases, np.triu_indices(n)
+
+
+def test_blocked_factor_solves_the_same_least_squares() -> None:
+    """The refit through the blocked triangular factor (TSQR over frequency blocks) is the
+    refit on the stacked tall matrix: R^T R = M^T M, and the cores agree to rounding, for both
+    kinds of weights (per entry; a response metric)."""
+    from simcat.radiation.model import _stack, design_matrix, refit, weighted_factor
+    poles, bases, entries = _mixed_kernel()
+    rng = np.random.default_rng(7)
+    s = 1j * np.linspace(0.2, 2.0, 37)
+    ne = len(entries[0])
+    resp = rng.standard_normal((len(s), ne)) + 1j * rng.standard_normal((len(s), ne))
+    for weights in (rng.random((len(s), ne)) + 1j * rng.random((len(s), ne)),
+                    rng.standard_normal((len(s), ne + 2, ne)) + 0j):
+        m = _stack(design_matrix(s, poles, bases, entries), weights)
+        r, n_rows = weighted_factor(s, poles, bases, entries, weights, block_rows=40)
+        assert n_rows == m.shape[0]
+        np.testing.assert_allclose(r.T @ r, m.T @ m, rtol=0, atol=1e-10 * np.abs(m.T @ m).max())
+        plain, _ = refit(s, resp, weights, poles, bases, entries, factored=False)
+        blocked, _ = refit(s, resp, weights, poles, bases, entries, factored=True)
+        for a, b in zip(plain.cores, blocked.cores, strict=True):
+            np.testing.assert_allclose(b, a, rtol=1e-9, atol=1e-9 * max(np.abs(a).max(), 1))
+
+
+def test_contracted_cut_rows_equal_the_design() -> None:
+    """The passivity repair's cut rows, c^T Re dK^(i omega)/d theta formed without the design
+    array, equal the design's rows contracted (and the asymptote's row at omega = inf)."""
+    from simcat.radiation.model import (
+        _asymptote_design,
+        _contracted_design,
+        _param_arrays,
+        design_matrix,
+    )
+    poles, bases, entries = _mixed_kernel()
+    rng = np.random.default_rng(2)
+    omega = np.array([0.3, 0.9, 0.9, 2.5, np.inf])
+    c = rng.standard_normal((len(omega), len(entries[0])))
+    cached = {"params": _param_arrays(poles, bases, entries),
+              "asymptote": _asymptote_design(poles, bases, entries)}
+    got = _contracted_design(omega, c, poles, cached)
+    fin = np.isfinite(omega)
+    want = np.einsum("me,mep->mp", c[fin], design_matrix(1j * omega[fin], poles, bases, entries).real)
+    np.testing.assert_allclose(got[fin], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(got[~fin], c[~fin] @ _asymptote_design(poles, bases, entries),
+                               rtol=1e-12)
+
+
+def test_parameter_map_of_the_repair_poles_cut_to_rank() -> None:
+    """The repair's second round maps the first round's factor instead of rebuilding it: after
+    :func:`drop_unused` cuts a full-residue real pole to the rank it uses (and drops an unused
+    one), the new model's design is the old design times the map, at any s."""
+    from simcat.radiation.model import PoleResidueKernel, _parameter_map, design_matrix, drop_unused
+    poles, bases, entries = _mixed_kernel()
+    n = bases[0].shape[0]
+    rng = np.random.default_rng(5)
+    u = rng.standard_normal((n, 2))
+    full = PoleResidueKernel(
+        poles=np.concatenate([poles, [-3.0 + 0j, -6.0 + 0j]]),
+        bases=bases + (np.eye(n), np.eye(n)),
+        cores=tuple(np.eye(b.shape[1]) + 0j * (p.imag != 0) for p, b in zip(poles, bases, strict=True))
+        + (u @ np.diag([2.0, -1.0]) @ u.T, np.zeros((n, n))))
+    cut = drop_unused(full, len(poles), np.ones(n))
+    assert len(cut.poles) == len(poles) + 1 and cut.bases[-1].shape == (n, 2)
+    lmap = _parameter_map(full.poles, full.bases, cut.poles, cut.bases, entries)
+    s = 1j * np.array([0.1, 0.8, 3.0])
+    np.testing.assert_allclose(design_matrix(s, cut.poles, cut.bases, entries),
+                               design_matrix(s, full.poles, full.bases, entries) @ lmap,
+                               rtol=1e-12, atol=1e-12)
+    # a basis that is neither the same nor the identity: no map
+    other = cut.bases[:1] + (cut.bases[1] * 2,) + cut.bases[2:]
+    assert _parameter_map(full.poles, full.bases, cut.poles, other, entries) is None

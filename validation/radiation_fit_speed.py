@@ -1,11 +1,14 @@
 """The radiation fit of a case, the fast path beside the former method, in one run.
 
-    python validation/radiation_fit_speed.py [CASE] --results FILE [--fast-only]
+    python validation/radiation_fit_speed.py [CASE] --results FILE [--methods fast,unfactored,former]
 
 CASE (default cases/catamaran_tow_timedomain.toml) is fitted on the database of its main
 configuration stored in FILE (a results file, e.g. from ``simcat bem CASE``), with the case's
 ``[radiation]`` table and its connectors and extra damping (as ``simcat fit`` does). Each method
-runs in a fresh process (``simcat.radiation.fit.METHOD``: the default fast path, and
+runs in a fresh process (``simcat.radiation.fit.METHOD``: ``fast``, the default;
+``unfactored``, the same without the blocked triangular factor of the least-squares rows and the
+repair's factor reuse and contracted cut rows, and with the full order fitted before the
+bisection below it (the fast path of 2026-12-18 morning); ``former``,
 ``FORMER_METHOD``: every idle cut of the passivity repair kept, the response metric's rows
 uncompressed, the per-entry refit before each response refit), so that its peak memory is its
 own. Printed per method: wall time, CPU time, peak resident memory, states, the worst
@@ -38,6 +41,10 @@ from simcat.radiation.inert import fit_radiation_model
 case_path, results, method, out = sys.argv[1:5]
 if method == "former":
     fit_module.METHOD = fit_module.FORMER_METHOD
+elif method == "unfactored":
+    import dataclasses
+    fit_module.METHOD = dataclasses.replace(fit_module.METHOD, factored_rows=False,
+                                            bisect_before_top=False)
 work = out + ".h5"
 shutil.copy(results, work)
 p = Pipeline(load_case(case_path), work)
@@ -70,11 +77,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("case", nargs="?", default=str(ROOT / "cases" / "catamaran_tow_timedomain.toml"))
     ap.add_argument("--results", required=True, help="results file holding the case's BEM database")
-    ap.add_argument("--fast-only", action="store_true", help="skip the former method (slow)")
+    ap.add_argument("--methods", default="fast,former",
+                    help="comma-separated, from fast, unfactored, former (former takes ~13 min)")
+    ap.add_argument("--fast-only", action="store_true", help="as --methods fast")
     args = ap.parse_args(argv)
     print(f"case {args.case}, database {args.results}; load average {os.getloadavg()[0]:.2f} "
           "(2 cores: above ~0.5 another process shares them and the times grow)")
-    methods = ["fast"] if args.fast_only else ["fast", "former"]
+    methods = ["fast"] if args.fast_only else args.methods.split(",")
     with tempfile.TemporaryDirectory() as tmp:
         infos = {m: run(args.case, args.results, m, Path(tmp)) for m in methods}
     print(f"{'method':8s} {'wall s':>8s} {'cpu s':>8s} {'peak MB':>8s} {'states':>6s} "
@@ -83,12 +92,15 @@ def main(argv: list[str] | None = None) -> int:
         name, err = i["worst"]
         print(f"{m:8s} {i['wall']:8.1f} {i['cpu']:8.1f} {i['rss_mb']:8.0f} {i['states']:6d} "
               f"{100 * i['motion']:8.3f} {i['margin']:9.2g}  {name} {100 * err:.2f} %")
-    if len(infos) == 2:
-        a, b = infos["fast"]["k"], infos["former"]["k"]
+    first = methods[0]
+    for other in methods[1:]:
+        a, b = infos[first]["k"], infos[other]["k"]
         d = np.sqrt(np.diagonal(np.abs(b).max(axis=0)))
-        print(f"largest |K_fast - K_former| / sqrt(peak_ii peak_jj): "
-              f"{(np.abs(a - b).max(axis=0) / np.outer(d, d)).max():.2e}")
-        print(f"speed-up (wall): {infos['former']['wall'] / infos['fast']['wall']:.1f}x")
+        print(f"largest |K_{first} - K_{other}| / sqrt(peak_ii peak_jj): "
+              f"{(np.abs(a - b).max(axis=0) / np.outer(d, d)).max():.2e}; {other} / {first}: "
+              f"wall {infos[other]['wall'] / infos[first]['wall']:.2f}x, cpu "
+              f"{infos[other]['cpu'] / infos[first]['cpu']:.2f}x, peak memory "
+              f"{infos[other]['rss_mb'] / infos[first]['rss_mb']:.2f}x")
     return 0
 
 

@@ -62,14 +62,26 @@ class FitMethod:
     direct_response_refit : bool
         With the response weighting, each trial of the reduction fits its cores to the motions
         directly, without the per-entry refit whose cores it then replaced.
+    factored_rows : bool
+        The least-squares problems of the refit and the passivity repair solved through their
+        triangular factor built over blocks of frequencies
+        (:func:`simcat.radiation.model.weighted_factor`), never the tall stacked matrix; the
+        repair's rounds share or map one factor; its cut rows by one product.
+    bisect_before_top : bool
+        When the reduction's search steps onto the full order, bisect below it first and fit
+        the full order (whose merged poles carry full-rank residues: the largest refit) only
+        if no lower order meets the goal. The same order whenever the full order meets it.
     """
 
     prune_cuts: bool = True
     compress_rows: bool = True
     direct_response_refit: bool = True
+    factored_rows: bool = True
+    bisect_before_top: bool = True
 
 
-FORMER_METHOD = FitMethod(prune_cuts=False, compress_rows=False, direct_response_refit=False)
+FORMER_METHOD = FitMethod(prune_cuts=False, compress_rows=False, direct_response_refit=False,
+                          factored_rows=False, bisect_before_top=False)
 
 METHOD = FitMethod()
 """The method :func:`fit_radiation` uses (module-level, for the benchmark)."""
@@ -395,14 +407,16 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
         if metric is not None and METHOD.direct_response_refit:
             # the motions decide, cores fitted for them (no tail poles: tail_weight is refused
             # with this weighting)
-            m, _ = refit(s, resp, objective, p_r, b_r, entries)
-            return m, motion_error(m), float("nan")
-        m, _ = refit(s_fit, resp_fit, w_fit, p_r, b_r, entries)
+            m, _ = refit(s, resp, objective, p_r, b_r, entries, factored=METHOD.factored_rows)
+            f_err = motion_error(m)
+            log.debug("balanced order %d: %d states, motion error %.4f", r, m.n_states, f_err)
+            return m, f_err, float("nan")
+        m, _ = refit(s_fit, resp_fit, w_fit, p_r, b_r, entries, factored=METHOD.factored_rows)
         m = drop_unused(m, len(p_r) - len(extra), dof_scale)
         fe, te = errors(m)
         f_err, t_err = float(fe[significant].max()), float(te[significant].max())
         if metric is not None:   # the former method: the per-entry cores, then the motions'
-            m, _ = refit(s, resp, objective, m.poles, m.bases, entries)
+            m, _ = refit(s, resp, objective, m.poles, m.bases, entries, factored=METHOD.factored_rows)
             f_err = motion_error(m)
         log.debug("balanced order %d: %d states, errors %.4f (frequency) %.4f (time)", r,
                   m.n_states, f_err, t_err)
@@ -410,23 +424,37 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
 
     goal = 0.8 * (spec.accuracy if metric is None else spec.motion_accuracy)
     tried: list[tuple[int, PoleResidueKernel, float]] = []
+    top = len(hsv)
     lo = 0                       # largest order known to miss the goal
+    hi, model_hi = top, None     # smallest order known to meet it (model_hi: its fit)
     while True:
+        if r >= top and lo > 0 and METHOD.bisect_before_top:
+            break                # the top only if nothing below it meets the goal (below)
         model, f_err, t_err = reduced(r)
         tried.append((r, model, f_err))
-        if f_err <= goal or r >= len(hsv):
+        if f_err <= goal:
+            hi, model_hi = r, model
+            break
+        if r >= top:
             break
         lo = r
-        r = min(len(hsv), r + max(2, r // 5))
-    if f_err <= goal:
-        hi, model_hi = r, model
-        while hi - lo > 2:        # bisect down to the fewest states that meet the goal
+        r = min(top, r + max(2, r // 5))
+    if model_hi is not None or (r >= top and lo > 0 and METHOD.bisect_before_top):
+        # bisect down to the fewest states that meet the goal; the full order (the costliest
+        # refit: its poles carry full-rank residues) is fitted only if no order below it does
+        while hi - lo > 2:
             mid = (lo + hi) // 2
             m, f_mid, _ = reduced(mid)
             if f_mid <= goal:
                 hi, model_hi = mid, m
             else:
                 lo = mid
+        if model_hi is None:     # (the orders tried below it are not candidates then: the
+            m, f_top, _ = reduced(top)   # choice below is among those the search stepped on)
+            tried.append((top, m, f_top))
+            if f_top <= goal:
+                model_hi = m
+    if model_hi is not None:
         model, r = model_hi, hi
     else:
         # goal missed: the fewest modes within 10% of the best error (more modes than that
@@ -444,7 +472,8 @@ def _fit_radiation(db: HydroDB, spec: RadiationSpec,
     model, margin_raw, margin, iterations, change = make_passive(
         model, rows=(s_fit, w_fit) if objective is None else (s, objective), omega=omega,
         weights=weights, entries=entries, grid=omega_dense, dof_scale=dof_scale,
-        repair_poles=repair_poles, cut_age=CUT_AGE if METHOD.prune_cuts else None)
+        repair_poles=repair_poles, cut_age=CUT_AGE if METHOD.prune_cuts else None,
+        factored=METHOD.factored_rows)
     # a small residual violation left by the enforcement (its target is a 1e-7 margin) is closed
     # by a constant damping D = |margin| x the DOF scales (S (K + D) S = S K S + |margin| I)
     d_floor = np.zeros(n)

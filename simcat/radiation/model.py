@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 import scipy.optimize
 
 from .vectfit import is_real_pole
@@ -139,9 +140,15 @@ def design_matrix(s: np.ndarray, poles: np.ndarray, bases: tuple[np.ndarray, ...
     second = np.array([p[2] == "c2" for p in params])
     # d/d theta of R/(s - p) + conj(R)/(s - p*): G for the real part of the core entry, i G
     # for its imaginary part; a real pole has no conjugate term (terms[..., 1] = 0)
-    a = terms[:, None, k, 0] * ge[None]
+    out = terms[:, None, k, 0] * ge[None]
     b = terms[:, None, k, 1] * ge.conj()[None]
-    return np.where(second[None, None, :], 1j * (a - b), a + b)
+    first = ~second
+    if first.all():
+        out += b
+        return out
+    out[..., first] += b[..., first]
+    out[..., second] = 1j * (out[..., second] - b[..., second])
+    return out
 
 
 def kernel_from_params(poles, bases, theta) -> PoleResidueKernel:
@@ -197,9 +204,66 @@ def compress_metric(weights: np.ndarray) -> np.ndarray:
     return np.linalg.qr(w, mode="r")
 
 
+ROW_BLOCK = 2500
+"""Real least-squares rows per block of :func:`weighted_factor` (the first block takes at least
+as many rows as there are columns). Each block joins the factor by LAPACK's triangular-pentagonal
+QR (``dtpqrt``), whose cost is that of the block's rows alone: blocks of a few thousand rows cost
+no more than one QR of the whole, and the tall matrix never exists."""
+
+
+def weighted_factor(s: np.ndarray, poles: np.ndarray, bases: tuple[np.ndarray, ...],
+                    entries: tuple[np.ndarray, np.ndarray], weights: np.ndarray,
+                    response: np.ndarray | None = None, *, block_rows: int = ROW_BLOCK
+                    ) -> tuple[np.ndarray, int]:
+    """The triangular factor of the weighted least-squares rows, built block by block.
+
+    The rows are ``_stack(design_matrix(s, ...), weights)`` (and, with ``response``, the
+    right-hand side ``_stack(response, weights)`` as a last column). Their QR factor R
+    (square, or fewer rows than columns when there are fewer rows) satisfies R^T R = M^T M, so
+    every least-squares problem in M (any column map, any right-hand side carried as a column)
+    has the same solution in R. R is updated block of frequencies by block (TSQR) with a
+    block's memory instead of the whole tall matrix (ns ne x P complex, then as many real rows
+    twice).
+
+    Returns
+    -------
+    (R, rows): R (k, P or P + 1) and the number of real rows it stands for.
+    """
+    s = np.asarray(s, complex)
+    w = np.asarray(weights, complex)
+    per_s = 2 * (w.shape[1] if w.ndim == 3 else len(entries[0]))
+
+    def rows_of(block: slice) -> np.ndarray:
+        rows = _stack(design_matrix(s[block], poles, bases, entries), w[block])
+        if response is not None:
+            rhs = _stack(np.asarray(response, complex)[block], w[block])
+            rows = np.hstack([rows, rhs[:, None]])
+        return rows
+
+    n_cols = sum(len(_param_blocks([p], [u])) for p, u in zip(poles, bases, strict=True)) \
+        + (response is not None)
+    first = max(1, -(-max(block_rows, n_cols) // per_s))    # >= n_cols rows: a square R
+    r = np.linalg.qr(rows_of(slice(0, first)), mode="r")
+    step = max(1, block_rows // per_s)
+    for i in range(first, len(s), step):
+        block = np.asfortranarray(rows_of(slice(i, i + step)))
+        r, _, _, info = scipy.linalg.lapack.dtpqrt(0, min(64, r.shape[1]), np.asfortranarray(r),
+                                                   block, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            raise RuntimeError(f"LAPACK dtpqrt failed (info {info})")
+    return np.triu(r), per_s * len(s)
+
+
+def _static_null(poles: np.ndarray, bases: tuple[np.ndarray, ...],
+                 entries: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Orthonormal basis of the parameters with K^(0) = 0 (P, P - rank)."""
+    dc = design_matrix(np.zeros(1, complex), poles, bases, entries)[0].real   # (ne, P)
+    return scipy.linalg.null_space(dc, rcond=1e-10)
+
+
 def refit(s: np.ndarray, response: np.ndarray, weights: np.ndarray, poles: np.ndarray,
-          bases: tuple[np.ndarray, ...], entries: tuple[np.ndarray, np.ndarray]
-          ) -> tuple[PoleResidueKernel, dict]:
+          bases: tuple[np.ndarray, ...], entries: tuple[np.ndarray, np.ndarray], *,
+          factored: bool = True) -> tuple[PoleResidueKernel, dict]:
     """Least-squares cores for fixed poles and bases, with K^(0) = 0 exactly.
 
     Parameters
@@ -209,15 +273,25 @@ def refit(s: np.ndarray, response: np.ndarray, weights: np.ndarray, poles: np.nd
         Target upper-triangle entries.
     weights : ndarray (ns, ne) or (ns, nr, ne) complex
         Per-entry weights of the real and imaginary rows, or a response metric (:func:`_stack`).
+    factored : bool
+        Solve through the blocked triangular factor (:func:`weighted_factor`; the default),
+        or on the stacked tall matrix (the former method: the same problem, the same cutoff of
+        small singular values, several times the time and memory).
     """
-    design = design_matrix(s, poles, bases, entries)
-    dc = design_matrix(np.zeros(1, complex), poles, bases, entries)[0].real   # (ne, P)
-    null = scipy.linalg.null_space(dc, rcond=1e-10)
-    m = _stack(design, weights) @ null
-    rhs = _stack(np.asarray(response, complex), weights)
-    q = np.linalg.lstsq(m, rhs, rcond=None)[0]
+    null = _static_null(poles, bases, entries)
+    if factored:
+        r, n_rows = weighted_factor(s, poles, bases, entries, weights, response)
+        m, rhs = r[:, :-1] @ null, r[:, -1]
+        # lstsq's default cutoff, eps x max(M, N), taken for the tall matrix R stands for
+        cutoff = np.finfo(float).eps * max(n_rows, null.shape[1])
+        q = np.linalg.lstsq(m, rhs, rcond=cutoff)[0]
+    else:
+        design = design_matrix(s, poles, bases, entries)
+        m = _stack(design, weights) @ null
+        rhs = _stack(np.asarray(response, complex), weights)
+        q = np.linalg.lstsq(m, rhs, rcond=None)[0]
     theta = null @ q
-    return kernel_from_params(poles, bases, theta), {"design": design, "null": null, "theta": theta}
+    return kernel_from_params(poles, bases, theta), {"null": null, "theta": theta}
 
 
 def passivity_margin(kernel: PoleResidueKernel, omega_dense: np.ndarray, dof_scale: np.ndarray
@@ -256,7 +330,8 @@ whatever its age: it is (nearly) active."""
 def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndarray,
                       entries: tuple[np.ndarray, np.ndarray], omega_dense: np.ndarray,
                       dof_scale: np.ndarray, *, margin: float = 1e-7, iterations: int = 60,
-                      cut_age: int | None = CUT_AGE) -> tuple[PoleResidueKernel, int]:
+                      cut_age: int | None = CUT_AGE, factored: bool = True,
+                      cache: dict | None = None) -> tuple[PoleResidueKernel, int]:
     """Perturb the cores as little as possible (weighted change of K^ over the band ``s``) so
     that S B^(omega) S >= ``margin`` on ``omega_dense`` and at the asymptote, keeping K^(0) = 0.
     The margin must stay tiny: B^ of a physical kernel itself tends to 0 as omega -> 0 and
@@ -268,20 +343,47 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     the change in directions no row of ``weights`` sees.
     ``cut_age``: cuts idle for that many solves and slack are dropped (None keeps every cut:
     the former method, far slower, same answer to the iteration's tolerance).
+    ``factored``: the objective's factor from the blocked TSQR (:func:`weighted_factor`), not
+    from the stacked tall matrix. ``cache``: a dict kept between calls; a call on the same poles
+    and bases (the next Hamiltonian round) reuses its factor and constraint designs, and one
+    whose parameters map linearly onto the factored ones (:func:`_parameter_map`: the repair
+    poles' residues cut to the rank they use) maps the factor instead of rebuilding it.
     Returns the new kernel and the number of iterations used (0 if it was already passive).
     """
     poles, bases = kernel.poles, kernel.bases
-    design = design_matrix(s, poles, bases, entries)
-    dc = design_matrix(np.zeros(1, complex), poles, bases, entries)[0].real
-    null = scipy.linalg.null_space(dc, rcond=1e-10)
-    g = _stack(design, weights) @ null
-    # a small ridge keeps the change bounded in directions the rows hardly see; |g|_2 and the
-    # factor of [g; ridge I] come from g's own (small, square) R factor: same numbers, without
-    # an SVD and a second QR of the tall g
-    r0 = np.linalg.qr(g, mode="r")
-    ridge = REPAIR_RIDGE * np.linalg.svd(r0, compute_uv=False)[0]
-    rg = np.linalg.qr(np.vstack([r0, ridge * np.eye(g.shape[1])]), mode="r")
-    rg_inv = scipy.linalg.solve_triangular(rg, np.eye(rg.shape[0]))
+    key = (poles.tobytes(), tuple(b.tobytes() for b in bases), np.asarray(s).tobytes(),
+           np.asarray(weights).tobytes())
+    if cache is not None and cache.get("key") == key:
+        null, rg_inv, dmats = cache["null"], cache["rg_inv"], cache["dmats"]
+    else:
+        null = _static_null(poles, bases, entries)
+        # a small ridge keeps the change bounded in directions the rows hardly see; |g|_2 and
+        # the factor of [g; ridge I] come from g's own (small, square) R factor
+        if factored:         # g = M null has the factor of R null (R from the blocked TSQR)
+            rows_key = key[2:]
+            lmap = None
+            if cache is not None and cache.get("rows_key") == rows_key:
+                lmap = _parameter_map(cache["poles"], cache["bases"], poles, bases, entries)
+            if lmap is not None:     # the parameters a linear map of the factored ones
+                r_full = cache["factor"] @ lmap
+            else:
+                r_full = weighted_factor(s, poles, bases, entries, weights)[0]
+            if cache is not None:
+                cache.update(rows_key=rows_key, poles=poles, bases=bases, factor=r_full)
+            r0 = np.linalg.qr(r_full @ null, mode="r")
+        else:
+            r0 = np.linalg.qr(_stack(design_matrix(s, poles, bases, entries), weights) @ null,
+                              mode="r")
+        ridge = REPAIR_RIDGE * np.linalg.svd(r0, compute_uv=False)[0]
+        rg = np.linalg.qr(np.vstack([r0, ridge * np.eye(null.shape[1])]), mode="r")
+        rg_inv = scipy.linalg.solve_triangular(rg, np.eye(rg.shape[0]))
+        dmats = {}
+        if factored:              # the cuts' rows by one product (:func:`_contracted_design`)
+            dmats["null_map"] = null @ rg_inv
+            dmats["params"] = _param_arrays(poles, bases, entries)
+            dmats["asymptote"] = _asymptote_design(poles, bases, entries)
+        if cache is not None:     # the next round on the same poles and bases reuses them
+            cache.update(key=key, null=null, rg_inv=rg_inv, dmats=dmats)
     theta0 = _params_of(kernel)
     x = np.zeros(null.shape[1])          # total deviation from the raw fit, in null-space coords
     sc = 1.0 / np.sqrt(dof_scale)
@@ -292,11 +394,10 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     mapped: list[np.ndarray] = []        # the same rows mapped by rg_inv (each mapped once)
     rhs: list[float] = []
     ages: list[int] = []                 # consecutive solves in which a cut carried no multiplier
-    dmats: dict[float, np.ndarray] = {}
     for it in range(iterations + 1):
         current = kernel_from_params(poles, bases, theta0 + null @ x)
         worst, lam = passivity_margin(current, omega_dense, dof_scale)
-        log.debug("passivity iteration %d: margin %.3g, %d cuts", it, worst, len(rows))
+        log.debug("passivity iteration %d: margin %.3g, %d cuts", it, worst, len(mapped))
         if worst >= 0.0 or it == iterations:
             return current, it
         bad = np.flatnonzero(lam < margin)
@@ -310,14 +411,36 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             points.append(np.inf)
         finite = np.array([w for w in points if np.isfinite(w)])
         b_all = current.frequency_response(1j * finite).real if len(finite) else None
-        new = [w for w in points if w not in dmats]   # the design at a point does not change
+        if factored:
+            n_cuts = len(mapped)
+            cut_w, cut_c, cut_val = [], [], []
+            # points are sorted: the finite ones (b_all's rows) first, then inf if present
+            bmats = b_all if len(finite) else np.zeros((0, len(sc), len(sc)))
+            if np.inf in points:
+                bmats = np.concatenate([bmats, current.asymptote()[None]])
+            vals, vecs = np.linalg.eigh(sc[None, :, None] * bmats * sc[None, None, :])
+            for w, val, vec in zip(points, vals, vecs, strict=True):
+                for j in range(min(2, len(val))):   # the same cuts as below
+                    if val[j] > 10 * margin + 0.05 * max(-worst, 0):
+                        continue
+                    v = vec[:, j] * sc
+                    cut_w.append(w)
+                    cut_c.append(twice * v[iu] * v[ju])
+                    cut_val.append(val[j])
+            if cut_w:
+                q = _contracted_design(np.array(cut_w), np.array(cut_c), poles, dmats)
+                mapped.extend(q @ dmats["null_map"])
+                rhs.extend(margin - np.array(cut_val) + q @ (null @ x))
+                ages.extend([0] * len(cut_w))
+            rows_count = n_cuts + len(cut_w)
+        new = [] if factored else [w for w in points if w not in dmats]   # fixed at a point
         new_finite = np.array([w for w in new if np.isfinite(w)])
         if len(new_finite):          # all new points in one design: one matrix product
             block = np.matmul(design_matrix(1j * new_finite, poles, bases, entries).real, null)
             dmats.update(zip(new_finite.tolist(), block, strict=True))
         if np.inf in new:
             dmats[np.inf] = _asymptote_design(poles, bases, entries) @ null
-        for w in points:
+        for w in points if not factored else ():
             dmat = dmats[w]
             if np.isinf(w):
                 bmat = current.asymptote()
@@ -335,6 +458,8 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
                 mapped.append(row @ rg_inv)
                 rhs.append(margin - val[j] + row @ x)
                 ages.append(0)
+        if not factored:
+            rows_count = len(rows)
         e = np.array(mapped)
         h = np.array(rhs)
         norm = np.linalg.norm(e, axis=1).clip(1e-300)    # same constraints, balanced for NNLS
@@ -348,7 +473,7 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             log.warning("passivity enforcement: the linearised constraints are infeasible")
             return current, it
         y = -resid[:-1] / resid[-1]
-        log.debug("LDP: %d cuts, min(Ey - h) = %.3g, |y| = %.3g", len(rows), (e @ y - h).min(),
+        log.debug("LDP: %d cuts, min(Ey - h) = %.3g, |y| = %.3g", rows_count, (e @ y - h).min(),
                   np.linalg.norm(y))
         x = rg_inv @ y
         # cut management: a cut that carried no multiplier in CUT_AGE consecutive solves and
@@ -360,10 +485,82 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             continue
         idle = [a + 1 if u[k] <= 0 else 0 for k, a in enumerate(ages)]
         slack = e @ y - h
-        keep = [k for k in range(len(rows)) if idle[k] < cut_age or slack[k] <= CUT_SLACK]
-        rows, rhs, ages = [rows[k] for k in keep], [rhs[k] for k in keep], [idle[k] for k in keep]
+        keep = [k for k in range(rows_count) if idle[k] < cut_age or slack[k] <= CUT_SLACK]
+        rhs, ages = [rhs[k] for k in keep], [idle[k] for k in keep]
+        if not factored:
+            rows = [rows[k] for k in keep]
         mapped = [mapped[k] for k in keep]
     return kernel_from_params(poles, bases, theta0 + null @ x), iterations
+
+
+def _parameter_map(old_poles: np.ndarray, old_bases: tuple[np.ndarray, ...],
+                   poles: np.ndarray, bases: tuple[np.ndarray, ...],
+                   entries: tuple[np.ndarray, np.ndarray]) -> np.ndarray | None:
+    """L (P_old, P) with design(new) = design(old) @ L at every s, or None.
+
+    Each new pole must be an old one, with the same basis or, for a real pole, an old basis of
+    the identity (full residue: its parameters are the upper-triangle entries themselves, in
+    ``entries`` order, which must be ``np.triu_indices(n)``). That is what
+    :func:`drop_unused` leaves of the repair poles."""
+    n = old_bases[0].shape[0]
+    iu, ju = entries
+    tri = np.triu_indices(n)
+    if len(iu) != len(tri[0]) or np.any(iu != tri[0]) or np.any(ju != tri[1]):
+        return None
+    starts = np.cumsum([0] + [len(_param_blocks([p], [u])) for p, u in
+                              zip(old_poles, old_bases, strict=True)])
+    new_params = _param_blocks(poles, bases)
+    lmap = np.zeros((starts[-1], len(new_params)))
+    col = 0
+    for p, u in zip(poles, bases, strict=True):
+        hits = np.flatnonzero(old_poles == p)
+        if not len(hits):
+            return None
+        j = int(hits[0])
+        size = len(_param_blocks([p], [u]))
+        if old_bases[j].shape == u.shape and np.array_equal(old_bases[j], u):
+            lmap[starts[j]:starts[j] + size, col:col + size] = np.eye(size)
+        elif is_real_pole(p) and old_bases[j].shape == (n, n) and \
+                np.array_equal(old_bases[j], np.eye(n)):
+            for c in range(size):
+                _, g, _ = new_params[col + c]
+                lmap[starts[j]:starts[j + 1], col + c] = g[iu, ju].real
+        else:
+            return None
+        col += size
+    return lmap
+
+
+def _param_arrays(poles, bases, entries) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(k (P,), ge (ne, P), second (P,)): each parameter's pole, upper-triangle G entries and
+    whether it is the imaginary part of a pair's core entry (:func:`design_matrix`)."""
+    iu, ju = entries
+    params = _param_blocks(poles, bases)
+    return (np.array([p[0] for p in params], dtype=int),
+            np.array([p[1][iu, ju] for p in params]).T,
+            np.array([p[2] == "c2" for p in params]))
+
+
+def _contracted_design(omega: np.ndarray, c: np.ndarray, poles: np.ndarray, cached: dict
+                       ) -> np.ndarray:
+    """(m, P) real: c_i^T Re dK^(i omega_i)/d theta for m (frequency, entry weights) pairs;
+    omega_i = inf gives the asymptote's row, c_i^T d beta^/d theta.
+
+    The same rows as ``c_i @ design_matrix(1j * omega_i, ...)[0].real`` without the
+    (m, ne, P) design: a parameter's column is t0 G + t1 conj(G) (or i (t0 G - t1 conj(G))),
+    so c^T of it is t0 (c^T G) + t1 conj(c^T G) (c is real)."""
+    k, ge, second = cached["params"]
+    out = np.empty((len(omega), len(k)))
+    inf = np.isinf(omega)
+    if inf.any():
+        out[inf] = c[inf] @ cached["asymptote"]
+    fin = ~inf
+    if fin.any():
+        terms = _pole_terms(1j * omega[fin], poles)[:, k, :]          # (m, P, 2)
+        cg = c[fin] @ ge                                              # (m, P) complex
+        a, b = terms[..., 0] * cg, terms[..., 1] * cg.conj()
+        out[fin] = np.where(second[None, :], (1j * (a - b)).real, (a + b).real)
+    return out
 
 
 def _asymptote_design(poles, bases, entries) -> np.ndarray:

@@ -57,8 +57,8 @@ def out_of_band_rows(top: float, end: float, weights: np.ndarray, rows_like: np.
 def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray],
                  omega: np.ndarray, weights: np.ndarray,
                  entries: tuple[np.ndarray, np.ndarray], grid: np.ndarray,
-                 dof_scale: np.ndarray, repair_poles: np.ndarray, cut_age: int | None = CUT_AGE
-                 ) -> tuple[PoleResidueKernel, float, float, int, float]:
+                 dof_scale: np.ndarray, repair_poles: np.ndarray, cut_age: int | None = CUT_AGE,
+                 factored: bool = True) -> tuple[PoleResidueKernel, float, float, int, float]:
     """The passive model nearest ``model`` in the fit's own weighted measure.
 
     Parameters
@@ -81,6 +81,10 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
         Real poles [rad/s] (negative) the repair may add with full residues.
     cut_age : int or None
         Cut management of :func:`simcat.radiation.model.enforce_passivity`.
+    factored : bool
+        The objective's factor by blocks (the default), or from the stacked tall matrix
+        (:func:`simcat.radiation.model.enforce_passivity`); the rounds on the same poles and
+        bases share one factor either way.
 
     Returns
     -------
@@ -100,6 +104,7 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
     # follows (seen: 48 % time error of the twin barges instead of 9 %)
     s_out, w_out = out_of_band_rows(float(omega[-1]), span[1], weights, rows[1])
     fit_rows = (np.concatenate([rows[0], s_out]), np.concatenate([rows[1], w_out]))
+    cache: dict = {}             # the objective's factor, shared by rounds on the same poles
     if margin_raw < 0:
         # the repair poles repair the extrapolation (where the BEM says nothing) without
         # bending the band; those it leaves at zero are dropped again
@@ -108,7 +113,7 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
             bases=model.bases + tuple(np.eye(n) for _ in repair_poles),
             cores=model.cores + tuple(np.zeros((n, n)) for _ in repair_poles))
         trial, iterations = enforce_passivity(trial, *fit_rows, entries, grid, dof_scale,
-                                              cut_age=cut_age)
+                                              cut_age=cut_age, factored=factored, cache=cache)
         model = drop_unused(trial, len(model.poles), dof_scale)
         # the repaired model's own dips between the grid's points (Hamiltonian test) join the
         # grid, and the repair goes on from there
@@ -118,7 +123,7 @@ def make_passive(model: PoleResidueKernel, *, rows: tuple[np.ndarray, np.ndarray
             if not len(found) or passivity_margin(model, found, dof_scale)[0] >= 0:
                 break
             model, more = enforce_passivity(model, *fit_rows, entries, grid, dof_scale,
-                                             cut_age=cut_age)
+                                             cut_age=cut_age, factored=factored, cache=cache)
             iterations += more
         else:      # the last round changed the model: its own points for the margin
             grid = np.union1d(grid, violation_points(model, dof_scale, span))
