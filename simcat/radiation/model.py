@@ -374,7 +374,8 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
         else:
             r0 = np.linalg.qr(_stack(design_matrix(s, poles, bases, entries), weights) @ null,
                               mode="r")
-        ridge = REPAIR_RIDGE * np.linalg.svd(r0, compute_uv=False)[0]
+        ridge = REPAIR_RIDGE * (_largest_singular_value(r0) if factored
+                                else np.linalg.svd(r0, compute_uv=False)[0])
         rg = np.linalg.qr(np.vstack([r0, ridge * np.eye(null.shape[1])]), mode="r")
         rg_inv = scipy.linalg.solve_triangular(rg, np.eye(rg.shape[0]))
         dmats = {}
@@ -529,6 +530,21 @@ def _parameter_map(old_poles: np.ndarray, old_bases: tuple[np.ndarray, ...],
             return None
         col += size
     return lmap
+
+
+def _largest_singular_value(m: np.ndarray, iterations: int = 60) -> float:
+    """|m|_2 by power iteration on m^T m from a fixed start (a lower bound, within a share of
+    (sigma_2 / sigma_1)^(2 iterations) of it: the ridge it scales needs no more)."""
+    v = np.ones(m.shape[1]) / np.sqrt(m.shape[1])
+    sigma = 0.0
+    for _ in range(iterations):
+        w = m.T @ (m @ v)
+        norm = np.linalg.norm(w)
+        if norm == 0.0:
+            return 0.0
+        v = w / norm
+        sigma = float(np.sqrt(norm))
+    return sigma
 
 
 def _param_arrays(poles, bases, entries) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
