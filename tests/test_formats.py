@@ -199,8 +199,11 @@ def test_truncated_wamit_file_is_refused(synthetic, tmp_path):
     write_wamit(db, tmp_path, stem="t")
     p = tmp_path / "t.1"
     lines = p.read_text().splitlines()
-    p.write_text("\n".join(lines[:-3]) + "\n")
-    with pytest.raises(FormatError, match=r"t\.1: lines .*lacks the entry"):
+    p.write_text("\n".join(lines[:-3]) + "\n")  # (12, 10) lost, (10, 12) kept: not sparsity
+    with pytest.raises(FormatError, match=r"t\.1: line \d+: period [\d.]+: I=10, J=12 is given"):
+        read_wamit(p)
+    p.write_text("\n".join(lines[:-1]) + "\n")  # (12, 12) lost at one period only
+    with pytest.raises(FormatError, match=r"t\.1: lines .*lacks the entry I=12, J=12, which every other"):
         read_wamit(p)
     lines[40] = lines[40][:20] + " x.y " + lines[40][25:]
     p.write_text("\n".join(lines) + "\n")

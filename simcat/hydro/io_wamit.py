@@ -20,12 +20,20 @@ the ``.pot``; a body frame turned by PHIBODY is turned back to the global axes. 
 (NEWMDS in the ``.cfg``) follow each body's six; simcat's database is rigid, so they are dropped
 (their rows and columns removed, which is the rigid bodies' problem with those modes clamped),
 with a warning.
+
+WAMIT writes only the entries it finds non-zero (a body symmetric about xOz has no sway-heave
+lines in ``.1``, no sway excitation in head seas in ``.3``): an entry not written is zero. What
+sparsity cannot explain is refused, naming the file and the line: an entry written twice, a
+radiation entry (I, J) of size without its (J, I) (A and B are symmetric), an entry (or mode)
+that every other period has and one period lacks (a truncated tail), a period of the ``.1``
+missing from the ``.3`` or a period there that the ``.1`` lacks, a heading missing at a period.
 """
 
 from __future__ import annotations
 
 import logging
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -207,25 +215,77 @@ def _group_rows(rows: np.ndarray, lines: np.ndarray, file: str, key_cols: int
         [lines[a:b] for a, b in zip(starts, stops, strict=True)]
 
 
+# WAMIT writes only the entries it finds non-negligible: a missing (I, J) or (BETA, I) is zero.
+# What sparsity cannot explain is damage: an entry given twice, a radiation entry (I, J) of size
+# with no (J, I) (A and B are symmetric), an entry that every other period has but one period
+# lacks (the tail of a truncated file), periods or headings that differ between the files.
+_SYMMETRY_SIZE = 1e-3  # |X_IJ| / sqrt(|X_II X_JJ|) above which the missing (J, I) is damage
+
+
+def _duplicates(keys: np.ndarray, lines: np.ndarray, file: str, what: str) -> None:
+    _, first, counts = np.unique(keys, return_index=True, return_counts=True)
+    if (counts > 1).any():
+        k = first[np.argmax(counts > 1)]
+        again = np.flatnonzero(keys == keys[k])[1]
+        raise FormatError(file, f"line {lines[again]}", f"repeats the {what} of line {lines[k]}")
+
+
+def _missing_everywhere_else(masks: list[np.ndarray], line_ranges: list[str], labels: list[str],
+                             file: str, what: Callable[[tuple[int, ...]], str]) -> None:
+    """Refuse an entry absent from one block that every other block (at least two) holds."""
+    if len(masks) < 3:
+        return
+    stack = np.array(masks)
+    count = stack.sum(axis=0)
+    for k, m in enumerate(stack):
+        lost = ~m & (count == len(masks) - 1)
+        if lost.any():
+            idx = tuple(int(x) for x in np.argwhere(lost)[0])
+            raise FormatError(file, line_ranges[k], f"{labels[k]} lacks {what(idx)}, which every other "
+                              "period has: a file WAMIT wrote sparse would not (truncated or damaged?)")
+
+
+def _check_symmetric_set(mask: np.ndarray, values: np.ndarray, bl: np.ndarray, where: np.ndarray,
+                         file: str, label: str) -> None:
+    """A radiation entry (I, J) of size whose (J, I) is missing cannot come from sparsity."""
+    lonely = mask & ~mask.T
+    if not lonely.any():
+        return
+    diag = np.abs(np.diagonal(values))
+    scale = np.sqrt(np.outer(diag, diag))
+    big = lonely & (np.abs(values) > _SYMMETRY_SIZE * scale)
+    if big.any():
+        i, j = np.argwhere(big)[0]
+        raise FormatError(file, f"line {bl[where[i, j]]}", f"{label}: I={i + 1}, J={j + 1} is given "
+                          f"({values[i, j]:.6g}) but I={j + 1}, J={i + 1} is not; A and B are symmetric, "
+                          "so this is not a sparse file's omission (truncated or damaged?)")
+
+
 def _read_dot1(path: Path, nmode: int, iperout: int) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                                 np.ndarray | None, np.ndarray | None]:
+    """A, B (nondimensional) per period; entries WAMIT did not write are zero."""
     file = str(path)
     rows, lines = read_numeric_lines(path, ncols=(4, 5))
     values, blocks, blines = _group_rows(rows, lines, file, 3)
     omega, A, B, A0, Ainf = [], [], [], None, None
+    masks, ranges, labels = [], [], []
     for value, blk, bl in zip(values, blocks, blines, strict=True):
         i = blk[:, 1].astype(int) - 1
         j = blk[:, 2].astype(int) - 1
-        bad = (i < 0) | (i >= nmode) | (j < 0) | (j >= nmode) | (blk[:, 1] != np.round(blk[:, 1]))
+        bad = (i < 0) | (i >= nmode) | (j < 0) | (j >= nmode) | (blk[:, 1] != np.round(blk[:, 1])) \
+            | (blk[:, 2] != np.round(blk[:, 2]))
         if bad.any():
             raise FormatError(file, f"line {bl[np.argmax(bad)]}", f"mode index outside 1..{nmode}",
                               blk[np.argmax(bad), 1:3].tolist())
-        a = np.full((nmode, nmode), np.nan)
+        _duplicates(i * nmode + j, bl, file, f"entry (period {value:g}, I, J)")
+        mask = np.zeros((nmode, nmode), bool)
+        mask[i, j] = True
+        where = np.zeros((nmode, nmode), int)
+        where[i, j] = np.arange(len(blk))
+        a = np.zeros((nmode, nmode))
         a[i, j] = blk[:, 3]
-        if np.isnan(a).any():
-            ii, jj = np.argwhere(np.isnan(a))[0]
-            raise FormatError(file, f"lines {bl[0]}-{bl[-1]}",
-                              f"period {value:g} lacks the entry I={ii + 1}, J={jj + 1} (truncated?)")
+        label = f"period {value:g}"
+        _check_symmetric_set(mask, a, bl, where, file, label)
         special = value in (-1.0, 0.0) if iperout == 1 else False
         if special:
             if value == -1.0:
@@ -238,20 +298,31 @@ def _read_dot1(path: Path, nmode: int, iperout: int) -> tuple[np.ndarray, np.nda
                               "a finite period needs both Abar and Bbar")
         b = np.zeros((nmode, nmode))
         b[i, j] = blk[:, 4]
+        _check_symmetric_set(mask, b, bl, where, file, label)
         omega.append(_per_to_omega(np.array([value]), iperout, file)[0])
         A.append(a)
         B.append(b)
+        masks.append(mask)
+        ranges.append(f"lines {bl[0]}-{bl[-1]}")
+        labels.append(label)
+    if not omega:
+        raise FormatError(file, "", "holds no finite period")
+    _missing_everywhere_else(masks, ranges, labels, file, lambda ij: f"the entry I={ij[0] + 1}, J={ij[1] + 1}")
     return np.array(omega), np.array(A), np.array(B), A0, Ainf
 
 
 def _read_dot3(path: Path, nmode: int, iperout: int, omega: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray]:
-    """(heading [deg], Fbar (nb, nw, nmode) complex in WAMIT's convention) on the grid ``omega``."""
+    """(heading [deg], Fbar (nb, nw, nmode) complex in WAMIT's convention) on the grid ``omega``.
+
+    A (period, heading, mode) WAMIT did not write is zero; every period of ``omega`` (the
+    ``.1``'s) must be there with the same headings.
+    """
     file = str(path)
     rows, lines = read_numeric_lines(path, ncols=(7,))
     w = _per_to_omega(rows[:, 0], iperout, file)
     beta = np.unique(rows[:, 1])
-    out = np.full((len(beta), len(omega), nmode), np.nan + 0j)
+    out = np.zeros((len(beta), len(omega), nmode), complex)
     iw = np.searchsorted(omega, w)
     iw = np.clip(iw, 0, len(omega) - 1)
     ok = np.isclose(omega[iw], w, rtol=1e-6, atol=0)
@@ -259,8 +330,8 @@ def _read_dot3(path: Path, nmode: int, iperout: int, omega: np.ndarray
         k = np.argmax(~ok)
         raise FormatError(file, f"line {lines[k]}", "a period that the .1 file does not have", rows[k, 0])
     mode = rows[:, 2].astype(int) - 1
-    if ((mode < 0) | (mode >= nmode)).any():
-        k = np.argmax((mode < 0) | (mode >= nmode))
+    if ((mode < 0) | (mode >= nmode) | (rows[:, 2] != np.round(rows[:, 2]))).any():
+        k = np.argmax((mode < 0) | (mode >= nmode) | (rows[:, 2] != np.round(rows[:, 2])))
         raise FormatError(file, f"line {lines[k]}", f"mode index outside 1..{nmode}", rows[k, 2])
     mod = np.hypot(rows[:, 5], rows[:, 6])
     # Mod is printed beside Re, Im: a mislabelled column order shows here.
@@ -269,15 +340,39 @@ def _read_dot3(path: Path, nmode: int, iperout: int, omega: np.ndarray
         k = np.argmax(bad)
         raise FormatError(file, f"line {lines[k]}", "Mod differs from |Re + i Im|: not a WAMIT "
                           "PER BETA I Mod Pha Re Im row", rows[k].tolist())
-    out[np.searchsorted(beta, rows[:, 1]), iw, mode] = rows[:, 5] + 1j * rows[:, 6]
-    if np.isnan(out.real).any():
-        b, f, m = np.argwhere(np.isnan(out.real))[0]
-        raise FormatError(file, "", f"lacks heading {beta[b]:g} deg, omega {omega[f]:.6g} rad/s, "
-                          f"mode {m + 1} (truncated?)")
+    ib = np.searchsorted(beta, rows[:, 1])
+    _duplicates((ib * len(omega) + iw) * nmode + mode, lines, file, "entry (period, heading, mode)")
+    out[ib, iw, mode] = rows[:, 5] + 1j * rows[:, 6]
+    given = np.zeros((len(beta), len(omega)), bool)
+    given[ib, iw] = True
+    per_of = {int(f): rows[np.argmax(iw == f), 0] for f in np.unique(iw)}
+    absent = np.flatnonzero(~given.any(axis=0))
+    if absent.size:
+        f = absent[0]
+        raise FormatError(file, "", f"has no rows at omega {omega[f]:.6g} rad/s, a period of the .1 file: "
+                          "the periods of the two files differ")
+    if not given.all():
+        b, f = np.argwhere(~given)[0]
+        raise FormatError(file, "", f"lacks heading {beta[b]:g} deg at period {per_of[int(f)]:g} "
+                          "(the other periods have it): truncated or damaged")
+    # Per heading, a mode that every other period has but one period lacks is damage.
+    for b in range(len(beta)):
+        on = ib == b
+        masks, ranges, labels = [], [], []
+        for f in range(len(omega)):
+            sel = on & (iw == f)
+            m = np.zeros(nmode, bool)
+            m[mode[sel]] = True
+            masks.append(m)
+            ln = lines[sel]
+            ranges.append(f"lines {ln.min()}-{ln.max()}")
+            labels.append(f"period {per_of[f]:g}, heading {beta[b]:g} deg,")
+        _missing_everywhere_else(masks, ranges, labels, file, lambda m: f"mode {m[0] + 1}")
     return beta, out
 
 
 def _read_hst(path: Path, nmode: int) -> np.ndarray:
+    """Cbar; entries WAMIT did not write are zero (C need not be symmetric: the gravity terms)."""
     rows, lines = read_numeric_lines(path, ncols=(3,))
     c = np.zeros((nmode, nmode))
     i = rows[:, 0].astype(int) - 1
@@ -285,6 +380,7 @@ def _read_hst(path: Path, nmode: int) -> np.ndarray:
     bad = (i < 0) | (i >= nmode) | (j < 0) | (j >= nmode)
     if bad.any():
         raise FormatError(str(path), f"line {lines[np.argmax(bad)]}", f"mode index outside 1..{nmode}")
+    _duplicates(i * nmode + j, lines, str(path), "entry (I, J)")
     c[i, j] = rows[:, 2]
     return c
 
@@ -486,7 +582,8 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
 
 # -- writer ------------------------------------------------------------------------------------
 def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
-                added_mass_zero: np.ndarray | None = None) -> list[Path]:
+                added_mass_zero: np.ndarray | None = None, digits: int = 7,
+                omit_zeros: bool = False) -> list[Path]:
     """Write ``db`` as a WAMIT run (ULEN = 1, IPEROUT = 1, body frames parallel to the global axes).
 
     Writes ``.1`` (PER = -1 from ``added_mass_zero``, PER = 0 from ``added_mass_inf``, then
@@ -494,7 +591,20 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
     and, so that the run reads back whole, ``.pot`` (depth, body names, positions), ``.cfg``
     (IALTFRC=2), ``.frc`` (RHO) and ``.mmx`` (gravity, volumes, centres, mass matrices).
     Several bodies are written with their interaction. Returns the files written.
+
+    Parameters
+    ----------
+    digits : int
+        Significant digits of every number: 7 is WAMIT's own ``%14.6E``; 17 reproduces the
+        doubles exactly (the files stay free-format numeric tables every WAMIT reader parses).
+    omit_zeros : bool
+        False (default): every entry is written, zeros included. True: as WAMIT does, the
+        entries that are zero at every period (and heading) -- the zeros of a symmetry -- are
+        left out; an entry non-zero anywhere is written at every period, so the file reads
+        back with the same entry set at each period.
     """
+    if not 1 <= int(digits) <= 17:
+        raise ValueError(f"write_wamit: digits must be 1..17 (got {digits!r})")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     n, nbody = db.n_dof, len(db.bodies)
@@ -503,21 +613,36 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
     ii, jj = np.meshgrid(np.arange(n) + 1, np.arange(n) + 1, indexing="ij")
     ii, jj = ii.ravel(), jj.ravel()
     files = []
+    spec = f"%{int(digits) + 7}.{int(digits) - 1}E"
 
     def fmt(x: np.ndarray) -> np.ndarray:
-        return np.char.mod("%14.6E", x)
+        return np.char.mod(spec, np.asarray(x, dtype=float))
+
+    def one(x: float) -> str:
+        return spec % x
+
+    if omit_zeros:
+        keep = np.any(db.added_mass != 0, axis=0) | np.any(db.radiation_damping != 0, axis=0)
+        keep = keep.ravel()
+        if not keep.any():
+            keep[0] = True  # a period needs a row
+    else:
+        keep = np.ones(n * n, bool)
 
     lines = [" WAMIT-format numeric output written by simcat -- Filename  " + f"{stem}.1"]
     per = 2 * np.pi / db.omega
     for value, a in ((-1.0, added_mass_zero), (0.0, db.added_mass_inf)):
         if a is not None:
             abar = (a / (db.rho * 1.0 ** k)).ravel()
-            lines += [f"{value:14.6E}{i:6d}{j:6d}{x}" for i, j, x in zip(ii, jj, fmt(abar), strict=True)]
+            on = keep | (abar != 0) if omit_zeros else keep
+            lines += [f"{one(value)}{i:6d}{j:6d}{x}" for i, j, x
+                      in zip(ii[on], jj[on], fmt(abar[on]), strict=True)]
     for w in np.argsort(per):
-        abar = (db.added_mass[w] / db.rho).ravel()
-        bbar = (db.radiation_damping[w] / (db.rho * db.omega[w])).ravel()
-        p = f"{per[w]:14.6E}"
-        lines += [f"{p}{i:6d}{j:6d}{x}{y}" for i, j, x, y in zip(ii, jj, fmt(abar), fmt(bbar), strict=True)]
+        abar = (db.added_mass[w] / db.rho).ravel()[keep]
+        bbar = (db.radiation_damping[w] / (db.rho * db.omega[w])).ravel()[keep]
+        p = one(per[w])
+        lines += [f"{p}{i:6d}{j:6d}{x}{y}" for i, j, x, y
+                  in zip(ii[keep], jj[keep], fmt(abar), fmt(bbar), strict=True)]
     files.append(_write(folder / f"{stem}.1", lines))
 
     m_exp = np.where(local < 3, 2, 3)
@@ -531,49 +656,55 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
         for w in np.argsort(per):
             for b in range(len(beta_deg)):
                 f = fbar[b, w]
-                lines += [f"{per[w]:14.6E}{beta_deg[b]:14.6E}{i + 1:6d}{abs(f[i]):14.6E}"
-                          f"{np.rad2deg(np.angle(f[i])):14.6E}{f[i].real:14.6E}{f[i].imag:14.6E}"
-                          for i in range(n)]
+                modes = np.flatnonzero(np.any(fbar[b] != 0, axis=0)) if omit_zeros else np.arange(n)
+                if modes.size == 0:
+                    modes = np.arange(1)  # a (period, heading) needs a row
+                head = f"{one(per[w])}{one(beta_deg[b])}"
+                lines += [f"{head}{i + 1:6d}{one(abs(f[i]))}{one(np.rad2deg(np.angle(f[i])))}"
+                          f"{one(f[i].real)}{one(f[i].imag)}" for i in modes]
         files.append(_write(folder / f"{stem}{ext}", lines))
 
     cbar = (db.hydrostatic_stiffness / (db.rho * db.g * 1.0 ** (k - 1))).ravel()
+    on = cbar != 0 if omit_zeros else np.ones(n * n, bool)
+    on[0] |= not on.any()  # a file needs a row
     files.append(_write(folder / f"{stem}.hst",
                         [f" WAMIT-format hydrostatics written by simcat -- Filename  {stem}.hst"]
-                        + [f"{i:6d}{j:6d}{x}" for i, j, x in zip(ii, jj, fmt(cbar), strict=True)]))
+                        + [f"{i:6d}{j:6d}{x}" for i, j, x in zip(ii[on], jj[on], fmt(cbar[on]), strict=True)]))
 
+    fg, fe = (".9g", "17.9E") if digits <= 9 else (".17g", "25.16E")  # positions, masses
     depth = -1.0 if not np.isfinite(db.water_depth) else db.water_depth
-    pot = [f"{stem}.pot -- written by simcat", f" {depth:.9g}   HBOT", " 1 1   IRAD, IDIFF",
-           f" {len(per)}   NPER", " " + " ".join(f"{p:.9g}" for p in per[np.argsort(per)]),
-           f" {len(beta_deg)}   NBETA", " " + " ".join(f"{b:.9g}" for b in beta_deg),
+    pot = [f"{stem}.pot -- written by simcat", f" {depth:{fg}}   HBOT", " 1 1   IRAD, IDIFF",
+           f" {len(per)}   NPER", " " + " ".join(f"{p:{fg}}" for p in per[np.argsort(per)]),
+           f" {len(beta_deg)}   NBETA", " " + " ".join(f"{b:{fg}}" for b in beta_deg),
            f" {nbody}   NBODY"]
     for b in db.bodies:
         r = b.reference_point
-        pot += [f"{b.name}.gdf", f" {r[0]:.9g} {r[1]:.9g} {r[2]:.9g} 0.0   XBODY(1-4)",
+        pot += [f"{b.name}.gdf", f" {r[0]:{fg}} {r[1]:{fg}} {r[2]:{fg}} 0.0   XBODY(1-4)",
                 " 1 1 1 1 1 1   IMODE(1-6)"]
     files.append(_write(folder / f"{stem}.pot", pot))
     files.append(_write(folder / f"{stem}.cfg", [f"{stem}.cfg -- written by simcat", " IALTFRC=2",
                                                  " IPEROUT=1", " NUMHDR=1", f" NBODY={nbody}"]))
     frc = [f"{stem}.frc -- written by simcat", " 1 0 1 0 0 0 0 0 0   IOPTN(1-9)",
-           f" {db.rho:.9g}   RHO"]
+           f" {db.rho:{fg}}   RHO"]
     for b in db.bodies:
         c = b.center_of_gravity - b.reference_point
-        frc += [f" {c[0]:.9g} {c[1]:.9g} {c[2]:.9g}   XCG", " 0   IMASS", " 0   IDAMP", " 0   ISTIF"]
+        frc += [f" {c[0]:{fg}} {c[1]:{fg}} {c[2]:{fg}}   XCG", " 0   IMASS", " 0   IDAMP", " 0   ISTIF"]
     frc += [" 0   NBETAH", " 0   NFIELD"]
     files.append(_write(folder / f"{stem}.frc", frc))
     mmx = [f" WAMIT-format mass output written by simcat -- {stem}.mmx", "",
-           f" Gravity:     {db.g:.9g}                Length scale:        1.00000", "",
+           f" Gravity:     {db.g:{fg}}                Length scale:        1.00000", "",
            f" NBODY =     {nbody}       IALTFRC = 2"]
     for idx, b in enumerate(db.bodies):
         cb = b.center_of_buoyancy - b.reference_point
         cg = b.center_of_gravity - b.reference_point
-        vol = f"{b.volume:.9g}"
+        vol = f"{b.volume:{fg}}"
         mmx += ["", f" WAMIT  Ouputs for body N =     {idx + 1}",
                 f" Volumes (VOLX,VOLY,VOLZ):     {vol}  {vol}  {vol}",
-                f" Center of Buoyancy (Xb,Yb,Zb):  {cb[0]:.9g}  {cb[1]:.9g}  {cb[2]:.9g}",
-                f" Center of Gravity:  (Xg,Yg,Zg)  {cg[0]:.9g}  {cg[1]:.9g}  {cg[2]:.9g}", "",
+                f" Center of Buoyancy (Xb,Yb,Zb):  {cb[0]:{fg}}  {cb[1]:{fg}}  {cb[2]:{fg}}",
+                f" Center of Gravity:  (Xg,Yg,Zg)  {cg[0]:{fg}}  {cg[1]:{fg}}  {cg[2]:{fg}}", "",
                 " Normalized mass matrix:", "     I     J     MASS(I,J)/RHO"]
         mm = db.mass_matrix[6 * idx:6 * idx + 6, 6 * idx:6 * idx + 6] / db.rho
-        mmx += [f"{i + 1:6d}{j + 1:6d}{mm[i, j]:17.9E}" for i in range(6) for j in range(6)]
+        mmx += [f"{i + 1:6d}{j + 1:6d}{mm[i, j]:{fe}}" for i in range(6) for j in range(6)]
     files.append(_write(folder / f"{stem}.mmx", mmx))
     return files
 
