@@ -260,13 +260,16 @@ def _cmd_import(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from ..hydro.formats import export_results
+    from .export import export
     from .results import readable_problem
 
     problem = readable_problem(args.results) if Path(args.results).exists() else "does not exist"
     if problem is not None:
         raise SimcatError(f"{args.results}: {problem}")
-    for p in export_results(args.results, args.format, args.out):
+    files, notes = export(args.results, args.format, args.out)
+    for note in notes:
+        print(f"note: {note}")
+    for p in files:
         print(p)
     return 0
 
@@ -420,9 +423,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rho", type=float, help="water density [kg/m^3] (WAMIT runs without RHO in .frc)")
     p.set_defaults(func=_cmd_import)
     p = sub.add_parser("export", parents=[common],
-                       help="write a results file's database as WAMIT, BEMIO or Capytaine files")
+                       help="write a results file's database (and radiation state space) as WAMIT, "
+                       "BEMIO, Capytaine or OpenFAST HydroDyn files")
     p.add_argument("results", help="a results file (.h5)")
-    p.add_argument("--format", choices=("wamit", "bemio", "capytaine"), required=True)
+    p.add_argument("--format", choices=("wamit", "bemio", "capytaine", "openfast"), required=True,
+                   help="openfast: WAMIT files + .ss (needs a radiation fit); bemio: + the state space "
+                   "when the file has a fit")
     p.add_argument("--out", metavar="DIR", required=True, help="output folder")
     p.set_defaults(func=_cmd_export)
     p = sub.add_parser("info", parents=[common],

@@ -150,8 +150,10 @@ def apply_case(db: HydroDB, case: Any) -> HydroDB:
                       g=case.environment.g)
 
 
-def export_results(results: str | Path, format: str, out: str | Path) -> list[Path]:
-    """Write the database of a results file as WAMIT, BEMIO or Capytaine files into ``out``."""
+def load_for_export(results: str | Path) -> tuple[HydroDB, np.ndarray | None, np.ndarray | None,
+                                                   np.ndarray | None]:
+    """(database, A(0) or None, K(t) times or None, K(t) or None) of a results file, refusing
+    non-finite coefficients."""
     results = Path(results)
     db = read_hydrodb(results)
     for name in ("added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness",
@@ -166,8 +168,20 @@ def export_results(results: str | Path, format: str, out: str | Path) -> list[Pa
             a0 = f["hydro/added_mass_zero"][()]
         if "radiation" in f and "irf" in f["radiation"] and "irf_time" in f["radiation"]:
             irf_time, irf = f["radiation/irf_time"][()], f["radiation/irf"][()]
+    return db, a0, irf_time, irf
+
+
+def export_stem(results: str | Path) -> str:
+    """The file stem of an export: the results file's folder name (``simcat`` at the root)."""
+    return Path(results).parent.name or "simcat"
+
+
+def export_results(results: str | Path, format: str, out: str | Path) -> list[Path]:
+    """Write the database of a results file as WAMIT, BEMIO or Capytaine files into ``out``."""
+    results = Path(results)
+    db, a0, irf_time, irf = load_for_export(results)
     out = Path(out)
-    stem = results.parent.name or "simcat"
+    stem = export_stem(results)
     if format == "wamit":
         from .io_wamit import write_wamit
         return write_wamit(db, out, stem=stem, added_mass_zero=a0)

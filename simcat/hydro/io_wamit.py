@@ -583,7 +583,7 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
 # -- writer ------------------------------------------------------------------------------------
 def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
                 added_mass_zero: np.ndarray | None = None, digits: int = 7,
-                omit_zeros: bool = False) -> list[Path]:
+                omit_zeros: bool = False, header: bool = True) -> list[Path]:
     """Write ``db`` as a WAMIT run (ULEN = 1, IPEROUT = 1, body frames parallel to the global axes).
 
     Writes ``.1`` (PER = -1 from ``added_mass_zero``, PER = 0 from ``added_mass_inf``, then
@@ -602,6 +602,9 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
         entries that are zero at every period (and heading) -- the zeros of a symmetry -- are
         left out; an entry non-zero anywhere is written at every period, so the file reads
         back with the same entry set at each period.
+    header : bool
+        A title line atop ``.1``, ``.3``, ``.hst`` (WAMIT's NUMHDR=1). OpenFAST HydroDyn wants
+        none: its reader stops at the first line that is not numbers.
     """
     if not 1 <= int(digits) <= 17:
         raise ValueError(f"write_wamit: digits must be 1..17 (got {digits!r})")
@@ -629,7 +632,10 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
     else:
         keep = np.ones(n * n, bool)
 
-    lines = [" WAMIT-format numeric output written by simcat -- Filename  " + f"{stem}.1"]
+    def title(text: str) -> list[str]:
+        return [text] if header else []
+
+    lines = title(" WAMIT-format numeric output written by simcat -- Filename  " + f"{stem}.1")
     per = 2 * np.pi / db.omega
     for value, a in ((-1.0, added_mass_zero), (0.0, db.added_mass_inf)):
         if a is not None:
@@ -651,7 +657,7 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
                        (".3sc", db.diffraction_force)):
         if force is None:
             continue
-        lines = [f" WAMIT-format numeric output written by simcat -- Filename  {stem}{ext}"]
+        lines = title(f" WAMIT-format numeric output written by simcat -- Filename  {stem}{ext}")
         fbar = np.conj(force) / (db.rho * db.g * 1.0 ** m_exp)
         for w in np.argsort(per):
             for b in range(len(beta_deg)):
@@ -668,7 +674,7 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
     on = cbar != 0 if omit_zeros else np.ones(n * n, bool)
     on[0] |= not on.any()  # a file needs a row
     files.append(_write(folder / f"{stem}.hst",
-                        [f" WAMIT-format hydrostatics written by simcat -- Filename  {stem}.hst"]
+                        title(f" WAMIT-format hydrostatics written by simcat -- Filename  {stem}.hst")
                         + [f"{i:6d}{j:6d}{x}" for i, j, x in zip(ii[on], jj[on], fmt(cbar[on]), strict=True)]))
 
     fg, fe = (".9g", "17.9E") if digits <= 9 else (".17g", "25.16E")  # positions, masses
@@ -683,7 +689,7 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
                 " 1 1 1 1 1 1   IMODE(1-6)"]
     files.append(_write(folder / f"{stem}.pot", pot))
     files.append(_write(folder / f"{stem}.cfg", [f"{stem}.cfg -- written by simcat", " IALTFRC=2",
-                                                 " IPEROUT=1", " NUMHDR=1", f" NBODY={nbody}"]))
+                                                 " IPEROUT=1", f" NUMHDR={int(header)}", f" NBODY={nbody}"]))
     frc = [f"{stem}.frc -- written by simcat", " 1 0 1 0 0 0 0 0 0   IOPTN(1-9)",
            f" {db.rho:{fg}}   RHO"]
     for b in db.bodies:

@@ -1,0 +1,88 @@
+"""``simcat export``: a results file's database, and its radiation state space, as other codes' files.
+
+Depends on: :mod:`simcat.hydro.formats`, :mod:`simcat.hydro.io_wamit`, :mod:`simcat.radiation.io`,
+:mod:`simcat.radiation.export`.
+
+- ``wamit``, ``capytaine``: the database (:func:`simcat.hydro.formats.export_results`).
+- ``bemio``: the database and, where the results file has a radiation fit, WEC-Sim's per-pair
+  state space (``ss_A`` ... ``ss_conv``) in the same ``.h5``.
+- ``openfast``: the WAMIT files HydroDyn reads (``.1``, ``.3``, ``.hst``, no title lines, full
+  precision, A(inf) of ``.1``'s PER = 0 rows from the fit so that HydroDyn's Cummins equation
+  is the fitted one) and ``<root>.ss`` (RdtnMod = 2), with ``<root>_ss_D.txt`` for a non-zero D.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..errors import ResultsError
+from ..hydro.formats import export_results, export_stem, load_for_export
+from ..radiation.io import StoredRadiation, read_radiation_model
+
+FORMATS = ("wamit", "bemio", "capytaine", "openfast")
+
+
+def _model(results: Path) -> StoredRadiation | None:
+    with h5py.File(results, "r") as f:
+        return read_radiation_model(f) if "radiation" in f and "A" in f["radiation"] else None
+
+
+def export(results: str | Path, format: str, out: str | Path) -> tuple[list[Path], list[str]]:
+    """Write ``results`` as ``format`` into ``out``; return the files written and notes to show."""
+    from ..radiation.export import write_bemio_state_space, write_openfast_ss
+
+    results = Path(results)
+    if format not in FORMATS:
+        raise ResultsError(f"{results}: export format must be one of {FORMATS} (got {format!r})")
+    notes: list[str] = []
+    if format in ("wamit", "capytaine"):
+        return export_results(results, format, out), notes
+    model = _model(results)
+    if format == "bemio":
+        files = export_results(results, "bemio", out)
+        if model is None:
+            notes.append("no radiation fit in the results file: no state space written (simcat fit)")
+            return files, notes
+        _, _, irf_time, irf = load_for_export(results)
+        write_bemio_state_space(files[0], model.A, model.B, model.C, model.D,
+                                irf_time=model.attributes["irf_time"], irf=irf)
+        if np.any(model.D):
+            notes.append(f"radiation D (max {np.abs(model.D).max():.3g} kg/s) is in state_space/D/all, "
+                         "but WEC-Sim sets D = 0 when it assembles the pairs: add it to the body's "
+                         "linear damping")
+        return files, notes
+    # openfast
+    if model is None:
+        raise ResultsError(f"{results}: has no 'radiation' group; run `simcat fit` first "
+                           "(HydroDyn's RdtnMod = 2 needs the state space)")
+    from ..hydro.io_wamit import write_wamit
+
+    db, a0, _, _ = load_for_export(results)
+    if tuple(model.dof_names) != tuple(db.dof_names):
+        raise ResultsError(f"{results}: the radiation fit's DOFs {list(model.dof_names)[:3]}... are not "
+                           "the database's; fit again (simcat fit)")
+    if db.n_dof != 6 * len(db.bodies):
+        raise ResultsError(f"{results}: {db.n_dof} DOFs for {len(db.bodies)} bodies; HydroDyn's WAMIT "
+                           "and .ss inputs hold six rigid DOFs per body, no generalised modes")
+    if db.added_mass_inf is not None:
+        spread = np.abs(db.added_mass_inf - model.added_mass_inf).max() / np.abs(db.added_mass_inf).max()
+        if spread > 1e-9:
+            notes.append(f"the .1 file's A(inf) (PER = 0) is the fit's, which differs from the database's "
+                         f"by {100 * spread:.2g} % of its largest entry")
+    out = Path(out)
+    stem = export_stem(results)
+    files = write_wamit(db.replace(added_mass_inf=model.added_mass_inf), out, stem=stem,
+                        added_mass_zero=a0, digits=17, header=False)
+    files += write_openfast_ss(out / f"{stem}.ss", model.A, model.B, model.C, model.D,
+                               title=f"simcat radiation state space of {results.name}: "
+                               f"{len(model.A)} shared states")
+    if np.any(model.D):
+        notes.append(f"radiation D (max {np.abs(model.D).max():.3g} kg/s) is not in {stem}.ss (HydroDyn "
+                     f"has no D): written to {stem}_ss_D.txt; add it to HydroDyn's AddBLin")
+    notes.append(f"HydroDyn: PotFile = \"{out / stem}\", RdtnMod = 2, NBodyMod = 1, NBody = {len(db.bodies)}, "
+                 f"PtfmRefztRot = 0 (body frames parallel to the global axes), WtrDens = {db.rho:g}, "
+                 f"Gravity = {db.g:g}")
+    return files, notes

@@ -1,0 +1,358 @@
+"""The fitted radiation state space out to the time-domain codes that read one, and back.
+
+Depends on: :mod:`simcat.hydro.io_common` (FormatError), numpy, scipy, h5py.
+
+simcat's model is one MIMO state space with shared poles, z' = A z + B xdot, mu = C z + D xdot,
+mu the memory term of the Cummins equation (on its left-hand side: the force on the bodies is
+-mu), K^(s) = C (sI - A)^-1 B + D. Two layouts of other codes:
+
+- **OpenFAST HydroDyn** ``<root>.ss`` (``SS_Radiation``, RdtnMod = 2): line 1 a title, line 2 the
+  6 NBody enabled-DOF flags, line 3 the number of states N, line 4 the states per DOF
+  (6 NBody integers summing to N), then A (N rows of N), B (N rows of 6 NBody), C (6 NBody rows
+  of N), nothing after. HydroDyn integrates x' = A x + B qdot and adds y = C x to the loads, so
+  its C is simcat's -C. It has no D: a non-zero D (the fit's small passivity floor) is written
+  beside it, ``<root>_ss_D.txt``, to be added to HydroDyn's AddBLin (a constant linear damping
+  is what D is). HydroDyn splits states by DOF only when some DOF is disabled, which it never
+  does for a WAMIT body; simcat's states are shared by every DOF and are all counted against
+  the first.
+- **WEC-Sim BEMIO** ``bodyK/hydro_coeffs/radiation_damping/state_space/``: one SISO model per
+  DOF pair (row i of body K, column j of all DOFs) of the normalised kernel K/rho, padded to
+  the largest order O: ``A/all`` (6, n, O, O), ``B/all`` (6, n, O, 1), ``C/all`` (6, n, 1, O),
+  ``D/all`` (6, n), ``K/all`` (6, n, nt) the pair's impulse response on
+  ``impulse_response_fun/t``, ``it`` (6, n) each pair's order, ``r2t`` (6, n) its R^2 against
+  the BEM's K(t), ``conv`` (6, n) 1 for a modelled pair, 0 for a pair whose kernel is zero
+  (h5py's view; BEMIO's MATLAB arrays with the dimensions reversed). WEC-Sim stacks the pairs
+  block-diagonally and multiplies C by rho. Each pair of simcat's model is exact: per pole, the
+  pair's part of the shared realisation is one state (real pole) or two (a complex pair).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import scipy.linalg
+from scipy.sparse.csgraph import connected_components
+
+from ..hydro.io_common import FormatError
+
+
+def state_space_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray | None,
+                         omega: np.ndarray) -> np.ndarray:
+    """K^(i omega) = C (i omega I - A)^-1 B + D, (nw, n_out, n_in) complex.
+
+    Solved block by block of A (its connected components), all frequencies at once.
+    """
+    s = 1j * np.asarray(omega, float)
+    out = np.zeros((len(s), C.shape[0], B.shape[1]), complex)
+    for S in _components(A):
+        a = A[np.ix_(S, S)]
+        m = s[:, None, None] * np.eye(len(S))[None] - a[None]
+        x = np.linalg.solve(m, np.broadcast_to(B[S, :], (len(s), len(S), B.shape[1])))
+        out += np.einsum("ik,wkj->wij", C[:, S], x)
+    return out if D is None else out + D[None]
+
+
+def _components(A: np.ndarray) -> list[np.ndarray]:
+    pattern = (A != 0) | (A.T != 0)
+    count, label = connected_components(pattern, directed=False)
+    return [np.flatnonzero(label == k) for k in range(count)]
+
+
+def pair_realisations(A: np.ndarray, B: np.ndarray, C: np.ndarray
+                      ) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """One SISO realisation (a, b, c) per DOF pair (i, j) with K_ij(s) = c (sI - a)^-1 b exactly.
+
+    A block of A that is one real pole (sigma I) gives the pair one state, c = C[i, S] B[S, j];
+    a block [[sigma I, -w I], [w I, sigma I]] (a complex pair, as simcat's realisation writes it)
+    gives two, a = [[sigma, -w], [w, sigma]], b = (1, 0), c = (C_S B_S, C_S J B_S) with
+    J = [[0, -I], [I, 0]], since (sI - A_S)^-1 = ((s - sigma) I + w J) / ((s - sigma)^2 + w^2).
+    Any other block is kept whole. A block whose contribution to the pair is exactly zero is left
+    out; a pair with no contribution at all is absent from the result.
+    """
+    n_out, n_in = C.shape[0], B.shape[1]
+    parts: dict[tuple[int, int], list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+    for S in _components(A):
+        a = A[np.ix_(S, S)]
+        r = len(S)
+        sigma = a[0, 0]
+        scale = max(np.abs(a).max(), 1e-300)
+        if np.abs(a - sigma * np.eye(r)).max() <= 1e-14 * scale:
+            gain = C[:, S] @ B[S, :]                                     # (n_out, n_in)
+            for i, j in zip(*np.nonzero(gain), strict=True):
+                parts.setdefault((i, j), []).append((np.array([[sigma]]), np.ones((1, 1)),
+                                                     np.array([[gain[i, j]]])))
+            continue
+        h = r // 2
+        if r % 2 == 0:
+            w = a[h, 0]
+            eye = np.eye(h)
+            model = np.block([[sigma * eye, -w * eye], [w * eye, sigma * eye]])
+            if w != 0 and np.abs(a - model).max() <= 1e-14 * scale:
+                jb = np.vstack([-B[S[h:], :], B[S[:h], :]])              # J B_S
+                g1 = C[:, S] @ B[S, :]
+                g2 = C[:, S] @ jb
+                block = np.array([[sigma, -w], [w, sigma]])
+                for i, j in zip(*np.nonzero((g1 != 0) | (g2 != 0)), strict=True):
+                    parts.setdefault((i, j), []).append((block, np.array([[1.0], [0.0]]),
+                                                         np.array([[g1[i, j], g2[i, j]]])))
+                continue
+        for i in range(n_out):
+            for j in range(n_in):
+                c, b = C[i:i + 1, S], B[S, j:j + 1]
+                if np.any(c) and np.any(b):
+                    parts.setdefault((i, j), []).append((a, b, c))
+    out = {}
+    for key, blocks in parts.items():
+        # the components of one pole (a rank-r residue gives r of them) share (a, b): one state
+        # (or two) with their c summed
+        merged: dict[bytes, list] = {}
+        whole = []
+        for a, b, c in blocks:
+            if len(a) <= 2 and b[0, 0] == 1.0 and not b[1:].any():
+                tag = a.tobytes()
+                if tag in merged:
+                    merged[tag][2] = merged[tag][2] + c
+                else:
+                    merged[tag] = [a, b, c]
+            else:
+                whole.append((a, b, c))
+        blocks = [tuple(m) for m in merged.values() if np.any(m[2])] + whole
+        if blocks:
+            out[key] = (scipy.linalg.block_diag(*[p[0] for p in blocks]),
+                        np.vstack([p[1] for p in blocks]), np.hstack([p[2] for p in blocks]))
+    return out
+
+
+def impulse_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, timepts: np.ndarray) -> np.ndarray:
+    """C e^(A t) B at ``timepts`` [s], (nt, n_out, n_in), block by block of A."""
+    t = np.asarray(timepts, float)
+    out = np.zeros((len(t), C.shape[0], B.shape[1]))
+    for S in _components(A):
+        a = A[np.ix_(S, S)]
+        lam, vec = np.linalg.eig(a)
+        if np.linalg.cond(vec) < 1e6:   # diagonalisable, well conditioned: e^(a t) = V e^(lam t) V^-1
+            left = C[:, S] @ vec
+            right = np.linalg.solve(vec, B[S, :])
+            out += np.einsum("ik,tk,kj->tij", left, np.exp(np.outer(t, lam)), right).real
+        else:
+            for k, tk in enumerate(t):
+                out[k] += C[:, S] @ scipy.linalg.expm(a * tk) @ B[S, :]
+    return out
+
+
+# -- OpenFAST HydroDyn .ss -----------------------------------------------------------------------
+def write_openfast_ss(path: str | Path, A: np.ndarray, B: np.ndarray, C: np.ndarray,
+                      D: np.ndarray | None = None, *, title: str = "simcat radiation state space"
+                      ) -> list[Path]:
+    """Write HydroDyn's ``.ss`` (and ``<root>_ss_D.txt`` when D is non-zero); return the files.
+
+    Parameters
+    ----------
+    path : path
+        ``<root>.ss``, the root being that of the WAMIT files HydroDyn reads beside it.
+    A, B, C, D : ndarray
+        simcat's model (mu = C z + D xdot, SI units); n = B.shape[1] must be 6 NBody.
+    """
+    path = Path(path)
+    n, nx = B.shape[1], len(A)
+    if n % 6:
+        raise ValueError(f"HydroDyn's .ss holds 6 DOFs per body; this model has {n} DOFs "
+                         "(generalised modes cannot go to HydroDyn)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    d_nonzero = D is not None and np.any(D)
+    d_path = path.with_name(f"{path.stem}_ss_D.txt")
+    head = title.replace("\n", " ")
+    if d_nonzero:
+        head += f"; D (max {np.abs(D).max():.3g} kg/s) not in this file: see {d_path.name}"
+
+    def rows(m: np.ndarray) -> list[str]:
+        return [" ".join(f"{x: .16e}" for x in row) for row in m]
+
+    spdof = [nx] + [0] * (n - 1)
+    lines = [head, " ".join(["1"] * n) + "\t%Enabled DoFs", f"{nx}\t%Radiation States",
+             " ".join(map(str, spdof)) + "\t%Radiation States per DoF"]
+    lines += rows(A) + rows(B) + rows(-C)     # HydroDyn adds y = C x to the loads: -mu
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    files = [path]
+    if d_nonzero:
+        d_path.write_text(f"# D [kg/s, kg m/s, kg m^2/s] of the radiation model, {n}x{n}: the direct term "
+                          f"mu = C z + D qdot that {path.name} cannot hold. It is a constant linear "
+                          "damping: add it to HydroDyn's AddBLin.\n" + "\n".join(rows(D)) + "\n",
+                          encoding="utf-8")
+        files.append(d_path)
+    elif d_path.exists():
+        d_path.unlink()
+    return files
+
+
+def read_openfast_ss(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Read HydroDyn's ``.ss`` as simcat's (A, B, C, D): C is the file's -C; D from
+    ``<root>_ss_D.txt`` when that file is there, else zero. Errors name the file and line."""
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError as exc:
+        raise FormatError(file, "", f"cannot be read: {exc.strerror}") from None
+    if len(text) < 4:
+        raise FormatError(file, "", "truncated before the four header lines")
+
+    def numbers(k: int, count: int, kind: type = float) -> list:
+        parts = text[k].split()
+        try:
+            values = [kind(p) for p in parts[:count]]
+        except ValueError:
+            raise FormatError(file, f"line {k + 1}", f"expected {count} numbers", text[k].strip()) from None
+        if len(values) < count:
+            raise FormatError(file, f"line {k + 1}", f"has {len(values)} numbers, expected {count}")
+        return values
+
+    flags = text[1].split("%")[0].split()
+    n = len(flags)
+    if n == 0 or n % 6 or any(f not in ("0", "1") for f in flags):
+        raise FormatError(file, "line 2", "expected 6 NBody enabled-DOF flags (0 or 1)", text[1].strip())
+    nx = numbers(2, 1, int)[0]
+    spdof = numbers(3, n, int)
+    if sum(spdof) != nx:
+        raise FormatError(file, "line 4", f"states per DOF sum to {sum(spdof)}, not the {nx} of line 3")
+    body = text[4:]
+    if len(body) != 2 * nx + n:
+        raise FormatError(file, "", f"has {len(body)} matrix lines; {nx} states and {n} DOFs make "
+                          f"{2 * nx + n} (A, B, C, nothing after: HydroDyn counts the lines)")
+    A = np.array([numbers(4 + k, nx) for k in range(nx)]).reshape(nx, nx)
+    B = np.array([numbers(4 + nx + k, n) for k in range(nx)]).reshape(nx, n)
+    C = -np.array([numbers(4 + 2 * nx + k, nx) for k in range(n)]).reshape(n, nx)
+    D = np.zeros((n, n))
+    d_path = path.with_name(f"{path.stem}_ss_D.txt")
+    if d_path.is_file():
+        rows = [line.split() for line in d_path.read_text(encoding="utf-8").splitlines()
+                if line.strip() and not line.startswith("#")]
+        try:
+            D = np.array(rows, dtype=float)
+        except ValueError:
+            raise FormatError(str(d_path), "", "is not a table of numbers") from None
+        if D.shape != (n, n):
+            raise FormatError(str(d_path), "", f"has shape {D.shape}, expected {(n, n)}")
+    return A, B, C, D
+
+
+# -- WEC-Sim BEMIO state space ------------------------------------------------------------------
+_SS = "hydro_coeffs/radiation_damping/state_space"
+
+
+def bemio_state_space(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, *, rho: float,
+                      irf_time: np.ndarray, irf: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """BEMIO's per-pair arrays of simcat's model, normalised by rho (K/rho, as BEMIO's).
+
+    Returns ``ss_A`` (n, n, O, O), ``ss_B`` (n, n, O, 1), ``ss_C`` (n, n, 1, O), ``ss_D`` (n, n),
+    ``ss_K`` (n, n, nt), ``it``, ``r2t``, ``conv`` (n, n), indexed [row i, column j] over all DOFs.
+    ``r2t`` is 1 - |K - K_ss|^2 / |K - mean K|^2 against ``irf`` (the BEM's K(t), SI) where given.
+    """
+    n = B.shape[1]
+    pairs = pair_realisations(A, B, C)
+    order = max((len(p[0]) for p in pairs.values()), default=0)
+    t = np.asarray(irf_time, float)
+    out = {"ss_A": np.zeros((n, n, order, order)), "ss_B": np.zeros((n, n, order, 1)),
+           "ss_C": np.zeros((n, n, 1, order)), "ss_D": np.asarray(D, float) / rho,
+           "ss_K": np.zeros((n, n, len(t))), "it": np.zeros((n, n)), "r2t": np.zeros((n, n)),
+           "conv": np.zeros((n, n))}
+    for (i, j), (a, b, c) in pairs.items():
+        o = len(a)
+        out["ss_A"][i, j, :o, :o] = a
+        out["ss_B"][i, j, :o, 0] = b[:, 0]
+        out["ss_C"][i, j, 0, :o] = c[0] / rho
+        out["ss_K"][i, j] = impulse_response(a, b, c, t)[:, 0, 0] / rho
+        out["it"][i, j] = o
+        out["conv"][i, j] = 1
+    if irf is not None:
+        k = np.moveaxis(np.asarray(irf, float), 0, 2) / rho
+        spread = np.linalg.norm(k - k.mean(axis=2, keepdims=True), axis=2)
+        miss = np.linalg.norm(k - out["ss_K"], axis=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out["r2t"] = np.where(spread > 0, 1 - (miss / np.where(spread > 0, spread, 1)) ** 2, 0.0)
+    return out
+
+
+def write_bemio_state_space(path: str | Path, A: np.ndarray, B: np.ndarray, C: np.ndarray,
+                            D: np.ndarray, *, irf_time: np.ndarray, irf: np.ndarray | None = None
+                            ) -> Path:
+    """Add the state-space datasets to a BEMIO ``.h5`` (every ``bodyK``, its six rows).
+
+    rho is the file's ``simulation_parameters/rho``; the time vector ``irf_time`` is also
+    written as ``impulse_response_fun/t`` where the file has none.
+    """
+    path = Path(path)
+    with h5py.File(path, "r+") as f:
+        rho = float(np.ravel(f["simulation_parameters/rho"][()])[0])
+        ss = bemio_state_space(A, B, C, D, rho=rho, irf_time=irf_time, irf=irf)
+        n = B.shape[1]
+        for k in range(n // 6):
+            rows = slice(6 * k, 6 * k + 6)
+            h = f[f"body{k + 1}"]
+            if _SS in h:
+                del h[_SS]
+            g = h.create_group(_SS)
+            for name, key, what in (("A/all", "ss_A", "State Space A Coefficient"),
+                                    ("B/all", "ss_B", "State Space B Coefficient"),
+                                    ("C/all", "ss_C", "State Space C Coefficient"),
+                                    ("D/all", "ss_D", "State Space D Coefficient"),
+                                    ("K/all", "ss_K", "State Space K Coefficient"),
+                                    ("it", "it", "Order of state space realization"),
+                                    ("r2t", "r2t", "State space curve fitting R**2 value"),
+                                    ("conv", "conv", "State space conversion status")):
+                d = g.create_dataset(name, data=ss[key][rows])
+                d.attrs["description"] = what
+                d.attrs["units"] = ""
+            tkey = "hydro_coeffs/radiation_damping/impulse_response_fun/t"
+            if tkey not in h:
+                h.create_dataset(tkey, data=np.asarray(irf_time, float)[:, None])
+    return path
+
+
+def read_bemio_state_space(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The BEMIO state space assembled as WEC-Sim does (pairs stacked block-diagonally, C and D
+    times rho): simcat's (A, B, C, D) in SI units. Errors name the file and dataset."""
+    path = Path(path)
+    file = str(path)
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise FormatError(file, "", f"is not an HDF5 file ({exc})") from None
+    with f:
+        rho = float(np.ravel(f["simulation_parameters/rho"][()])[0])
+        bodies = sorted((k for k in f if k.startswith("body") and k[4:].isdigit()), key=lambda k: int(k[4:]))
+        parts = {}
+        for b in bodies:
+            if _SS not in f[b]:
+                raise FormatError(file, f"{b}/{_SS}", "is missing (no state space in this file)")
+            g = f[b][_SS]
+            parts[b] = {name: np.asarray(g[name][()]) for name in ("A/all", "B/all", "C/all", "D/all", "it")}
+        n = sum(p["it"].shape[0] for p in parts.values())
+        a_blocks, b_cols, c_rows, D = [], [], [], np.zeros((n, n))
+        row = 0
+        for b, p in parts.items():
+            m = p["it"].shape[0]
+            if p["it"].shape != (m, n) or p["A/all"].shape[:2] != (m, n):
+                raise FormatError(file, f"{b}/{_SS}/it", f"has shape {p['it'].shape}, expected ({m}, {n})")
+            D[row:row + m] = p["D/all"] * rho
+            for i in range(m):
+                for j in range(n):
+                    o = int(p["it"][i, j])
+                    if o == 0:
+                        continue
+                    a_blocks.append(p["A/all"][i, j, :o, :o])
+                    b_cols.append((j, p["B/all"][i, j, :o, 0]))
+                    c_rows.append((row + i, p["C/all"][i, j, 0, :o] * rho))
+            row += m
+    nx = sum(len(a) for a in a_blocks)
+    A = scipy.linalg.block_diag(*a_blocks) if a_blocks else np.zeros((0, 0))
+    B, C = np.zeros((nx, n)), np.zeros((n, nx))
+    start = 0
+    for (j, bj), (i, ci) in zip(b_cols, c_rows, strict=True):
+        o = len(bj)
+        B[start:start + o, j] = bj
+        C[i, start:start + o] = ci
+        start += o
+    return A, B, C, D

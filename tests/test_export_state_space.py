@@ -1,0 +1,225 @@
+"""The radiation state space out to OpenFAST HydroDyn (.ss) and WEC-Sim BEMIO, and back.
+
+The model is a synthetic kernel of two bodies (12 DOFs) realised as simcat's fit realises one
+(PoleResidueKernel.state_space: shared poles, residues of rank 3), so the exact K^(i w) is known
+from its poles and residues, independently of the files.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from simcat.app.cli import main
+from simcat.app.results import update
+from simcat.h5io import write_dataset
+from simcat.hydro.database import BodyInfo, HydroDB, write_hydrodb
+from simcat.hydro.io_bemio import write_bemio
+from simcat.hydro.io_common import FormatError, rigid_dof_names
+from simcat.hydro.io_wamit import read_wamit
+from simcat.radiation.export import (
+    bemio_state_space,
+    impulse_response,
+    pair_realisations,
+    read_bemio_state_space,
+    read_openfast_ss,
+    state_space_response,
+    write_bemio_state_space,
+    write_openfast_ss,
+)
+from simcat.radiation.model import PoleResidueKernel
+
+N = 12
+OMEGA = np.linspace(0.05, 3.0, 60)
+ROUND_TRIP = 1e-10  # the issue's tolerance; the files carry 17 significant digits
+
+
+def _kernel(*, passive: bool, seed: int = 5) -> PoleResidueKernel:
+    rng = np.random.default_rng(seed)
+    poles = np.array([-0.4, -1.5, -2.5]) if passive else np.array([-0.3 + 0.9j, -0.1 + 0.4j, -0.8,
+                                                                   -0.5 + 1.7j, -2.0])
+    scale = np.sqrt(np.tile([1e5] * 3 + [1e7] * 3, 2))
+    bases, cores = [], []
+    for p in poles:
+        u = rng.normal(size=(N, 3)) * scale[:, None]
+        if p.imag:
+            u = u + 1j * rng.normal(size=(N, 3)) * scale[:, None]
+        m = rng.normal(size=(3, 3))
+        cores.append(m @ m.T if passive else m + m.T)  # PSD cores with real poles: Re K >= 0
+        bases.append(u)
+    return PoleResidueKernel(poles=poles.astype(complex), bases=tuple(bases), cores=tuple(cores))
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+@pytest.fixture
+def model():
+    k = _kernel(passive=False)
+    A, B, C = k.state_space()
+    D = np.diag(np.tile([3.0, 3.0, 3.0, 300.0, 300.0, 300.0], 2))  # a passivity floor
+    return k, A, B, C, D
+
+
+def test_pair_realisations_are_exact_and_small(model):
+    k, A, B, C, _ = model
+    pairs = pair_realisations(A, B, C)
+    assert len(pairs) == N * N
+    # per pair: one state per real pole, two per complex pair, whatever the residue rank
+    assert {len(a) for a, _, _ in pairs.values()} == {2 + 2 + 1 + 2 + 1}
+    exact = k.frequency_response(1j * OMEGA)
+    assert len(A) == 3 * 8  # the shared realisation: rank 3 per pole
+    for (i, j), (a, b, c) in pairs.items():
+        kij = state_space_response(a, b, c, None, OMEGA)[:, 0, 0]
+        assert _rel(kij, exact[:, i, j]) < 1e-12, (i, j)
+
+
+def test_openfast_ss_round_trip_and_layout(model, tmp_path):
+    k, A, B, C, D = model
+    files = write_openfast_ss(tmp_path / "twin.ss", A, B, C, D)
+    assert [f.name for f in files] == ["twin.ss", "twin_ss_D.txt"]
+    lines = (tmp_path / "twin.ss").read_text().splitlines()
+    nx = len(A)
+    # HydroDyn counts the lines after the four header lines: A (nx), B (nx), C (6 NBody), no more
+    assert len(lines) == 4 + 2 * nx + N
+    assert lines[1].split("%")[0].split() == ["1"] * N
+    assert int(lines[2].split()[0]) == nx
+    assert sum(int(x) for x in lines[3].split()[:N]) == nx
+    assert "twin_ss_D.txt" in lines[0]
+    a2, b2, c2, d2 = read_openfast_ss(tmp_path / "twin.ss")
+    exact = k.frequency_response(1j * OMEGA) + D
+    assert _rel(state_space_response(a2, b2, c2, d2, OMEGA), exact) < ROUND_TRIP
+    # without the D file the .ss alone is K - D
+    (tmp_path / "twin_ss_D.txt").unlink()
+    a2, b2, c2, d2 = read_openfast_ss(tmp_path / "twin.ss")
+    assert not d2.any() and _rel(state_space_response(a2, b2, c2, d2, OMEGA), exact - D) < ROUND_TRIP
+
+
+def test_openfast_ss_sign_takes_energy_out(tmp_path):
+    """HydroDyn adds y = C_file x to the loads, so y must be the force ON the bodies, -mu: for a
+    passive kernel the mean power y . qdot of a harmonic motion is <= 0 at every frequency."""
+    k = _kernel(passive=True)
+    A, B, C = k.state_space()
+    write_openfast_ss(tmp_path / "p.ss", A, B, C)
+    lines = (tmp_path / "p.ss").read_text().splitlines()
+    nx = len(A)
+    a_f = np.loadtxt(lines[4:4 + nx])
+    b_f = np.loadtxt(lines[4 + nx:4 + 2 * nx])
+    c_f = np.loadtxt(lines[4 + 2 * nx:])
+    g = state_space_response(a_f, b_f, c_f, None, OMEGA)  # qdot -> HydroDyn's radiation load
+    herm = 0.5 * (g + np.conj(np.swapaxes(g, 1, 2)))
+    top = np.linalg.eigvalsh(herm).max(axis=1)
+    low = np.linalg.eigvalsh(0.5 * (k.frequency_response(1j * OMEGA).real
+                                    + np.swapaxes(k.frequency_response(1j * OMEGA).real, 1, 2))).min()
+    assert low >= -1e-12 * np.abs(g).max()  # precondition: the kernel is passive
+    assert np.all(top <= 1e-12 * np.abs(g).max())
+
+
+def test_openfast_ss_damaged_is_refused(model, tmp_path):
+    _, A, B, C, _ = model
+    write_openfast_ss(tmp_path / "d.ss", A, B, C)
+    p = tmp_path / "d.ss"
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join(lines[:-1]) + "\n")
+    with pytest.raises(FormatError, match=r"d\.ss: has 59 matrix lines; 24 states and 12 DOFs make 60"):
+        read_openfast_ss(p)
+    lines[3] = "23 0 0 0 0 0 0 0 0 0 0 0"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(FormatError, match=r"d\.ss: line 4: states per DOF sum to 23"):
+        read_openfast_ss(p)
+    with pytest.raises(ValueError, match="6 DOFs per body"):
+        write_openfast_ss(tmp_path / "x.ss", A, B[:, :7], C[:7])
+
+
+def _db() -> HydroDB:
+    rng = np.random.default_rng(2)
+    omega = OMEGA[::6]
+    size = np.tile([1e5, 1e5, 1e5, 1e7, 1e7, 1e7], 2)
+    a = rng.normal(size=(len(omega), N, N))
+    a = (a + np.swapaxes(a, 1, 2)) * np.sqrt(np.outer(size, size)) + np.diag(size * 10)
+    bodies = tuple(BodyInfo(f"barge{k + 1}", np.array([0.0, 30.0 * k, -1.0]), np.array([0.0, 30.0 * k, -1.0]),
+                            np.array([0.0, 30.0 * k, -2.0]), 3000.0, 3e6, (f"barge{k + 1}",)) for k in range(2))
+    force = rng.normal(size=(2, len(omega), N)) * size + 0j
+    return HydroDB(dof_names=rigid_dof_names(["barge1", "barge2"]), bodies=bodies, omega=omega,
+                   heading=np.deg2rad([180.0, 90.0]), added_mass=a, radiation_damping=np.abs(a) * 0.1,
+                   excitation_force=force, hydrostatic_stiffness=np.diag(np.tile([0, 0, 1e6, 1e8, 1e9, 0], 2)),
+                   mass_matrix=np.diag(np.tile([3e6, 3e6, 3e6, 1e8, 2e9, 2e9], 2)), added_mass_inf=a[-1],
+                   water_depth=np.inf, rho=1025.0, g=9.80665)
+
+
+def test_bemio_state_space_round_trip_and_layout(model, tmp_path):
+    k, A, B, C, D = model
+    db = _db()
+    t = np.linspace(0.0, 40.0, 201)
+    irf = k.impulse_response(t)
+    path = write_bemio(db, tmp_path / "b.h5", irf_time=t, irf=irf)
+    write_bemio_state_space(path, A, B, C, D, irf_time=t, irf=irf)
+    ss = bemio_state_space(A, B, C, D, rho=db.rho, irf_time=t, irf=irf)
+    order = ss["ss_A"].shape[2]
+    with h5py.File(path, "r") as f:
+        g = f["body2/hydro_coeffs/radiation_damping/state_space"]
+        assert g["A/all"].shape == (6, N, order, order) and g["B/all"].shape == (6, N, order, 1)
+        assert g["C/all"].shape == (6, N, 1, order) and g["D/all"].shape == (6, N)
+        assert g["K/all"].shape == (6, N, len(t)) and g["it"].shape == (6, N)
+        # BEMIO normalises by rho: K/all is K(t)/rho of the pair, D/all is D/rho
+        np.testing.assert_allclose(g["K/all"][2, 8], irf[:, 8, 8] / db.rho, rtol=1e-9,
+                                   atol=1e-12 * np.abs(irf).max() / db.rho)
+        np.testing.assert_allclose(g["D/all"][()], D[6:] / db.rho)
+        assert np.all(g["conv"][()] == 1) and np.all(g["it"][()] == 8)
+        assert np.all(g["r2t"][()] > 1 - 1e-12)  # the pairs rebuild the K(t) they came from
+    a2, b2, c2, d2 = read_bemio_state_space(path)
+    assert len(a2) == N * N * 8  # WEC-Sim's assembly: every pair its own states
+    exact = k.frequency_response(1j * OMEGA) + D
+    assert _rel(state_space_response(a2, b2, c2, d2, OMEGA), exact) < ROUND_TRIP
+    np.testing.assert_allclose(impulse_response(a2, b2, c2, t), irf, rtol=0, atol=1e-9 * np.abs(irf).max())
+
+
+def _write_fit(res: Path, db: HydroDB, k: PoleResidueKernel, D: np.ndarray) -> None:
+    """A results file with the database and a ``radiation`` group of the fields read_radiation reads."""
+    A, B, C = k.state_space()
+    t = np.linspace(0.0, 40.0, 201)
+    with update(res) as f:
+        write_hydrodb(f, db)
+        g = f.create_group("radiation")
+        for name, value in (("A", A), ("B", B), ("C", C), ("D", D), ("irf_time", t),
+                            ("irf", k.impulse_response(t)), ("irf_fit", k.impulse_response(t)),
+                            ("added_mass_inf", db.added_mass_inf * 1.01), ("poles", k.poles),
+                            ("frequency_error", np.zeros(3)), ("time_error", np.zeros(3)),
+                            ("added_mass_inf_spread", np.zeros(3)), ("significant", np.ones(3, np.int8))):
+            write_dataset(g, name, value, "")
+        write_dataset(g, "dof_names", list(db.dof_names), "")
+        write_dataset(g, "entry_names", ["a", "b", "c"], "")
+
+
+def test_cli_export_openfast_and_bemio(model, tmp_path, capsys):
+    k, A, B, C, D = model
+    db = _db()
+    res = tmp_path / "twin" / "results.h5"
+    _write_fit(res, db, k, D)
+    out = tmp_path / "hd"
+    assert main(["export", str(res), "--format", "openfast", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "twin_ss_D.txt" in text and "AddBLin" in text and "PotFile" in text
+    for ext in (".1", ".3", ".hst", ".ss"):
+        assert (out / f"twin{ext}").is_file()
+    first = (out / "twin.1").read_text().splitlines()[0].split()
+    assert float(first[0]) == 0.0  # no title line: HydroDyn reads numbers from line 1
+    back = read_wamit(out / "twin.1").db
+    # the .1's A(inf) is the fit's, to full precision
+    np.testing.assert_allclose(back.added_mass_inf, db.added_mass_inf * 1.01, rtol=1e-12)
+    np.testing.assert_allclose(back.added_mass, db.added_mass, rtol=1e-12)
+    a2, b2, c2, d2 = read_openfast_ss(out / "twin.ss")
+    exact = k.frequency_response(1j * OMEGA) + D
+    assert _rel(state_space_response(a2, b2, c2, d2, OMEGA), exact) < ROUND_TRIP
+    assert main(["export", str(res), "--format", "bemio", "--out", str(tmp_path / "b")]) == 0
+    a3, b3, c3, d3 = read_bemio_state_space(tmp_path / "b" / "twin.h5")
+    assert _rel(state_space_response(a3, b3, c3, d3, OMEGA), exact) < ROUND_TRIP
+    # no fit: openfast is refused, bemio goes without a state space
+    with h5py.File(res, "r+") as f:
+        del f["radiation"]
+    assert main(["export", str(res), "--format", "openfast", "--out", str(out)]) == 1
+    assert "simcat fit" in capsys.readouterr().err
