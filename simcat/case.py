@@ -102,6 +102,35 @@ class Hull:
 
 
 @dataclass(frozen=True)
+class ModeSpec:
+    """A generalised mode of a body (hinge, flexible mode) as the case gives it.
+
+    Its hydrodynamics come from the database (a WAMIT NEWMDS run, a Capytaine dataset with the
+    extra dof); its structural properties, which no BEM file holds, from here.
+
+    Attributes
+    ----------
+    name : str
+        The DOF is ``<body>.<name>``.
+    mass : float
+        Generalised structural mass of the mode [kg, kg m^2 per unit mode amplitude squared].
+    stiffness : float
+        Structural stiffness [N/m or N m/rad per unit amplitude], added to the database's
+        restoring C of the mode (the hydrostatic part comes with the database).
+    damping : float
+        Structural damping [N s/m ...], added to the extra damping B_v.
+    coupling_mass : ndarray (6,)
+        Structural mass coupling M[rigid DOF, mode] with the body's six DOFs [kg, kg m ...].
+    """
+
+    name: str
+    mass: float
+    stiffness: float = 0.0
+    damping: float = 0.0
+    coupling_mass: np.ndarray = field(default_factory=lambda: np.zeros(6))
+
+
+@dataclass(frozen=True)
 class BodySpec:
     """One hull as the case file gives it, with its mass properties.
 
@@ -130,6 +159,9 @@ class BodySpec:
         (:mod:`simcat.hydro.sanity`).
     extra_damping : Mapping
         ``{"fraction_of_critical": (6,)}`` or ``{"matrix": (6, 6)}`` or empty.
+    modes : tuple of ModeSpec
+        Generalised modes after the six (``[[bodies.modes]]``), for an imported database that
+        has them.
     """
 
     name: str
@@ -143,6 +175,7 @@ class BodySpec:
     allow_mass_mismatch: bool = False
     extra_damping: Mapping[str, np.ndarray] = field(default_factory=dict)
     allow_unstable: bool = False
+    modes: tuple[ModeSpec, ...] = ()
 
     @property
     def reference_point_global(self) -> np.ndarray:
@@ -316,6 +349,12 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
                 raise CaseError(file, f"groups[{i}].members", f"body {m!r} is in two groups")
     configurations = _read_configurations(top.tables("configurations", None), bodies, groups, file)
     hydro = _read_hydrodynamics(top.table("hydrodynamics"), path.parent)
+    for i, b in enumerate(bodies):
+        if b.modes and hydro.source is None:
+            raise CaseError(file, f"bodies[{i}].modes", "generalised modes need a database that has them "
+                            "([hydrodynamics] source = a WAMIT NEWMDS run or a Capytaine dataset with the "
+                            "extra dofs); simcat's own BEM solves the six rigid DOFs",
+                            [m.name for m in b.modes])
 
     case = Case(path=path, name=name, text=text, raw=raw, environment=environment,
                 bodies=bodies, groups=groups, configurations=configurations, mesh=mesh,
@@ -425,9 +464,24 @@ def _read_body(t: Table, folder: Path) -> BodySpec:
                     reference_point=ref, mass=mass, radii_of_gyration=gyr, inertia_matrix=inertia,
                     allow_mass_mismatch=t.bool("allow_mass_mismatch", False),
                     extra_damping=_read_damping(t, "extra_damping"),
-                    allow_unstable=t.bool("allow_unstable", False))
+                    allow_unstable=t.bool("allow_unstable", False),
+                    modes=tuple(_read_mode(m) for m in t.tables("modes", [])))
+    names = [m.name for m in body.modes]
+    if len(set(names)) != len(names) or set(names) & {"surge", "sway", "heave", "roll", "pitch", "yaw"}:
+        raise t.error("modes", "mode names must be unique and not a rigid DOF's", names)
     t.finish()
     return body
+
+
+def _read_mode(t: Table) -> ModeSpec:
+    name = t.str("name")
+    if not name or any(c in name for c in ". /"):
+        raise t.error("name", "must be a name without '.', '/' or spaces", name)
+    mode = ModeSpec(name=name, mass=t.float("mass", positive=True), stiffness=t.float("stiffness", 0.0),
+                    damping=t.float("damping", 0.0, min=0.0),
+                    coupling_mass=t.array("coupling_mass", np.zeros(6), shape=(6,)))
+    t.finish()
+    return mode
 
 
 def _read_group(t: Table, body_names: list[str]) -> GroupSpec:

@@ -272,7 +272,7 @@ def test_cli_import_export(synthetic, tmp_path, capsys):
     assert main(["import", str(tmp_path / "nothing.1"), "--out", str(tmp_path / "r2")]) == 1
 
 
-def test_wamit_generalised_modes_are_dropped(synthetic, tmp_path):
+def test_wamit_generalised_modes_kept_or_dropped(synthetic, tmp_path):
     """Body 1 with one generalised mode (NEWMDS(1)=1): indices 1-7 body 1, 8-13 body 2."""
     db, _ = synthetic
     write_wamit(db, tmp_path, stem="g")
@@ -291,10 +291,13 @@ def test_wamit_generalised_modes_are_dropped(synthetic, tmp_path):
     for ext in (".3", ".3fk", ".3sc", ".hst"):
         (tmp_path / f"g{ext}").unlink()
     (tmp_path / "g.cfg").write_text((tmp_path / "g.cfg").read_text() + " NEWMDS(1)=1\n")
-    back = read_wamit(tmp_path / "g.1")
+    back = read_wamit(tmp_path / "g.1", drop_modes=True)
     _close(back.db.added_mass, db.added_mass, PRINTED)
     _close(back.db.radiation_damping, db.radiation_damping, PRINTED)
     assert any("generalised mode" in note for note in back.notes)
+    kept = read_wamit(tmp_path / "g.1").db  # by default the mode is kept, after body 1's six
+    assert kept.dof_names[6] == "barge1.mode7" and kept.n_dof == 13 and kept.bodies[0].modes == ("mode7",)
+    _close(kept.added_mass[:, 7:, 7:], db.added_mass[:, 6:, 6:], PRINTED)
     (tmp_path / "g.cfg").write_text((tmp_path / "g.cfg").read_text().replace("NEWMDS(1)=1", ""))
     with pytest.raises(FormatError, match="mode indices"):
         read_wamit(tmp_path / "g.1")

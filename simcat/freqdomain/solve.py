@@ -250,10 +250,15 @@ def extra_damping(case: Any, db: HydroDB, conn: Any = None) -> np.ndarray:
     out = np.zeros((n, n))
     for body in db.bodies:
         found = _spec_of(case, body.name)
-        if found is None or not found[0].extra_damping:
+        if found is None:
             continue
         spec, key = found
         s = db.body_slice(body.name)
+        for q, mode in enumerate(getattr(spec, "modes", ())):  # a generalised mode's structural damping
+            if q < len(getattr(body, "modes", ())):
+                out[s.stop + q, s.stop + q] += mode.damping
+        if not spec.extra_damping:
+            continue
         if "matrix" in spec.extra_damping:
             out[s, s] += np.asarray(spec.extra_damping["matrix"], dtype=float)
             continue

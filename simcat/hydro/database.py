@@ -40,6 +40,9 @@ class BodyInfo:
         [kg].
     hulls : tuple of str
         The hulls that move with this body (one, or several for a rigid group).
+    modes : tuple of str
+        Names of the body's generalised modes (hinges, flexible modes), whose DOFs follow its
+        six rigid ones: ``<body>.<mode>``. Empty for a rigid body.
     """
 
     name: str
@@ -49,13 +52,20 @@ class BodyInfo:
     volume: float
     mass: float
     hulls: tuple[str, ...] = ()
+    modes: tuple[str, ...] = ()
+
+    @property
+    def n_dof(self) -> int:
+        """Six rigid DOFs and the generalised modes."""
+        return 6 + len(self.modes)
 
 
 @dataclass(frozen=True)
 class HydroDB:
-    """First-order hydrodynamic database of N rigid bodies with full interaction.
+    """First-order hydrodynamic database of N bodies with full interaction.
 
-    n = 6N DOFs, body-major (see :mod:`simcat.conventions`). Arrays are not copied; treat
+    n = 6N DOFs, body-major (see :mod:`simcat.conventions`), plus each body's generalised modes
+    after its six (:attr:`BodyInfo.modes`). Arrays are not copied; treat
     them as read-only.
 
     Attributes
@@ -114,6 +124,9 @@ class HydroDB:
             value = getattr(self, key)
             if value is not None and np.shape(value) != shape:
                 raise ValueError(f"HydroDB.{key} has shape {np.shape(value)}, expected {shape}")
+        if self.bodies and sum(b.n_dof for b in self.bodies) != n:
+            raise ValueError(f"HydroDB has {n} DOF names; its bodies have "
+                             f"{sum(b.n_dof for b in self.bodies)} DOFs (six each and their modes)")
 
     @property
     def n_dof(self) -> int:
@@ -125,10 +138,31 @@ class HydroDB:
         """Names of the bodies, in DOF order."""
         return tuple(b.name for b in self.bodies)
 
-    def body_slice(self, name: str) -> slice:
-        """Slice of the six DOFs of body ``name``."""
+    def body_start(self, name: str) -> int:
+        """Index of the first DOF (surge) of body ``name``."""
         i = self.body_names.index(name)
-        return slice(6 * i, 6 * i + 6)
+        return sum(b.n_dof for b in self.bodies[:i])
+
+    def body_slice(self, name: str) -> slice:
+        """Slice of the six rigid DOFs of body ``name``."""
+        start = self.body_start(name)
+        return slice(start, start + 6)
+
+    def body_dofs(self, name: str) -> slice:
+        """Slice of every DOF of body ``name``: its six and its generalised modes."""
+        start = self.body_start(name)
+        return slice(start, start + self.bodies[self.body_names.index(name)].n_dof)
+
+    @property
+    def rigid_index(self) -> np.ndarray:
+        """Indices of the rigid DOFs (six a body), body-major."""
+        return np.concatenate([np.arange(6) + self.body_start(b.name) for b in self.bodies]) \
+            if self.bodies else np.zeros(0, int)
+
+    @property
+    def has_modes(self) -> bool:
+        """Whether some body has generalised modes."""
+        return any(b.modes for b in self.bodies)
 
     def body_index(self, name: str) -> int:
         """Index of body ``name``."""
@@ -185,6 +219,8 @@ def write_hydrodb(root: h5py.Group, db: HydroDB, *, key: str | None = None) -> N
         write_dataset(g, "volume", b.volume, "m^3")
         write_dataset(g, "mass", b.mass, "kg")
         write_dataset(g, "hulls", list(b.hulls) or [b.name], "")
+        if b.modes:
+            write_dataset(g, "modes", list(b.modes), "")
 
 
 def read_hydrodb(source: h5py.Group | str | Path, *, group: str = "/") -> HydroDB:
@@ -218,7 +254,8 @@ def read_hydrodb(source: h5py.Group | str | Path, *, group: str = "/") -> HydroD
                                center_of_gravity=g["center_of_gravity"][()],
                                center_of_buoyancy=g["center_of_buoyancy"][()],
                                volume=float(g["volume"][()]), mass=float(g["mass"][()]),
-                               hulls=tuple(read_strings(g["hulls"])) if "hulls" in g else (name,)))
+                               hulls=tuple(read_strings(g["hulls"])) if "hulls" in g else (name,),
+                               modes=tuple(read_strings(g["modes"])) if "modes" in g else ()))
     return HydroDB(
         dof_names=tuple(read_strings(root["dof_names"])), bodies=tuple(bodies),
         omega=h["omega"][()], heading=heading_to_rad(h["heading"][()]),

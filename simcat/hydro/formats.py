@@ -19,6 +19,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ..conventions import RIGID_DOFS
 from ..errors import CaseError, ResultsError
 from ..h5io import write_dataset
 from .database import BodyInfo, HydroDB, read_hydrodb, write_hydrodb
@@ -119,6 +120,9 @@ def apply_case(db: HydroDB, case: Any) -> HydroDB:
     The reference point must agree with the database's where the format gives one (the
     coefficients are about that point; nothing is transformed here); the centre of gravity,
     mass and mass matrix are taken from the case. rho and g come from the case's environment.
+    A body's generalised modes (those of the database, in its order) take their names, their
+    structural mass, its coupling with the six, and their structural stiffness (added to the
+    restoring C) from the case's ``[[bodies.modes]]``.
     """
     env = case.environment
     for key, mine, theirs in (("rho", db.rho, env.rho), ("g", db.g, env.g),
@@ -132,22 +136,34 @@ def apply_case(db: HydroDB, case: Any) -> HydroDB:
         raise CaseError(str(case.path), "bodies", f"has {len(case.bodies)} bodies; the imported "
                         f"database has {len(db.bodies)}")
     bodies, mass = [], np.zeros_like(db.mass_matrix)
+    stiffness = db.hydrostatic_stiffness.copy()
+    names: list[str] = []
     for k, (spec, b) in enumerate(zip(case.bodies, db.bodies, strict=True)):
         ref = spec.reference_point_global
         if np.any(b.reference_point) and not np.allclose(ref, b.reference_point, atol=1e-6):
             raise CaseError(str(case.path), f"bodies[{k}].reference_point",
                             f"is at {ref.tolist()} globally but the database's coefficients are about "
                             f"{b.reference_point.tolist()}", spec.reference_point.tolist())
+        if len(spec.modes) != len(b.modes):
+            raise CaseError(str(case.path), f"bodies[{k}].modes",
+                            f"gives {len(spec.modes)} generalised modes; the database's body {b.name!r} has "
+                            f"{len(b.modes)} {list(b.modes)} (give each one's mass in [[bodies.modes]], "
+                            "in the database's order)")
+        s0 = db.body_start(b.name)
         mm = mass_matrix_of(spec, volume=b.volume, rho=case.environment.rho)
-        mass[6 * k:6 * k + 6, 6 * k:6 * k + 6] = mm
+        mass[s0:s0 + 6, s0:s0 + 6] = mm
+        for q, mode in enumerate(spec.modes):
+            i = s0 + 6 + q
+            mass[i, i] = mode.mass
+            mass[s0:s0 + 6, i] = mass[i, s0:s0 + 6] = mode.coupling_mass
+            stiffness[i, i] += mode.stiffness
         bodies.append(BodyInfo(name=spec.name, reference_point=ref,
                                center_of_gravity=spec.center_of_gravity_global,
                                center_of_buoyancy=b.center_of_buoyancy, volume=b.volume, mass=float(mm[0, 0]),
-                               hulls=(spec.name,)))
-    names = tuple(f"{spec.name}.{d.split('.')[-1]}" for spec in case.bodies
-                  for d in db.dof_names[:6])
-    return db.replace(bodies=tuple(bodies), dof_names=names, mass_matrix=mass, rho=case.environment.rho,
-                      g=case.environment.g)
+                               hulls=(spec.name,), modes=tuple(m.name for m in spec.modes)))
+        names += [f"{spec.name}.{d}" for d in RIGID_DOFS] + [f"{spec.name}.{m.name}" for m in spec.modes]
+    return db.replace(bodies=tuple(bodies), dof_names=tuple(names), mass_matrix=mass,
+                      hydrostatic_stiffness=stiffness, rho=case.environment.rho, g=case.environment.g)
 
 
 def load_for_export(results: str | Path) -> tuple[HydroDB, np.ndarray | None, np.ndarray | None,

@@ -175,6 +175,9 @@ def write_bemio(db: HydroDB, path: str | Path, *, irf_time: np.ndarray | None = 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     rho, g = db.rho, db.g
+    if db.has_modes:
+        raise ValueError("simcat writes BEMIO files of rigid bodies only (six DOFs a body); this database "
+                         "has generalised modes: export it as WAMIT or Capytaine")
     if db.added_mass_inf is None:
         raise ValueError("BEMIO needs the infinite-frequency added mass (added_mass/inf_freq); "
                          "this database has none")

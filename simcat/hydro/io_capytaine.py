@@ -7,7 +7,8 @@ radians, SI units, nothing normalised), so only the layout changes: complex arra
 disk along a leading ``complex`` dimension (``re``, ``im``); ``added_mass[omega, radiating_dof,
 influenced_dof]`` is the force on ``influenced_dof`` due to motion of ``radiating_dof``, i.e.
 simcat's A[omega, i, j] = ds[omega, j, i]; excitation is ``[omega, wave_direction,
-influenced_dof]``. DOF names ``<body>__Surge`` become ``<body>.surge``. A zero or infinite
+influenced_dof]``. DOF names ``<body>__Surge`` become ``<body>.surge``; a body's other dofs after its six
+(Capytaine's custom dofs, ``<body>__hinge``) are its generalised modes, ``<body>.hinge``. A zero or infinite
 frequency in ``omega`` becomes the zero-frequency added mass and ``added_mass_inf``. Body
 reference points come from the ``rotation_center`` coordinate when the file has it.
 """
@@ -21,7 +22,7 @@ import xarray as xr
 
 from ..conventions import CAPYTAINE_DOFS, RIGID_DOFS
 from .database import HydroDB
-from .io_common import FormatError, ImportedDB, check_body_names, default_bodies, rigid_dof_names, warn
+from .io_common import FormatError, ImportedDB, body_dof_names, check_body_names, default_bodies, warn
 
 
 def _complex(ds: xr.Dataset, name: str, file: str) -> xr.DataArray:
@@ -34,21 +35,33 @@ def _complex(ds: xr.Dataset, name: str, file: str) -> xr.DataArray:
     return da
 
 
-def _body_names(dofs: list[str], file: str) -> list[str]:
+def _body_names(dofs: list[str], file: str) -> tuple[list[str], list[tuple[str, ...]]]:
+    """Body names and each body's generalised modes: its six rigid DOFs in Capytaine's order,
+    then any other dofs of the same body (``<body>__<name>``, Capytaine's custom dofs)."""
     names: list[str] = []
-    for k, d in enumerate(dofs):
-        body, _, dof = d.rpartition("__")
-        if not body:
-            body = "body"
-        if dof != CAPYTAINE_DOFS[k % 6]:
-            raise FormatError(file, "influenced_dof", f"entry {k} should be a {CAPYTAINE_DOFS[k % 6]} DOF "
-                              "(six rigid DOFs per body, Capytaine's order); generalised DOFs are not read",
-                              d)
-        if k % 6 == 0:
-            names.append(body)
-        elif body != names[-1]:
-            raise FormatError(file, "influenced_dof", "a body's six DOFs must be contiguous", d)
-    return names
+    modes: list[list[str]] = []
+    k = 0
+    while k < len(dofs):
+        body = dofs[k].rpartition("__")[0] or "body"
+        six = [d.rpartition("__") for d in dofs[k:k + 6]]
+        for q, (b, _, dof) in enumerate(six + [("", "", "")] * (6 - len(six))):
+            if dof != CAPYTAINE_DOFS[q] or (b or "body") != body:
+                raise FormatError(file, "influenced_dof", f"entry {k + q} should be {body}'s "
+                                  f"{CAPYTAINE_DOFS[q]} (each body's six rigid DOFs first, Capytaine's "
+                                  "order, then its generalised dofs)", dofs[k + q] if k + q < len(dofs) else None)
+        if body in names:
+            raise FormatError(file, "influenced_dof", "a body's DOFs must be contiguous", dofs[k])
+        names.append(body)
+        modes.append([])
+        k += 6
+        while k < len(dofs) and (dofs[k].rpartition("__")[0] or "body") == body:
+            name = dofs[k].rpartition("__")[2]
+            if name in CAPYTAINE_DOFS or not name or any(c in name for c in ". /"):
+                raise FormatError(file, "influenced_dof", "a generalised dof needs a name that is no "
+                                  "rigid DOF's and has no '.', '/' or space", dofs[k])
+            modes[-1].append(name)
+            k += 1
+    return names, [tuple(m) for m in modes]
 
 
 def read_capytaine(path: str | Path) -> ImportedDB:
@@ -70,7 +83,8 @@ def read_capytaine(path: str | Path) -> ImportedDB:
     dofs = [str(d) for d in ds["influenced_dof"].values]
     if [str(d) for d in ds["radiating_dof"].values] != dofs:
         raise FormatError(file, "radiating_dof", "must list the same DOFs as influenced_dof")
-    names = check_body_names(_body_names(dofs, file), file=file, key="influenced_dof")
+    found, modes = _body_names(dofs, file)
+    names = check_body_names(found, file=file, key="influenced_dof")
     n = len(dofs)
     omega_all = np.asarray(ds["omega"].values, dtype=float)
     A_all = ds["added_mass"].transpose("omega", "influenced_dof", "radiating_dof").values
@@ -137,9 +151,10 @@ def read_capytaine(path: str | Path) -> ImportedDB:
                             centers_of_buoyancy=extra.get("simcat_center_of_buoyancy"),
                             volumes=extra["simcat_volume"].ravel() if "simcat_volume" in extra else None,
                             masses=extra["simcat_mass"].ravel() if "simcat_mass" in extra
-                            else [M[6 * k, 6 * k] for k in range(len(names))])
+                            else [M[s0, s0] for s0 in np.cumsum([0] + [6 + len(m) for m in modes])[:-1]],
+                            modes=modes)
     depth = float(ds["water_depth"].values) if "water_depth" in ds else np.inf
-    db = HydroDB(dof_names=rigid_dof_names(names), bodies=bodies, omega=omega, heading=heading,
+    db = HydroDB(dof_names=body_dof_names(bodies), bodies=bodies, omega=omega, heading=heading,
                  added_mass=A, radiation_damping=B, excitation_force=F, hydrostatic_stiffness=C,
                  mass_matrix=M, added_mass_inf=ainf, froude_krylov_force=fk, diffraction_force=sc,
                  water_depth=depth if depth > 0 else np.inf,
@@ -157,7 +172,10 @@ def write_capytaine(db: HydroDB, path: str | Path, *, added_mass_zero: np.ndarra
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     cap = [f"{b.name}__{CAPYTAINE_DOFS[RIGID_DOFS.index(d.split('.')[-1])]}"
-           for b in db.bodies for d in db.dof_names[6 * db.body_index(b.name):6 * db.body_index(b.name) + 6]]
+           for b in db.bodies for d in db.dof_names[db.body_slice(b.name)]]
+    for b in reversed(db.bodies):  # each body's generalised dofs after its six, as Capytaine's custom dofs
+        at = [k for k, c in enumerate(cap) if c.startswith(f"{b.name}__")][-1] + 1
+        cap[at:at] = [f"{b.name}__{m}" for m in b.modes]
     omega, A, B = db.omega, db.added_mass, db.radiation_damping
     nb, n = len(db.heading), db.n_dof
     forces = {"excitation_force": db.excitation_force, "Froude_Krylov_force": db.froude_krylov_force,

@@ -12,6 +12,7 @@ Depends on: :mod:`simcat.conventions`, :mod:`simcat.errors`, :mod:`simcat.hydro.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -115,11 +116,22 @@ def rigid_dof_names(body_names: Sequence[str]) -> tuple[str, ...]:
     return tuple(name for b in body_names for name in dof_names(b))
 
 
+def body_dof_names(bodies: Sequence[BodyInfo]) -> tuple[str, ...]:
+    """``<body>.<dof>`` for each body's six rigid DOFs and then its generalised modes."""
+    return tuple(name for b in bodies for name in (*dof_names(b.name), *(f"{b.name}.{m}" for m in b.modes)))
+
+
+def mode_names(count: int) -> tuple[str, ...]:
+    """Default names of ``count`` generalised modes: ``mode7``, ``mode8``, ... (WAMIT's indices)."""
+    return tuple(f"mode{7 + k}" for k in range(count))
+
+
 def default_bodies(names: Sequence[str], *, reference_points: np.ndarray | None = None,
                    centers_of_gravity: np.ndarray | None = None,
                    centers_of_buoyancy: np.ndarray | None = None,
                    volumes: Sequence[float] | None = None,
-                   masses: Sequence[float] | None = None) -> tuple[BodyInfo, ...]:
+                   masses: Sequence[float] | None = None,
+                   modes: Sequence[Sequence[str]] | None = None) -> tuple[BodyInfo, ...]:
     """:class:`BodyInfo` of each body, zeros where the format gives nothing."""
     nbody = len(names)
     z3 = np.zeros((nbody, 3))
@@ -130,7 +142,8 @@ def default_bodies(names: Sequence[str], *, reference_points: np.ndarray | None 
     mass = np.zeros(nbody) if masses is None else np.asarray(masses, dtype=float)
     return tuple(BodyInfo(name=str(n), reference_point=ref[k].copy(), center_of_gravity=cog[k].copy(),
                           center_of_buoyancy=cob[k].copy(), volume=float(vol[k]), mass=float(mass[k]),
-                          hulls=(str(n),)) for k, n in enumerate(names))
+                          hulls=(str(n),), modes=tuple(modes[k]) if modes is not None else ())
+                 for k, n in enumerate(names))
 
 
 def check_body_names(names: Sequence[str], *, file: str, key: str) -> list[str]:
@@ -146,12 +159,22 @@ def check_body_names(names: Sequence[str], *, file: str, key: str) -> list[str]:
     return out
 
 
-def block_diag_transform(blocks: Sequence[np.ndarray]) -> np.ndarray:
-    """Block-diagonal matrix of per-body 6x6 blocks."""
-    n = 6 * len(blocks)
-    t = np.zeros((n, n))
+def block_diag_transform(blocks: Sequence[np.ndarray], bodies: Sequence[BodyInfo] | None = None
+                         ) -> np.ndarray:
+    """Block-diagonal matrix of per-body 6x6 blocks; with ``bodies``, an identity block for
+    each body's generalised modes after its six (a rigid change of point or axes leaves a
+    mode's amplitude as it is)."""
+    parts = []
     for k, b in enumerate(blocks):
-        t[6 * k:6 * k + 6, 6 * k:6 * k + 6] = b
+        parts.append(np.asarray(b, dtype=float))
+        if bodies is not None and bodies[k].modes:
+            parts.append(np.eye(len(bodies[k].modes)))
+    n = sum(len(p) for p in parts)
+    t = np.zeros((n, n))
+    start = 0
+    for p in parts:
+        t[start:start + len(p), start:start + len(p)] = p
+        start += len(p)
     return t
 
 
@@ -165,7 +188,7 @@ def change_reference_points(db: HydroDB, reference_points: np.ndarray) -> HydroD
     """
     new = np.asarray(reference_points, dtype=float).reshape(len(db.bodies), 3)
     p = block_diag_transform([point_transform(b.reference_point - new[k])
-                              for k, b in enumerate(db.bodies)])
+                              for k, b in enumerate(db.bodies)], db.bodies)
 
     def mat(a: np.ndarray | None) -> np.ndarray | None:
         return None if a is None else p.T @ a @ p
@@ -173,9 +196,7 @@ def change_reference_points(db: HydroDB, reference_points: np.ndarray) -> HydroD
     def force(f: np.ndarray | None) -> np.ndarray | None:
         return None if f is None else f @ p
 
-    bodies = tuple(BodyInfo(name=b.name, reference_point=new[k].copy(),
-                            center_of_gravity=b.center_of_gravity, center_of_buoyancy=b.center_of_buoyancy,
-                            volume=b.volume, mass=b.mass, hulls=b.hulls) for k, b in enumerate(db.bodies))
+    bodies = tuple(dataclasses.replace(b, reference_point=new[k].copy()) for k, b in enumerate(db.bodies))
     return db.replace(bodies=bodies, added_mass=p.T @ db.added_mass @ p,
                       radiation_damping=p.T @ db.radiation_damping @ p,
                       excitation_force=force(db.excitation_force),
@@ -196,7 +217,7 @@ def rotate_frame(db: HydroDB, angle: float) -> HydroDB:
     r6 = np.zeros((6, 6))
     r6[:3, :3] = r3
     r6[3:, 3:] = r3
-    t = block_diag_transform([r6] * len(db.bodies))
+    t = block_diag_transform([r6] * len(db.bodies), db.bodies)
 
     def mat(a: np.ndarray | None) -> np.ndarray | None:
         return None if a is None else t @ a @ t.T
@@ -204,10 +225,9 @@ def rotate_frame(db: HydroDB, angle: float) -> HydroDB:
     def force(f: np.ndarray | None) -> np.ndarray | None:
         return None if f is None else f @ t.T
 
-    bodies = tuple(BodyInfo(name=b.name, reference_point=r3 @ b.reference_point,
-                            center_of_gravity=r3 @ b.center_of_gravity,
-                            center_of_buoyancy=r3 @ b.center_of_buoyancy, volume=b.volume,
-                            mass=b.mass, hulls=b.hulls) for b in db.bodies)
+    bodies = tuple(dataclasses.replace(b, reference_point=r3 @ b.reference_point,
+                                       center_of_gravity=r3 @ b.center_of_gravity,
+                                       center_of_buoyancy=r3 @ b.center_of_buoyancy) for b in db.bodies)
     return db.replace(bodies=bodies, heading=db.heading - angle, added_mass=t @ db.added_mass @ t.T,
                       radiation_damping=t @ db.radiation_damping @ t.T,
                       excitation_force=force(db.excitation_force),

@@ -17,9 +17,8 @@ rho is not in any WAMIT output: it comes from ``.frc`` (alternative form 2, IALT
 the caller (``rho=``); g and ULEN from ``.out``, ``.mmx`` or the ``.gdf`` headers. Body names and
 positions (XBODY, the body frame origin, which is the reference point of its six DOFs) come from
 the ``.pot``; a body frame turned by PHIBODY is turned back to the global axes. Generalised modes
-(NEWMDS in the ``.cfg``) follow each body's six; simcat's database is rigid, so they are dropped
-(their rows and columns removed, which is the rigid bodies' problem with those modes clamped),
-with a warning.
+(NEWMDS in the ``.cfg``) follow each body's six and are kept as ``<body>.mode7``, ... (or
+dropped, ``drop_modes=True``: the rigid problem with them clamped); they need ULEN = 1.
 
 WAMIT writes only the entries it finds non-zero (a body symmetric about xOz has no sway-heave
 lines in ``.1``, no sway excitation in head seas in ``.3``): an entry not written is zero. What
@@ -43,10 +42,11 @@ from .io_common import (
     FormatError,
     ImportedDB,
     block_diag_transform,
+    body_dof_names,
     check_body_names,
     default_bodies,
+    mode_names,
     read_numeric_lines,
-    rigid_dof_names,
     warn,
 )
 
@@ -163,10 +163,19 @@ def _read_out_like(path: Path) -> dict:
     out["cog"] = [list(map(float, v)) for v in re.findall(cog + vec, text)]
     masses = []
     for block in re.split(r"MASS\(I,J\)/RHO", text)[1:]:
-        mm = np.zeros((6, 6))
-        rows = re.findall(r"^\s*(\d+)\s+(\d+)\s+(" + _NUMERIC + r")\s*$", block, flags=re.M)[:36]
+        # the block's I J value rows, up to the first line that is not one (modes' rows included)
+        rows = []
+        for line in block.splitlines()[1:]:
+            m = re.match(r"^\s*(\d+)\s+(\d+)\s+(" + _NUMERIC + r")\s*$", line)
+            if m is None:
+                if rows:
+                    break
+                continue
+            rows.append((int(m.group(1)), int(m.group(2)), float(m.group(3))))
+        size = max(6, max((max(i, j) for i, j, _ in rows), default=6))
+        mm = np.zeros((size, size))
         for i, j, v in rows:
-            mm[int(i) - 1, int(j) - 1] = float(v)
+            mm[i - 1, j - 1] = v
         masses.append(mm)
     out["mass"] = masses
     return out
@@ -386,7 +395,7 @@ def _read_hst(path: Path, nmode: int) -> np.ndarray:
 
 
 def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = None,
-               ulen: float | None = None) -> ImportedDB:
+               ulen: float | None = None, drop_modes: bool = False) -> ImportedDB:
     """Read a WAMIT run from any of its files (``.1``, ``.out``, ``.pot``) or its folder.
 
     Parameters
@@ -397,6 +406,10 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
         Water density [kg/m^3]; required unless the ``.frc`` gives RHO.
     g, ulen : float, optional
         Gravity [m/s^2] and WAMIT's length scale [m], when no ``.out``/``.mmx``/``.gdf`` gives them.
+    drop_modes : bool
+        Leave the generalised modes (NEWMDS) out: their rows and columns removed, the rigid
+        bodies' problem with those modes clamped. By default they are kept, after each body's
+        six, as ``<body>.mode7``, ``<body>.mode8``, ... (WAMIT's indices).
     """
     path = Path(path)
     folder, stem = (path, None) if path.is_dir() else (path.parent, path.stem)
@@ -471,9 +484,17 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
             raise FormatError(str(dot1), "mode indices", f"go up to {nfile} but {nbody} bodies with "
                               f"NEWMDS {newmds} make {nmode} modes")
     rigid = np.concatenate([np.arange(6) + sum(6 + m for m in newmds[:k]) for k in range(nbody)])
-    if sum(newmds):
-        warn(notes, f"{dot1}: dropped {sum(newmds)} generalised mode(s) (NEWMDS {newmds}); "
-             "simcat's database is rigid, six DOFs per body")
+    if sum(newmds) and drop_modes:
+        warn(notes, f"{dot1}: dropped {sum(newmds)} generalised mode(s) (NEWMDS {newmds}) as asked "
+             "(drop_modes): the rigid problem with those modes clamped")
+        newmds = [0] * nbody
+    elif sum(newmds):
+        rigid = np.arange(nmode)
+        if ulen != 1.0:
+            raise FormatError(str(dot1), "ULEN", "generalised modes with ULEN != 1: the length-scale "
+                              "exponent of a mode depends on how its shape is normalised; give the run "
+                              "with ULEN = 1", ulen)
+    modes = [mode_names(m) for m in newmds]
     iperout = int(cfg.get("IPEROUT", 1))
 
     omega, A, B, A0, Ainf = _read_dot1(dot1, nmode, iperout)
@@ -481,7 +502,9 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
     A, B = A[:, sel[0], sel[1]], B[:, sel[0], sel[1]]
     A0 = None if A0 is None else A0[sel]
     Ainf = None if Ainf is None else Ainf[sel]
-    local = np.tile(np.arange(6), nbody)
+    # a generalised mode scales as a translation (ULEN = 1 is required for them above)
+    local = np.concatenate([np.r_[np.arange(6), np.zeros(m, int)] for m in newmds])
+    ndof = len(local)
     k = _k_exponent(local[:, None], local[None, :])
     scale_a = rho * ulen ** k
     order = np.argsort(omega)
@@ -509,7 +532,7 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
             exc = (parts[0][0], parts[0][1] + parts[1][1])
         else:
             warn(notes, f"{dot1}: no .3/.2 excitation file; excitation set to zero at heading 0")
-            exc = (np.zeros(1), np.zeros((1, len(omega), 6 * nbody), complex))
+            exc = (np.zeros(1), np.zeros((1, len(omega), ndof), complex))
     heading_deg = exc[0]
     for p in parts:
         if p is not None and not np.array_equal(p[0], heading_deg):
@@ -520,7 +543,7 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
         cbar = _read_hst(hst, nmode)[sel]
         C = cbar * rho * g * ulen ** (k - 1)
     else:
-        C = np.zeros((6 * nbody, 6 * nbody))
+        C = np.zeros((ndof, ndof))
         warn(notes, f"{dot1}: no .hst; hydrostatic stiffness set to zero")
 
     # Body frames turned by PHIBODY back to the global axes.
@@ -530,8 +553,9 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
         r = np.eye(6)
         r[:2, :2] = r[3:5, 3:5] = [[c, -s], [s, c]]
         blocks.append(r)
-    t = block_diag_transform(blocks)
-    turned = not np.allclose(t, np.eye(6 * nbody))
+    bodies = default_bodies(names, modes=modes)
+    t = block_diag_transform(blocks, bodies)
+    turned = not np.allclose(t, np.eye(ndof))
 
     def glob_m(a: np.ndarray | None) -> np.ndarray | None:
         return None if a is None or not turned else t @ a @ t.T
@@ -539,10 +563,17 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
     def glob_f(f: np.ndarray | None) -> np.ndarray | None:
         return None if f is None or not turned else f @ t.T
 
-    mass = np.zeros((6 * nbody, 6 * nbody))
+    mass = np.zeros((ndof, ndof))
+    starts = np.cumsum([0] + [6 + m for m in newmds])
     if len(info.get("mass", [])) == nbody:
         for b in range(nbody):
-            mass[6 * b:6 * b + 6, 6 * b:6 * b + 6] = info["mass"][b] * rho * ulen ** k[:6, :6]
+            mb = info["mass"][b]
+            size = min(len(mb), 6 + newmds[b])  # the .mmx may hold the modes' rows too
+            sl = slice(starts[b], starts[b] + size)
+            mass[sl, sl] = mb[:size, :size] * rho * ulen ** k[sl, sl]
+            if newmds[b] and len(mb) < 6 + newmds[b]:
+                warn(notes, f"{dot1}: the .mmx/.out gives no mass of body {b + 1}'s generalised "
+                     "modes; set to zero (give them in the case: bodies.modes)")
     else:
         warn(notes, f"{dot1}: no .mmx/.out mass matrices; mass matrix set to zero (give a case)")
     ref = xbody[:, :3] * 1.0
@@ -553,9 +584,9 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
     cob = [to_global(info["cob"][b], b) for b in range(nbody)] if len(info.get("cob", [])) == nbody else None
     cog = [to_global(info["cog"][b], b) for b in range(nbody)] if len(info.get("cog", [])) == nbody else None
     vol = info.get("volume") if len(info.get("volume", [])) == nbody else None
-    masses = [mass[6 * b, 6 * b] for b in range(nbody)]
+    masses = [mass[starts[b], starts[b]] for b in range(nbody)]
     bodies = default_bodies(names, reference_points=ref, centers_of_gravity=cog,
-                            centers_of_buoyancy=cob, volumes=vol, masses=masses)
+                            centers_of_buoyancy=cob, volumes=vol, masses=masses, modes=modes)
     fk = parts[0][1] if parts[0] is not None else None
     sc = parts[1][1] if parts[1] is not None else None
     if turned:
@@ -563,7 +594,7 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
         A0, Ainf, C, mass = glob_m(A0), glob_m(Ainf), glob_m(C), glob_m(mass)
         exc = (exc[0], glob_f(exc[1]))
         fk, sc = glob_f(fk), glob_f(sc)
-    db = HydroDB(dof_names=rigid_dof_names(names), bodies=bodies, omega=omega,
+    db = HydroDB(dof_names=body_dof_names(bodies), bodies=bodies, omega=omega,
                  heading=np.deg2rad(heading_deg), added_mass=A, radiation_damping=B,
                  excitation_force=exc[1], hydrostatic_stiffness=C, mass_matrix=mass,
                  added_mass_inf=Ainf, froude_krylov_force=fk, diffraction_force=sc,
@@ -611,8 +642,8 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     n, nbody = db.n_dof, len(db.bodies)
-    local = np.tile(np.arange(6), nbody)
-    k = _k_exponent(local[:, None], local[None, :])
+    local = np.concatenate([np.r_[np.arange(6), np.zeros(len(b.modes), int)] for b in db.bodies])
+    k = _k_exponent(local[:, None], local[None, :])  # ULEN = 1: the exponents are moot
     ii, jj = np.meshgrid(np.arange(n) + 1, np.arange(n) + 1, indexing="ij")
     ii, jj = ii.ravel(), jj.ravel()
     files = []
@@ -689,7 +720,8 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
                 " 1 1 1 1 1 1   IMODE(1-6)"]
     files.append(_write(folder / f"{stem}.pot", pot))
     files.append(_write(folder / f"{stem}.cfg", [f"{stem}.cfg -- written by simcat", " IALTFRC=2",
-                                                 " IPEROUT=1", f" NUMHDR={int(header)}", f" NBODY={nbody}"]))
+                                                 " IPEROUT=1", f" NUMHDR={int(header)}", f" NBODY={nbody}"]
+                        + [f" NEWMDS({idx + 1})={len(b.modes)}" for idx, b in enumerate(db.bodies) if b.modes]))
     frc = [f"{stem}.frc -- written by simcat", " 1 0 1 0 0 0 0 0 0   IOPTN(1-9)",
            f" {db.rho:{fg}}   RHO"]
     for b in db.bodies:
@@ -709,8 +741,9 @@ def write_wamit(db: HydroDB, folder: str | Path, *, stem: str = "simcat",
                 f" Center of Buoyancy (Xb,Yb,Zb):  {cb[0]:{fg}}  {cb[1]:{fg}}  {cb[2]:{fg}}",
                 f" Center of Gravity:  (Xg,Yg,Zg)  {cg[0]:{fg}}  {cg[1]:{fg}}  {cg[2]:{fg}}", "",
                 " Normalized mass matrix:", "     I     J     MASS(I,J)/RHO"]
-        mm = db.mass_matrix[6 * idx:6 * idx + 6, 6 * idx:6 * idx + 6] / db.rho
-        mmx += [f"{i + 1:6d}{j + 1:6d}{mm[i, j]:{fe}}" for i in range(6) for j in range(6)]
+        sl = db.body_dofs(b.name)
+        mm = db.mass_matrix[sl, sl] / db.rho
+        mmx += [f"{i + 1:6d}{j + 1:6d}{mm[i, j]:{fe}}" for i in range(len(mm)) for j in range(len(mm))]
     files.append(_write(folder / f"{stem}.mmx", mmx))
     return files
 

@@ -34,7 +34,7 @@ def dof_points(db: Any) -> np.ndarray:
     """(x, y) [m] of each DOF's reference point (its body's), shape (n, 2)."""
     pts = []
     for body in db.bodies:
-        pts += [np.asarray(body.reference_point, dtype=float)[:2]] * 6
+        pts += [np.asarray(body.reference_point, dtype=float)[:2]] * getattr(body, "n_dof", 6)
     return np.array(pts)
 
 

@@ -118,7 +118,8 @@ def build_elements(specs: tuple[ElementSpec, ...], db: Any) -> UnilateralElement
             i = names.index(body)
             ref = np.asarray(db.bodies[i].reference_point, dtype=float)
             t3 = point_transform(point - ref)[:3]
-            row[6 * i:6 * i + 6] += sign * (sp.axis @ t3)
+            start = sum(getattr(bd, "n_dof", 6) for bd in db.bodies[:i])  # generalised modes after each six
+            row[start:start + 6] += sign * (sp.axis @ t3)
         rows.append(row)
     return UnilateralElements(names=tuple(s.name for s in specs), kinds=tuple(s.kind for s in specs),
                               relative=np.array(rows), offset=np.array([s.offset for s in specs]),
