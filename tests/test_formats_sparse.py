@@ -187,3 +187,28 @@ def test_writer_default_is_wamit_precision(symmetric_body, tmp_path):
     back = read_wamit(tmp_path / "w.1").db
     err = np.abs(back.added_mass - db.added_mass) / np.abs(db.added_mass).max()
     assert 1e-12 < err.max() < 1e-6
+
+
+def test_an_entry_missing_inside_the_file_is_damage_only_if_it_is_of_size(symmetric_body, tmp_path):
+    """Inside the file (not its tail), an entry lacking at one period is a value that crossed
+    zero there when it is small at the neighbouring periods; of size there, it is damage."""
+    body = dict(symmetric_body)
+    a, b = body["A"].copy(), body["B"].copy()
+    a[:, 0, 2] = a[:, 2, 0] = 1e-5   # surge-heave coupling, tiny beside the diagonal (5-10)
+    b[:, 0, 2] = b[:, 2, 0] = 2e-6
+    body.update(A=a, B=b)
+    path = _write_sparse(tmp_path, body)
+    lines = path.read_text().splitlines()
+    at_6s = [k for k, line in enumerate(lines) if line.startswith(f"{PER[1]:.15E}")
+             and line.split()[1:3] in (["1", "3"], ["3", "1"])]
+    path.write_text("\n".join(line for k, line in enumerate(lines) if k not in at_6s) + "\n")
+    db = read_wamit(path, rho=RHO).db
+    w6 = int(np.argmin(np.abs(db.omega - 2 * np.pi / PER[1])))
+    assert db.added_mass[w6, 0, 2] == 0 and db.added_mass[w6 - 1, 0, 2] != 0
+    # the surge-pitch coupling (of size) lacking at 6 s is refused
+    at_6s = [k for k, line in enumerate(lines) if line.startswith(f"{PER[1]:.15E}")
+             and line.split()[1:3] in (["1", "5"], ["5", "1"])]
+    path.write_text("\n".join(line for k, line in enumerate(lines) if k not in at_6s) + "\n")
+    with pytest.raises(FormatError, match=r"sym\.1: lines \d+-\d+: period 6 lacks the entry I=1, J=5, .*"
+                                          r"of size at the neighbouring periods"):
+        read_wamit(path, rho=RHO)

@@ -240,18 +240,38 @@ def _duplicates(keys: np.ndarray, lines: np.ndarray, file: str, what: str) -> No
 
 
 def _missing_everywhere_else(masks: list[np.ndarray], line_ranges: list[str], labels: list[str],
-                             file: str, what: Callable[[tuple[int, ...]], str]) -> None:
-    """Refuse an entry absent from one block that every other block (at least two) holds."""
+                             file: str, what: Callable[[tuple[int, ...]], str], *,
+                             sizes: list[np.ndarray], last: int) -> None:
+    """Refuse an entry absent from one block (in period order) that every other block (at
+    least two) holds, where sparsity cannot explain it: the block is the file's last (its tail
+    cut off), or the entry is of size (``sizes`` > _SYMMETRY_SIZE) at the neighbouring periods,
+    where a WAMIT threshold could not have dropped it in between. A small entry missing at one
+    period inside the file is a value that crossed zero there, and is read as zero."""
     if len(masks) < 3:
         return
     stack = np.array(masks)
     count = stack.sum(axis=0)
     for k, m in enumerate(stack):
         lost = ~m & (count == len(masks) - 1)
-        if lost.any():
-            idx = tuple(int(x) for x in np.argwhere(lost)[0])
+        if not lost.any():
+            continue
+        near = [sizes[j] for j in (k - 1, k + 1) if 0 <= j < len(sizes)]
+        big = lost & (np.min(near, axis=0) > _SYMMETRY_SIZE) if k != last else lost
+        if big.any():
+            idx = tuple(int(x) for x in np.argwhere(big)[0])
+            why = "the file's last period: its tail is cut off" if k == last else \
+                "and is of size at the neighbouring periods"
             raise FormatError(file, line_ranges[k], f"{labels[k]} lacks {what(idx)}, which every other "
-                              "period has: a file WAMIT wrote sparse would not (truncated or damaged?)")
+                              f"period has ({why}): a file WAMIT wrote sparse would not (truncated or "
+                              "damaged?)")
+
+
+def _relative(values: np.ndarray) -> np.ndarray:
+    """|X_IJ| / sqrt(|X_II X_JJ|) (inf where the diagonal is zero and X_IJ is not)."""
+    diag = np.abs(np.diagonal(values))
+    scale = np.sqrt(np.outer(diag, diag))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(scale > 0, np.abs(values) / np.where(scale > 0, scale, 1), np.where(values != 0, np.inf, 0))
 
 
 def _check_symmetric_set(mask: np.ndarray, values: np.ndarray, bl: np.ndarray, where: np.ndarray,
@@ -277,7 +297,7 @@ def _read_dot1(path: Path, nmode: int, iperout: int) -> tuple[np.ndarray, np.nda
     rows, lines = read_numeric_lines(path, ncols=(4, 5))
     values, blocks, blines = _group_rows(rows, lines, file, 3)
     omega, A, B, A0, Ainf = [], [], [], None, None
-    masks, ranges, labels = [], [], []
+    masks, ranges, labels, sizes, first_line = [], [], [], [], []
     for value, blk, bl in zip(values, blocks, blines, strict=True):
         i = blk[:, 1].astype(int) - 1
         j = blk[:, 2].astype(int) - 1
@@ -314,9 +334,15 @@ def _read_dot1(path: Path, nmode: int, iperout: int) -> tuple[np.ndarray, np.nda
         masks.append(mask)
         ranges.append(f"lines {bl[0]}-{bl[-1]}")
         labels.append(label)
+        sizes.append(np.maximum(_relative(a), _relative(b)))
+        first_line.append(bl[0])
     if not omega:
         raise FormatError(file, "", "holds no finite period")
-    _missing_everywhere_else(masks, ranges, labels, file, lambda ij: f"the entry I={ij[0] + 1}, J={ij[1] + 1}")
+    order = np.argsort(omega)  # neighbours in frequency
+    _missing_everywhere_else([masks[i] for i in order], [ranges[i] for i in order], [labels[i] for i in order],
+                             file, lambda ij: f"the entry I={ij[0] + 1}, J={ij[1] + 1}",
+                             sizes=[sizes[i] for i in order],
+                             last=int(np.flatnonzero(order == int(np.argmax(first_line)))[0]))
     return np.array(omega), np.array(A), np.array(B), A0, Ainf
 
 
@@ -367,7 +393,9 @@ def _read_dot3(path: Path, nmode: int, iperout: int, omega: np.ndarray
     # Per heading, a mode that every other period has but one period lacks is damage.
     for b in range(len(beta)):
         on = ib == b
-        masks, ranges, labels = [], [], []
+        masks, ranges, labels, first_line = [], [], [], []
+        peak = np.abs(out[b]).max(axis=0)  # per mode over the periods
+        sizes = [np.abs(out[b, f]) / np.where(peak > 0, peak, 1.0) for f in range(len(omega))]
         for f in range(len(omega)):
             sel = on & (iw == f)
             m = np.zeros(nmode, bool)
@@ -376,7 +404,9 @@ def _read_dot3(path: Path, nmode: int, iperout: int, omega: np.ndarray
             ln = lines[sel]
             ranges.append(f"lines {ln.min()}-{ln.max()}")
             labels.append(f"period {per_of[f]:g}, heading {beta[b]:g} deg,")
-        _missing_everywhere_else(masks, ranges, labels, file, lambda m: f"mode {m[0] + 1}")
+            first_line.append(ln.min())
+        _missing_everywhere_else(masks, ranges, labels, file, lambda m: f"mode {m[0] + 1}",
+                                 sizes=sizes, last=int(np.argmax(first_line)))
     return beta, out
 
 
