@@ -178,20 +178,28 @@ def test_bemio_state_space_round_trip_and_layout(model, tmp_path):
     np.testing.assert_allclose(impulse_response(a2, b2, c2, t), irf, rtol=0, atol=1e-9 * np.abs(irf).max())
 
 
-def _write_fit(res: Path, db: HydroDB, k: PoleResidueKernel, D: np.ndarray) -> None:
-    """A results file with the database and a ``radiation`` group of the fields read_radiation reads."""
+def _write_fit(res: Path, db: HydroDB, k: PoleResidueKernel, D: np.ndarray, keep: np.ndarray | None = None
+               ) -> None:
+    """A results file with the database and a ``radiation`` group of the fields read_radiation
+    reads; with ``keep``, a fit of those DOFs only (the others without radiation memory)."""
     A, B, C = k.state_space()
     t = np.linspace(0.0, 40.0, 201)
+    irf = k.impulse_response(t)
+    names = list(db.dof_names)
+    a_inf = db.added_mass_inf * 1.01
+    if keep is not None:
+        B, C, D, irf = B[:, keep], C[keep], D[np.ix_(keep, keep)], irf[:, keep][:, :, keep]
+        names, a_inf = [names[i] for i in keep], a_inf[np.ix_(keep, keep)]
     with update(res) as f:
         write_hydrodb(f, db)
         g = f.create_group("radiation")
         for name, value in (("A", A), ("B", B), ("C", C), ("D", D), ("irf_time", t),
-                            ("irf", k.impulse_response(t)), ("irf_fit", k.impulse_response(t)),
-                            ("added_mass_inf", db.added_mass_inf * 1.01), ("poles", k.poles),
+                            ("irf", irf), ("irf_fit", irf),
+                            ("added_mass_inf", a_inf), ("poles", k.poles),
                             ("frequency_error", np.zeros(3)), ("time_error", np.zeros(3)),
                             ("added_mass_inf_spread", np.zeros(3)), ("significant", np.ones(3, np.int8))):
             write_dataset(g, name, value, "")
-        write_dataset(g, "dof_names", list(db.dof_names), "")
+        write_dataset(g, "dof_names", names, "")
         write_dataset(g, "entry_names", ["a", "b", "c"], "")
 
 
@@ -223,3 +231,26 @@ def test_cli_export_openfast_and_bemio(model, tmp_path, capsys):
         del f["radiation"]
     assert main(["export", str(res), "--format", "openfast", "--out", str(out)]) == 1
     assert "simcat fit" in capsys.readouterr().err
+
+
+def test_export_embeds_a_fit_that_left_dofs_out(model, tmp_path):
+    """A fit without the DOFs that have no radiation memory (radiation/inert.py) is exported on
+    every DOF: zero rows and columns there, the database's A(inf) for them."""
+    k, A, B, C, D = model
+    db = _db()
+    keep = np.array([i for i in range(N) if i != 11])  # b2.yaw left out
+    res = tmp_path / "sub" / "results.h5"
+    _write_fit(res, db, k, D, keep=keep)
+    out = tmp_path / "hd"
+    assert main(["export", str(res), "--format", "openfast", "--out", str(out)]) == 0
+    a2, b2, c2, d2 = read_openfast_ss(out / "sub.ss")
+    got = state_space_response(a2, b2, c2, d2, OMEGA)
+    exact = k.frequency_response(1j * OMEGA) + D
+    assert np.all(got[:, 11, :] == 0) and np.all(got[:, :, 11] == 0)
+    assert _rel(got[:, keep][:, :, keep], exact[:, keep][:, :, keep]) < ROUND_TRIP
+    back = read_wamit(out / "sub.1").db
+    assert back.added_mass_inf[11, 11] == pytest.approx(db.added_mass_inf[11, 11], rel=1e-12)
+    assert main(["export", str(res), "--format", "bemio", "--out", str(tmp_path / "b")]) == 0
+    with h5py.File(tmp_path / "b" / "sub.h5", "r") as f:
+        g = f["body2/hydro_coeffs/radiation_damping/state_space"]
+        assert np.all(g["it"][5] == 0) and np.all(g["it"][:, 11] == 0) and np.all(g["it"][:5, :11] == 8)

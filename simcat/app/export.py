@@ -14,6 +14,7 @@ Depends on: :mod:`simcat.hydro.formats`, :mod:`simcat.hydro.io_wamit`, :mod:`sim
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
@@ -25,9 +26,17 @@ from ..radiation.io import StoredRadiation, read_radiation_model
 FORMATS = ("wamit", "bemio", "capytaine", "openfast")
 
 
-def _model(results: Path) -> StoredRadiation | None:
+def _model(results: Path) -> Any:
+    """The stored fit embedded in all of the database's DOFs (a DOF the fit left out, without
+    radiation memory, gets zero columns and rows), or None."""
+    from ..hydro.database import read_hydrodb
+    from ..radiation.inert import embed_fit
+
     with h5py.File(results, "r") as f:
-        return read_radiation_model(f) if "radiation" in f and "A" in f["radiation"] else None
+        if "radiation" not in f or "A" not in f["radiation"]:
+            return None
+        stored: StoredRadiation = read_radiation_model(f)
+    return embed_fit(stored, read_hydrodb(results))
 
 
 def export(results: str | Path, format: str, out: str | Path) -> tuple[list[Path], list[str]]:
@@ -47,8 +56,10 @@ def export(results: str | Path, format: str, out: str | Path) -> tuple[list[Path
             notes.append("no radiation fit in the results file: no state space written (simcat fit)")
             return files, notes
         _, _, irf_time, irf = load_for_export(results)
-        write_bemio_state_space(files[0], model.A, model.B, model.C, model.D,
-                                irf_time=model.attributes["irf_time"], irf=irf)
+        if irf_time is None:
+            irf_time = np.arange(0.0, 60.0001, 0.1)
+            notes.append("no radiation/irf in the results file: state_space/K/all on 0-60 s, r2t 0")
+        write_bemio_state_space(files[0], model.A, model.B, model.C, model.D, irf_time=irf_time, irf=irf)
         if np.any(model.D):
             notes.append(f"radiation D (max {np.abs(model.D).max():.3g} kg/s) is in state_space/D/all, "
                          "but WEC-Sim sets D = 0 when it assembles the pairs: add it to the body's "
@@ -61,9 +72,6 @@ def export(results: str | Path, format: str, out: str | Path) -> tuple[list[Path
     from ..hydro.io_wamit import write_wamit
 
     db, a0, _, _ = load_for_export(results)
-    if tuple(model.dof_names) != tuple(db.dof_names):
-        raise ResultsError(f"{results}: the radiation fit's DOFs {list(model.dof_names)[:3]}... are not "
-                           "the database's; fit again (simcat fit)")
     if db.n_dof != 6 * len(db.bodies):
         raise ResultsError(f"{results}: {db.n_dof} DOFs for {len(db.bodies)} bodies; HydroDyn's WAMIT "
                            "and .ss inputs hold six rigid DOFs per body, no generalised modes")

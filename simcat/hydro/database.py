@@ -124,10 +124,6 @@ class HydroDB:
             value = getattr(self, key)
             if value is not None and np.shape(value) != shape:
                 raise ValueError(f"HydroDB.{key} has shape {np.shape(value)}, expected {shape}")
-        # (a database reduced to some rigid DOFs, as the radiation tests build, is not checked)
-        if any(b.modes for b in self.bodies) and sum(b.n_dof for b in self.bodies) != n:
-            raise ValueError(f"HydroDB has {n} DOF names; its bodies have "
-                             f"{sum(b.n_dof for b in self.bodies)} DOFs (six each and their modes)")
 
     @property
     def n_dof(self) -> int:

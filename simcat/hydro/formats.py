@@ -184,6 +184,14 @@ def load_for_export(results: str | Path) -> tuple[HydroDB, np.ndarray | None, np
             a0 = f["hydro/added_mass_zero"][()]
         if "radiation" in f and "irf" in f["radiation"] and "irf_time" in f["radiation"]:
             irf_time, irf = f["radiation/irf_time"][()], f["radiation/irf"][()]
+            if "dof_names" in f["radiation"]:  # a fit that left DOFs without memory out: K = 0 there
+                from ..h5io import read_strings
+                names = list(read_strings(f["radiation/dof_names"]))
+                if names != list(db.dof_names):
+                    keep = np.array([db.dof_names.index(nm) for nm in names], dtype=int)
+                    full = np.zeros((len(irf_time), db.n_dof, db.n_dof))
+                    full[:, keep[:, None], keep[None, :]] = irf
+                    irf = full
     return db, a0, irf_time, irf
 
 
