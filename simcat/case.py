@@ -34,14 +34,14 @@ from typing import Any
 
 import numpy as np
 
-from .casefile import Table
+from .casefile import Table, check_array, check_float
 from .conventions import GRAVITY, RHO_SEAWATER
 from .errors import CaseError
 from .extends import record_text, resolve_extends_with_texts
 from .extends import resolve_extends as resolve_extends  # public here: simcat.case.resolve_extends
 
 FOUNDATION_TABLES = ("name", "description", "environment", "bodies", "groups", "configurations",
-                     "mesh", "hydrodynamics")
+                     "mesh", "hydrodynamics", "wave_probes")
 
 log = logging.getLogger(__name__)
 
@@ -210,16 +210,53 @@ class GroupSpec:
 
 
 @dataclass(frozen=True)
+class GapLidSpec:
+    """``[mesh] gap_lid``: a dissipative lid on the free surface of the gap(s) between hulls
+    (:mod:`simcat.hydro.gaplid`).
+
+    Attributes
+    ----------
+    epsilon : tuple of float
+        The lid's damping factor(s) eps >= 0 (phi_z = nu (1 + i eps) phi on the lid); several
+        values are a sweep: one database per value, solved together.
+    taper : float
+        Fraction of the gap's length, at each end, over which eps falls to 0 (half cosine);
+        0: eps uniform.
+    extent : tuple of (x0, x1, y0, y1)
+        Explicit lid rectangles [m], global frame; empty: the clear gaps between facing hull
+        sides over their common length, found from the hulls of each configuration.
+    panel_size : float or None
+        The lid's panel size [m]; default ``[mesh] panel_size``.
+    """
+
+    epsilon: tuple[float, ...]
+    taper: float = 0.0
+    extent: tuple[tuple[float, float, float, float], ...] = ()
+    panel_size: float | None = None
+
+
+@dataclass(frozen=True)
+class WaveProbe:
+    """A ``[[wave_probes]]`` entry: a point of the still free surface [m], global frame."""
+
+    name: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
 class MeshSpec:
     """Meshing options: ``panel_size`` [m], ``lid`` (irregular-frequency lid),
     ``lid_z`` [m] (its elevation, <= 0; default ``None``: 10% of each hull's draft below the
     waterline, which kept the Haskind relation better than a lid at z = 0 in simcat's tests),
-    ``symmetry`` (use the geometry's planes of symmetry)."""
+    ``symmetry`` (use the geometry's planes of symmetry), ``gap_lid`` (a damping lid on the
+    gaps' free surface, :class:`GapLidSpec`, or None)."""
 
     panel_size: float = 2.0
     lid: bool = False
     lid_z: float | None = None
     symmetry: bool = True
+    gap_lid: GapLidSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -248,10 +285,17 @@ class HydroSpec:
 
 @dataclass(frozen=True)
 class Configuration:
-    """One arrangement of the bodies: ``members`` names bodies and groups of the case."""
+    """One arrangement of the bodies: ``members`` names bodies and groups of the case.
+
+    ``gap_lid_epsilon`` is the eps of the gap lid this configuration's BEM uses (None: no
+    lid); ``base`` names the configuration of the case file an eps sweep derived it from
+    (``None`` for the file's own), see :func:`simcat.app.loader.expand_gap_lid`.
+    """
 
     name: str
     members: tuple[str, ...]
+    gap_lid_epsilon: float | None = None
+    base: str | None = None
 
 
 @dataclass(frozen=True)
@@ -285,6 +329,7 @@ class Case:
     mesh: MeshSpec
     hydrodynamics: HydroSpec
     stages: Mapping[str, Any] = field(default_factory=dict)
+    wave_probes: tuple[WaveProbe, ...] = ()
 
     def body(self, name: str) -> BodySpec:
         """The ``[[bodies]]`` entry called ``name``."""
@@ -356,9 +401,14 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
                             "extra dofs); simcat's own BEM solves the six rigid DOFs",
                             [m.name for m in b.modes])
 
+    probes = _read_probes(top.tables("wave_probes", []))
+
     case = Case(path=path, name=name, text=text, raw=raw, environment=environment,
                 bodies=bodies, groups=groups, configurations=configurations, mesh=mesh,
-                hydrodynamics=hydro)
+                hydrodynamics=hydro, wave_probes=probes)
+    if probes and mesh.lid:
+        raise CaseError(file, "wave_probes", "need the direct BEM solve, which does not take the "
+                        "irregular-frequency lid (lid = true) yet: set [mesh] lid = false")
     for b in bodies:
         if mesh.lid and mesh.lid_z is not None and b.hull.kind != "mesh" and -mesh.lid_z >= b.hull.draft:
             raise CaseError(file, "mesh.lid_z", f"must lie above the keel of body {b.name!r} "
@@ -400,9 +450,49 @@ def _read_mesh(t: Table | None, file: str) -> MeshSpec:
         return MeshSpec()
     spec = MeshSpec(panel_size=t.float("panel_size", 2.0, positive=True),
                     lid=t.bool("lid", False), lid_z=t.float("lid_z", None, max=0.0),
-                    symmetry=t.bool("symmetry", True))
+                    symmetry=t.bool("symmetry", True), gap_lid=_read_gap_lid(t.table("gap_lid", None)))
+    t.finish()
+    if spec.gap_lid is not None and spec.lid:
+        raise t.error("gap_lid", "cannot be combined with the irregular-frequency lid (lid = true) "
+                      "yet: set lid = false")
+    return spec
+
+
+def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
+    if t is None:
+        return None
+    raw = t.raw("epsilon")
+    values = raw if isinstance(raw, list) else [raw]
+    if not values:
+        raise t.error("epsilon", "must be a value >= 0 or a list of them", raw)
+    eps = tuple(check_float(v, file=t.file, key=t.path("epsilon"), min=0.0, max=1.0) for v in values)
+    if len(set(eps)) != len(eps):
+        raise t.error("epsilon", "lists a value twice", raw)
+    extent_raw = t.raw("extent", [])
+    if not isinstance(extent_raw, list):
+        raise t.error("extent", "must be a list of rectangles [x0, x1, y0, y1] [m]", extent_raw)
+    extent = []
+    for i, r in enumerate(extent_raw):
+        a = check_array(r, file=t.file, key=f"{t.path('extent')}[{i}]", shape=(4,))
+        if not (a[1] > a[0] and a[3] > a[2]):
+            raise t.error(f"extent[{i}]", "must be [x0, x1, y0, y1] with x1 > x0 and y1 > y0", r)
+        extent.append(tuple(float(v) for v in a))
+    spec = GapLidSpec(epsilon=eps, taper=t.float("taper", 0.0, min=0.0, max=0.5),
+                      extent=tuple(extent), panel_size=t.float("panel_size", None, positive=True))
     t.finish()
     return spec
+
+
+def _read_probes(tables: list[Table]) -> tuple[WaveProbe, ...]:
+    out = []
+    for i, t in enumerate(tables):
+        pos = t.array("position", shape=(2,))
+        name = t.str("name", f"probe{i + 1}")
+        if name in [p.name for p in out]:
+            raise t.error("name", "is used by another probe", name)
+        out.append(WaveProbe(name=name, x=float(pos[0]), y=float(pos[1])))
+        t.finish()
+    return tuple(out)
 
 
 def _read_hull(t: Table, folder: Path) -> Hull:

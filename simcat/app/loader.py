@@ -106,6 +106,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Cas
     """
     file = str(path)
     case, top = read_foundation(raw, path=path, text=text)
+    case = expand_gap_lid(case)
     check_on_load(case)    # mesh files: readable, closed, normals outward (docs/checks.md)
     stages: dict[str, Any] = {}
     # [[variants]] last: each variant re-reads the whole case, so the case's own tables are
@@ -128,6 +129,42 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Cas
     return dataclasses.replace(case, stages=stages)
 
 
+def sweep_name(base: str, epsilon: float) -> str:
+    """Name of the configuration an eps sweep derives from ``base``: ``twin_eps0p02``."""
+    return f"{base}_eps{epsilon:g}".replace(".", "p").replace("-", "m")
+
+
+def expand_gap_lid(case: Case) -> Case:
+    """The configurations of a case with ``[mesh] gap_lid``: each configuration that has a gap
+    (or every one, with an explicit ``extent``) takes the first eps under its own name, and
+    each further eps gives a configuration ``<name>_eps<value>`` (``.`` written ``p``) right
+    after it, solved together with it (:func:`simcat.hydro.bem.solve_sweep`) and analysed
+    like any configuration. Configurations without a gap keep no lid."""
+    from ..hydro.gaplid import configuration_lid
+
+    spec = case.mesh.gap_lid
+    if spec is None:
+        return case
+    out = []
+    names = {c.name for c in case.configurations}
+    for c in case.configurations:
+        if configuration_lid(case, c.name) is None:
+            out.append(c)
+            continue
+        out.append(dataclasses.replace(c, gap_lid_epsilon=spec.epsilon[0]))
+        for eps in spec.epsilon[1:]:
+            name = sweep_name(c.name, eps)
+            if name in names:
+                raise CaseError(str(case.path), "mesh.gap_lid.epsilon", f"derives configuration "
+                                f"{name!r}, a name the case uses already", eps)
+            names.add(name)
+            out.append(dataclasses.replace(c, name=name, gap_lid_epsilon=eps, base=c.name))
+    if not any(c.gap_lid_epsilon is not None for c in out):
+        raise CaseError(str(case.path), "mesh.gap_lid", "finds no gap between facing hull sides in "
+                        "any configuration: give its extent = [[x0, x1, y0, y1]] [m]")
+    return dataclasses.replace(case, configurations=tuple(out))
+
+
 def _wrap(value: Any, file: str, key: str) -> Any:
     if isinstance(value, list):
         return [Table(v, file=file, key=f"{key}[{i}]") for i, v in enumerate(value)]
@@ -138,7 +175,7 @@ def _wrap(value: Any, file: str, key: str) -> Any:
 # Top-level tables whose change would change the BEM inputs; a variant may not touch them,
 # except the extra damping of bodies and groups.
 _SHARED = ("name", "description", "environment", "bodies", "groups", "configurations", "mesh",
-           "hydrodynamics", "variants")
+           "hydrodynamics", "wave_probes", "variants")
 _DAMPING_KEY = re.compile(r"^(bodies|groups)\[\d+\]\.extra_damping(\.|$)")
 _NAME = re.compile(r"^[A-Za-z0-9_\-]+$")
 

@@ -163,6 +163,9 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     """
     import capytaine as cpt
 
+    if uses_direct_solver(case, configuration):
+        name = case.configuration(configuration).name
+        return solve_sweep(case, [name], symmetry=symmetry, progress=progress)[name]
     env, spec = case.environment, case.hydrodynamics
     bodies = configuration_bodies(case, configuration)
     model = build_bem_model(case, bodies, symmetry=symmetry)
@@ -186,6 +189,125 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     finally:
         checks.removeFilter(_FILTER)
     return _assemble(case, bodies, model, results, omega, heading)
+
+
+def uses_direct_solver(case: Case, configuration: str | None = None) -> bool:
+    """Whether a configuration is solved by the direct method of :mod:`simcat.hydro.gaplid`
+    (it has a gap lid, or the case has wave probes) rather than Capytaine's own solve."""
+    return case.configuration(configuration).gap_lid_epsilon is not None or bool(case.wave_probes)
+
+
+def sweep_siblings(case: Case, configuration: str | None = None) -> list[str]:
+    """The configurations solved together with ``configuration``: those of the same members
+    that an eps sweep of ``[mesh] gap_lid`` derived from the same configuration of the file
+    (the configuration alone without a lid)."""
+    c = case.configuration(configuration)
+    if c.gap_lid_epsilon is None:
+        return [c.name]
+    base = c.base or c.name
+    return [o.name for o in case.configurations
+            if (o.base or o.name) == base and o.gap_lid_epsilon is not None]
+
+
+def solve_sweep(case: Case, configurations: list[str], *, symmetry: bool | None = None,
+                progress: bool = False) -> dict[str, HydroDB]:
+    """Solve configurations that differ only in the gap lid's eps together: the direct
+    method's matrices are built once per frequency and the lid rows changed for each eps
+    (:func:`simcat.hydro.gaplid.solve_frequency`).
+
+    Parameters
+    ----------
+    case : Case
+    configurations : list of str
+        Names; all of the same members (:func:`sweep_siblings`).
+    symmetry : bool, optional
+        Override ``[mesh] symmetry``.
+    progress : bool
+        Log each frequency.
+
+    Returns
+    -------
+    dict
+        Configuration name -> HydroDB (with its ``gap_lid_epsilon``, probes and elevations).
+
+    Raises
+    ------
+    BEMError
+        When some frequencies return non-finite values.
+    """
+    import capytaine as cpt
+    from capytaine.bem.airy_waves import froude_krylov_force
+
+    from .gaplid import configuration_lid, direct_model, probe_names, probe_points, solve_frequency
+
+    configs = [case.configuration(n) for n in configurations]
+    members = {c.members for c in configs}
+    if len(members) != 1:
+        raise ValueError(f"solve_sweep: configurations {configurations} have different members")
+    env, spec = case.environment, case.hydrodynamics
+    bodies = configuration_bodies(case, configs[0].name)
+    symmetry = case.mesh.symmetry if symmetry is None else symmetry
+    model = build_bem_model(case, bodies, symmetry=False)
+    hull = _join([m for b in bodies for m in b.meshes])
+    lid = configuration_lid(case, configs[0].name) if configs[0].gap_lid_epsilon is not None else None
+    planes = find_symmetry(hull, lid.mesh if lid is not None else None) if symmetry else ()
+    dm = direct_model(model.body, hull, lid, planes)
+    probes = probe_points(case, lid)
+    eps = np.array([c.gap_lid_epsilon or 0.0 for c in configs])
+    omega = np.asarray(spec.omega, dtype=float)
+    heading = heading_to_rad(spec.heading)
+    if np.isfinite(env.water_depth) and omega.min() <= 0.02:
+        raise BEMError(f"{case.path}: hydrodynamics: omega = {omega.min()} rad/s is too low for "
+                       "Capytaine in finite depth (it fails at omega <= 0.02 rad/s)")
+    log.info("BEM (lid/probe solve) of %s: %d hull panels + %d lid panels, symmetry %s, eps %s, %d probes",
+             configurations, len(dm.hull_index), len(dm.lid_index), "+".join(planes) or "none",
+             eps.tolist(), len(probes))
+    n, nw, nb, ne, n_p = model.body.nb_dofs, len(omega), len(heading), len(eps), len(probes)
+    F = np.zeros((ne, nw, n, n), dtype=complex)
+    FD = np.zeros((ne, nb, nw, n), dtype=complex)
+    ER = np.zeros((ne, nw, n, n_p), dtype=complex)
+    ED = np.zeros((ne, nb, nw, n_p), dtype=complex)
+    FK = np.zeros((nb, nw, n), dtype=complex)
+    solver = cpt.BEMSolver()
+    cpt_dofs = list(model.body.dofs)
+    for k, w in enumerate(omega):
+        sol = solve_frequency(dm, omega=float(w), headings=heading, epsilons=eps,
+                              weight=lid.weight if lid is not None else None, depth=env.water_depth,
+                              rho=env.rho, g=env.g, probes=probes, solver=solver)
+        F[:, k], FD[:, :, k] = sol.radiation_force, sol.diffraction_force
+        ER[:, k], ED[:, :, k] = sol.radiation_elevation, sol.diffraction_elevation
+        for m, b in enumerate(heading):
+            pb = cpt.DiffractionProblem(body=model.body, wave_direction=float(b), omega=float(w),
+                                        water_depth=env.water_depth, rho=env.rho, g=env.g)
+            f = froude_krylov_force(pb)
+            FK[m, k] = [f[d] for d in cpt_dofs]
+        if progress:
+            log.info("omega %.4g rad/s done (%d/%d)", w, k + 1, nw)
+    bad = [f"omega={omega[k]:.4g} rad/s" for k in range(nw)
+           if not (np.all(np.isfinite(F[:, k])) and np.all(np.isfinite(FD[:, :, k])))]
+    if bad:
+        raise BEMError(f"{case.path}: the direct BEM solve returned non-finite values at "
+                       + ", ".join(bad[:5]) + (f" and {len(bad) - 5} more" if len(bad) > 5 else ""))
+    A_inf = None
+    if spec.infinite_frequency:
+        # phi = 0 on the lid at omega = inf, as on the free surface: no lid term
+        common = dict(body=model.body, water_depth=env.water_depth, rho=env.rho, g=env.g)
+        res = solver.solve_all([cpt.RadiationProblem(**common, radiating_dof=d, omega=np.inf)
+                                for d in cpt_dofs], progress_bar=False)
+        A_inf = np.array([[r.added_mass[d] for r in res] for d in cpt_dofs])
+    mass, stiffness = body_matrices(bodies, rho=env.rho, g=env.g)
+    out = {}
+    names = probe_names(case, n_p)
+    for e, c in enumerate(configs):
+        out[c.name] = HydroDB(
+            dof_names=model.dof_names, bodies=tuple(b.info() for b in bodies), omega=omega, heading=heading,
+            added_mass=F[e].real / omega[:, None, None] ** 2, radiation_damping=F[e].imag / omega[:, None, None],
+            excitation_force=FK + FD[e], froude_krylov_force=FK, diffraction_force=FD[e],
+            added_mass_inf=A_inf, hydrostatic_stiffness=stiffness, mass_matrix=mass,
+            water_depth=env.water_depth, rho=env.rho, g=env.g, gap_lid_epsilon=c.gap_lid_epsilon,
+            probe_positions=probes if n_p else None, probe_names=names if n_p else (),
+            radiation_elevation=ER[e] if n_p else None, diffraction_elevation=ED[e] if n_p else None)
+    return out
 
 
 def _problem_label(pb) -> str:
@@ -277,5 +399,16 @@ def bem_input_hash(case: Case, configuration: str | None = None) -> str:
         "inf": case.hydrodynamics.infinite_frequency,
         "env": [case.environment.water_depth, case.environment.rho, case.environment.g],
     }
+    if uses_direct_solver(case, configuration):
+        from .gaplid import configuration_lid, probe_points
+
+        config = case.configuration(configuration)
+        lid = configuration_lid(case, configuration) if config.gap_lid_epsilon is not None else None
+        key["direct"] = {
+            "epsilon": config.gap_lid_epsilon,
+            "lid": None if lid is None else [list(lid.rectangles), lid.mesh.vertices.round(9).tolist(),
+                                             lid.mesh.faces.tolist(), lid.weight.round(12).tolist()],
+            "probes": probe_points(case, lid).tolist(),
+            "probe_names": [p.name for p in case.wave_probes]}
     text = json.dumps(key, sort_keys=True, default=float)
     return hashlib.sha256(text.encode()).hexdigest()

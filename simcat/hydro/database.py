@@ -96,6 +96,15 @@ class HydroDB:
         [kg/m^3].
     g : float
         [m/s^2].
+    gap_lid_epsilon : float or None
+        eps of the gap's damping lid the BEM used (None: no lid, :mod:`simcat.hydro.gaplid`).
+    probe_positions : ndarray (n_probe, 3) or None
+        Wave probes on the still free surface [m], global frame.
+    probe_names : tuple of str (n_probe,)
+    radiation_elevation : ndarray (nw, n, n_probe) complex or None
+        Free-surface elevation at each probe per unit motion amplitude of each DOF [m/m, m/rad].
+    diffraction_elevation : ndarray (nb, nw, n_probe) complex or None
+        Incident + diffracted elevation at each probe per unit wave amplitude [m/m].
     """
 
     dof_names: tuple[str, ...]
@@ -113,6 +122,11 @@ class HydroDB:
     water_depth: float = np.inf
     rho: float = 1025.0
     g: float = 9.81
+    gap_lid_epsilon: float | None = None
+    probe_positions: np.ndarray | None = None
+    probe_names: tuple[str, ...] = ()
+    radiation_elevation: np.ndarray | None = None
+    diffraction_elevation: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n, nw, nb = len(self.dof_names), len(self.omega), len(self.heading)
@@ -120,6 +134,12 @@ class HydroDB:
                   "excitation_force": (nb, nw, n), "hydrostatic_stiffness": (n, n),
                   "mass_matrix": (n, n), "added_mass_inf": (n, n),
                   "froude_krylov_force": (nb, nw, n), "diffraction_force": (nb, nw, n)}
+        if self.probe_positions is not None:
+            n_p = len(self.probe_positions)
+            shapes.update(probe_positions=(n_p, 3), radiation_elevation=(nw, n, n_p),
+                          diffraction_elevation=(nb, nw, n_p))
+            if len(self.probe_names) != n_p:
+                raise ValueError(f"HydroDB.probe_names has {len(self.probe_names)} names for {n_p} probes")
         for key, shape in shapes.items():
             value = getattr(self, key)
             if value is not None and np.shape(value) != shape:
@@ -200,12 +220,21 @@ def write_hydrodb(root: h5py.Group, db: HydroDB, *, key: str | None = None) -> N
     hydro.attrs["g"] = db.g
     if key is not None:
         hydro.attrs["input_hash"] = key
+    if db.gap_lid_epsilon is not None:
+        hydro.attrs["gap_lid_epsilon"] = db.gap_lid_epsilon
     write_dataset(hydro, "omega", db.omega, "rad/s")
     write_dataset(hydro, "heading", heading_to_deg(db.heading), "deg")
     for name, units in _HYDRO_UNITS.items():
         value = getattr(db, name)
         if value is not None:
             write_dataset(hydro, name, value, units)
+    if db.probe_positions is not None:
+        write_dataset(hydro, "probe_positions", db.probe_positions, "m")
+        write_dataset(hydro, "probe_names", list(db.probe_names), "")
+        write_dataset(hydro, "radiation_elevation", db.radiation_elevation,
+                      "m/m, m/rad (per unit motion amplitude of each DOF)")
+        write_dataset(hydro, "diffraction_elevation", db.diffraction_elevation,
+                      "m/m (incident + diffracted, per unit wave amplitude)")
     bodies = replace_group(root, "bodies")
     for i, b in enumerate(db.bodies):
         g = bodies.create_group(b.name)
@@ -262,4 +291,8 @@ def read_hydrodb(source: h5py.Group | str | Path, *, group: str = "/") -> HydroD
         added_mass_inf=opt("added_mass_inf"), froude_krylov_force=opt("froude_krylov_force"),
         diffraction_force=opt("diffraction_force"),
         water_depth=float(h.attrs.get("water_depth", np.inf)), rho=float(h.attrs.get("rho", 1025.0)),
-        g=float(h.attrs.get("g", 9.81)))
+        g=float(h.attrs.get("g", 9.81)),
+        gap_lid_epsilon=float(h.attrs["gap_lid_epsilon"]) if "gap_lid_epsilon" in h.attrs else None,
+        probe_positions=opt("probe_positions"),
+        probe_names=tuple(read_strings(h["probe_names"])) if "probe_names" in h else (),
+        radiation_elevation=opt("radiation_elevation"), diffraction_elevation=opt("diffraction_elevation"))
