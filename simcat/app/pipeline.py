@@ -47,7 +47,7 @@ from ..freqdomain import RAOResult, extra_damping, solve_rao
 from ..freqdomain.case import FrequencyDomainSpec
 from ..freqdomain.io import write_rao
 from ..h5io import replace_group, write_dataset
-from ..hydro.bem import bem_input_hash, solve_case
+from ..hydro.bem import bem_input_hash, solve_case, solve_sweep, sweep_siblings
 from ..hydro.bodies import with_body_matrices
 from ..hydro.database import HydroDB, read_hydrodb, write_hydrodb
 from ..hydro.formats import read_database
@@ -236,13 +236,41 @@ class Pipeline:
                 with update(self.path, case_text=case.text) as f:
                     write_hydrodb(f.require_group(group), db, key=key)
         else:
-            log.info("configuration %r: solving the BEM problems", name)
             guards.guard_bem(case, name, force=self.force_bem, cost=cost)
-            db = solve_case(case, name, progress=self.progress)
+            siblings = self._unsolved_siblings(name)
+            if len(siblings) > 1:
+                # an eps sweep of the gap lid: the influence matrices built once per frequency
+                log.info("configurations %s: solving the BEM problems together (gap lid eps %s)",
+                         siblings, [case.configuration(n).gap_lid_epsilon for n in siblings])
+                solved = solve_sweep(case, siblings, progress=self.progress)
+            else:
+                log.info("configuration %r: solving the BEM problems", name)
+                solved = {name: solve_case(case, name, progress=self.progress)}
             with update(self.path, case_text=case.text) as f:
-                write_hydrodb(f.require_group(group), db, key=key)
+                for other, other_db in solved.items():
+                    write_hydrodb(f.require_group(configuration_group(case, other)), other_db,
+                                  key=bem_input_hash(case, other))
+            for other, other_db in solved.items():
+                if other != name:
+                    self._db[other] = other_db
+            db = solved[name]
         self._db[name] = db
         return db
+
+    def _unsolved_siblings(self, name: str) -> list[str]:
+        """``name`` and the configurations of its eps sweep that are neither in memory nor
+        stored with their current key (:func:`simcat.hydro.bem.sweep_siblings`)."""
+        out = []
+        for other in sweep_siblings(self.case, name):
+            if other != name:
+                if other in self._db:
+                    continue
+                group = _sub(configuration_group(self.case, other), "hydro")
+                if store.current(self.path, group, bem_input_hash(self.case, other),
+                                 what=f"configuration {other!r}: BEM database"):
+                    continue
+            out.append(other)
+        return out
 
     def connectors(self, configuration: str | None = None, variant: Variant | None = None
                    ) -> Connectors | None:

@@ -10,7 +10,13 @@ What a reader of the seed expects (Ch. 3-4):
   configuration where the hull is part of a rigid group its motion is the group's moved to the
   hull's reference point;
 - ``variants_<heading>deg.png``: RAOs of the plotted hulls for the free-floating bodies, the base
-  case and every variant (Fig. 16-17).
+  case and every variant (Fig. 16-17);
+- ``wave_elevation_<heading>deg.png``: |eta/a| at the wave probes against omega, for every
+  configuration that has probes (each eps of a gap-lid sweep): the largest over the probes and
+  the probe nearest the gap's centre (:mod:`simcat.hydro.gaplid`).
+
+Each eps of a gap-lid sweep is a configuration of its own (``twin_eps0p02``), so the
+coefficient and RAO figures draw one line per eps beside the other configurations.
 
 RAOs and excitation are drawn against the wave period [s], rotations in deg/m, as the seed does.
 Every axis names its quantity and unit. A curve at most :data:`ZERO_BY_SYMMETRY` of the scale of
@@ -261,10 +267,39 @@ def write_figures(case: Case, run: Any, folder: Path, *,
             written.append(plot_variants(curves_v, f"RAOs by variant, heading {tag} deg",
                                          folder / f"variants_{tag}deg.png",
                                          arms={h: _hull_arm(run.databases, h) for h in curves_v}))
+    with_probes = {n: r for n, r in run.raos.items() if r.wave_elevation is not None}
+    if with_probes:
+        for ib, beta in enumerate(db_main.heading):
+            written.append(plot_wave_elevation(with_probes, ib,
+                                               folder / f"wave_elevation_{_heading_label(beta)}deg.png"))
     if spec is not None and spec.gap_resonance is not None:
         written += write_gap_resonance(case, run.databases, folder, body=spec.gap_resonance.body,
                                        modes=spec.gap_resonance.modes)
     return [p for p in written if p is not None]
+
+
+def plot_wave_elevation(results: dict[str, RAOResult], heading_index: int, path: Path) -> Path:
+    """|eta/a| at the probes against omega, a line per configuration: the largest over the
+    probes (left) and at the probe nearest the centroid of the probes (right)."""
+    fig = Figure(figsize=(12, 4.8))
+    axes = fig.subplots(1, 2)
+    beta = None
+    for name, r in results.items():
+        beta = r.heading[heading_index]
+        eta = np.abs(r.wave_elevation[heading_index])          # (nw, n_probe)
+        pos = np.asarray(r.probe_positions)
+        centre = int(np.argmin(np.linalg.norm(pos[:, :2] - pos[:, :2].mean(axis=0), axis=1)))
+        axes[0].plot(r.omega, eta.max(axis=1), ".-", ms=3, label=name)
+        axes[1].plot(r.omega, eta[:, centre], ".-", ms=3, label=f"{name} ({r.probe_names[centre]})")
+    axes[0].set_title("largest over the probes")
+    axes[1].set_title("probe nearest the centre")
+    for ax in axes:
+        ax.set_xlabel("omega [rad/s]")
+        ax.set_ylabel("|eta / a| [m/m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"wave elevation at the probes, heading {_heading_label(beta)} deg")
+    return _save(fig, path)
 
 
 def write_gap_resonance(case: Case, databases: dict[str, HydroDB], folder: Path, *, body: str,
@@ -293,7 +328,56 @@ def write_gap_resonance(case: Case, databases: dict[str, HydroDB], folder: Path,
                   + ", ".join(f"{k}: {100 * v:.1f}%" for k, v in errors.items()), ""]
     lines += ["## Every peak found [rad/s]", ""]
     lines += [f"- {k}: " + ", ".join(f"{w:.3f}" for w in v) for k, v in table.peaks.items()]
+    lines += [""] + lid_lines(case, databases, geometry, body, tables)
     md = folder / "gap_resonance.md"
     md.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    png = plot_gap_resonance(databases, body, geometry, folder / "gap_resonance.png", tables=tables)
+    main = case.configurations[0]
+    sweep = {n: d for n, d in databases.items() if n == main.name or _base_of(case, n) == main.name}
+    png = plot_gap_resonance(sweep if len(sweep) > 1 else databases, body, geometry,
+                             folder / "gap_resonance.png", tables=tables)
     return [md, png]
+
+
+def _base_of(case: Case, name: str) -> str | None:
+    for c in case.configurations:
+        if c.name == name:
+            return c.base
+    return None
+
+
+def lid_lines(case: Case, databases: dict[str, HydroDB], geometry: Any, body: str,
+              tables: dict[str, Any]) -> list[str]:
+    """The gap-resonance report's lines on the damping lid: without one, that the gap modes
+    are undamped; with an eps sweep of the main configuration, each mode identified without
+    and with the lid and its damping peak at each eps."""
+    from .gap import gap_resonance_table, peak_height
+
+    main = case.configurations[0]
+    sweep = [c for c in case.configurations
+             if (c.name == main.name or c.base == main.name) and c.name in databases]
+    if main.gap_lid_epsilon is None:
+        return ["## Damping lid", "",
+                "No gap lid: the gap modes are undamped potential flow (no dissipation in the gap), "
+                "so their peaks are several times what a model test shows. A damping lid "
+                "(`[mesh] gap_lid = {epsilon = 0.02}`, docs/freqdomain.md) damps them.", ""]
+    out = ["## With and without the damping lid", "",
+           "Each mode identified in each eps's database and the height of its damping peak "
+           "(the term's largest value within +-0.03 rad/s of the mode identified at the first eps)."]
+    for term, table0 in tables.items():
+        i, j = (RIGID_DOFS.index(t) for t in term.split("-"))
+        out += ["", f"### {term} (B{i + 1}{j + 1})", "",
+                "| mode | " + " | ".join(f"eps = {c.gap_lid_epsilon:g}: omega [rad/s], peak" for c in sweep) + " |",
+                "|" + "---|" * (1 + len(sweep))]
+        per = {c.name: gap_resonance_table(databases[c.name], geometry, body, modes=len(table0.mode) - 1,
+                                           reference_term=term) for c in sweep}
+        for k, n in enumerate(table0.mode):
+            w0 = table0.identified[k]
+            if np.isnan(w0):
+                continue
+            cells = ["piston (0)" if n == 0 else str(n)]
+            for c in sweep:
+                w = per[c.name].identified[k]
+                h = peak_height(databases[c.name], body, term, w0)
+                cells.append(("—" if np.isnan(w) else f"{w:.3f}") + f", {h:.4g}")
+            out.append("| " + " | ".join(cells) + " |")
+    return out + [""]

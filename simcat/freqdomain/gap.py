@@ -163,6 +163,18 @@ def damping_peaks(db: HydroDB, body: str, *, pairs: tuple[tuple[str, str], ...] 
     return out
 
 
+def peak_height(db: HydroDB, body: str, term: str, omega: float, *, half_width: float = 0.03) -> float:
+    """The largest |B| of ``term`` (``"sway-sway"``) of ``body`` within ``omega`` +- ``half_width``
+    [rad/s] (the grid point nearest ``omega`` when none lies inside)."""
+    s = db.body_slice(body).start
+    a, b = term.split("-")
+    curve = np.abs(db.radiation_damping[:, s + RIGID_DOFS.index(a), s + RIGID_DOFS.index(b)])
+    inside = np.abs(db.omega - omega) <= half_width
+    if not inside.any():
+        inside = np.abs(db.omega - omega) == np.abs(db.omega - omega).min()
+    return float(curve[inside].max())
+
+
 def _parabola_peak(x: np.ndarray, y: np.ndarray, k: int) -> float:
     if k == 0 or k == len(x) - 1:
         return float(x[k])

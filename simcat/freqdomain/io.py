@@ -40,6 +40,11 @@ def write_rao(root: h5py.Group, result: RAOResult) -> h5py.Group:
     _names(g, "connector_force_names", result.connector_force_names)
     write_dataset(g, "node_motion", result.node_motion, "m/m, rad/m (by node name)")
     _names(g, "node_names", result.node_names)
+    if result.wave_elevation is not None:
+        write_dataset(g, "wave_elevation", result.wave_elevation,
+                      "m/m (eta / wave amplitude; by heading, omega, probe)")
+        write_dataset(g, "probe_positions", result.probe_positions, "m")
+        _names(g, "probe_names", result.probe_names)
     return g
 
 
@@ -60,5 +65,8 @@ def read_rao(root: h5py.Group) -> RAOResult:
                      heading=heading_to_rad(g["heading"][()]), motion=g["motion"][()],
                      extra_damping=g["extra_damping"][()], connector_force=g["connector_force"][()],
                      connector_force_names=tuple(read_strings(g["connector_force_names"])),
-                     node_motion=g["node_motion"][()], node_names=tuple(read_strings(g["node_names"])))
+                     node_motion=g["node_motion"][()], node_names=tuple(read_strings(g["node_names"])),
+                     wave_elevation=g["wave_elevation"][()] if "wave_elevation" in g else None,
+                     probe_positions=g["probe_positions"][()] if "probe_positions" in g else None,
+                     probe_names=tuple(read_strings(g["probe_names"])) if "probe_names" in g else ())
 

@@ -54,6 +54,12 @@ class RAOResult:
     node_motion : ndarray (nb, nw, k) complex
         Motions of the connectors' master and slave nodes [m/m, rad/m] (seed Eq. 18).
     node_names : tuple of str (k,)
+    wave_elevation : ndarray (nb, nw, n_probe) complex or None
+        Free-surface elevation eta/a at the database's wave probes: incident + diffracted +
+        radiated by the coupled motions [m/m].
+    probe_positions : ndarray (n_probe, 3) or None
+        [m], global frame.
+    probe_names : tuple of str
     """
 
     dof_names: tuple[str, ...]
@@ -65,6 +71,9 @@ class RAOResult:
     connector_force_names: tuple[str, ...]
     node_motion: np.ndarray
     node_names: tuple[str, ...]
+    wave_elevation: np.ndarray | None = None
+    probe_positions: np.ndarray | None = None
+    probe_names: tuple[str, ...] = ()
 
     def dof_index(self, name: str) -> int:
         """Index of DOF ``name`` (``"barge1.heave"``)."""
@@ -168,10 +177,21 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
     w = db.omega[None, :, None]
     force = np.asarray(conn.forces(motion, -w**2 * motion, velocity=-1j * w * motion))
     nodes = np.asarray(conn.node_motion(motion))
+    elevation = wave_elevation(db, motion)
     return RAOResult(dof_names=tuple(db.dof_names), omega=np.asarray(db.omega, dtype=float),
                      heading=np.asarray(db.heading, dtype=float), motion=motion, extra_damping=b_v,
                      connector_force=force, connector_force_names=tuple(conn.force_names),
-                     node_motion=nodes, node_names=tuple(conn.node_names))
+                     node_motion=nodes, node_names=tuple(conn.node_names), wave_elevation=elevation,
+                     probe_positions=db.probe_positions, probe_names=tuple(db.probe_names))
+
+
+def wave_elevation(db: HydroDB, motion: np.ndarray) -> np.ndarray | None:
+    """eta/a (nb, nw, n_probe) at the database's probes for the motions ``motion``
+    (nb, nw, n): the incident and diffracted wave plus each DOF's radiated wave times its
+    motion; None when the database has no probes."""
+    if db.probe_positions is None or db.diffraction_elevation is None:
+        return None
+    return db.diffraction_elevation + np.einsum("wdp,bwd->bwp", db.radiation_elevation, motion)
 
 
 def move_motion(motion: np.ndarray, from_point: np.ndarray, to_point: np.ndarray) -> np.ndarray:
