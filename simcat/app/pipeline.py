@@ -47,7 +47,7 @@ from ..freqdomain import RAOResult, extra_damping, solve_rao
 from ..freqdomain.case import FrequencyDomainSpec
 from ..freqdomain.io import write_rao
 from ..h5io import replace_group, write_dataset
-from ..hydro.bem import bem_input_hash, solve_case, solve_sweep, sweep_siblings
+from ..hydro.bem import bem_input_hash, solve_case, solve_sweep, sweep_siblings, uses_direct_solver
 from ..hydro.bodies import with_body_matrices
 from ..hydro.database import HydroDB, read_hydrodb, write_hydrodb
 from ..hydro.formats import read_database
@@ -238,7 +238,7 @@ class Pipeline:
         else:
             guards.guard_bem(case, name, force=self.force_bem, cost=cost)
             siblings = self._unsolved_siblings(name)
-            if len(siblings) > 1:
+            if uses_direct_solver(case, name):
                 # an eps sweep of the gap lid: the influence matrices built once per frequency
                 log.info("configurations %s: solving the BEM problems together (gap lid eps %s)",
                          siblings, [case.configuration(n).gap_lid_epsilon for n in siblings])
