@@ -209,3 +209,18 @@ def test_added_mass_symmetric_with_lid(sweep):
         asym0 = np.abs(A[0] - A[0].T).max() / np.abs(A[0]).max()
         for e in range(len(EPS_SWEEP)):
             assert np.abs(A[e] - A[e].T).max() / np.abs(A[e]).max() <= 1.5 * asym0 + 1e-3
+
+
+def test_mode_damping_recovers_a_known_resonance():
+    """A single-mode transfer function with a background: the fit returns its omega_n and zeta
+    (exact data: to 1e-6), on a grid only a few points across the peak."""
+    from simcat.freqdomain.gap import epsilon_for_damping, mode_damping
+
+    w = np.arange(0.50, 0.75, 0.01)
+    for wn, z in ((0.62, 0.01), (0.6, 0.05)):
+        h = (0.3 - 0.1j) / (wn**2 - w**2 - 2j * z * wn * w) + (0.8 + 0.2j) - 0.4 * w
+        got = mode_damping(w, h, near=0.6)
+        assert got.omega_n == pytest.approx(wn, rel=1e-6) and got.zeta == pytest.approx(z, rel=1e-5)
+    assert epsilon_for_damping([0.0, 0.02, 0.05], [0.03, 0.04, 0.055], 0.05) == pytest.approx(0.04)
+    with pytest.raises(ValueError, match="below"):
+        epsilon_for_damping([0.0, 0.02, 0.05], [0.03, 0.04, 0.055], 0.01)

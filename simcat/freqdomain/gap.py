@@ -324,3 +324,101 @@ def plot_gap_resonance(dbs: dict[str, HydroDB], body: str, geometry: GapGeometry
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
+
+
+# -- damping of a gap mode, and the lid's eps for a target -------------------------------------
+@dataclass(frozen=True)
+class ModeDamping:
+    """One resonance identified in a transfer function: natural frequency and damping ratio.
+
+    Attributes
+    ----------
+    omega_n : float
+        Undamped natural frequency [rad/s] of the fitted single-mode model.
+    zeta : float
+        Damping ratio [-] (fraction of critical).
+    peak : float
+        |H| at the largest grid value within the window [units of the response].
+    rms_misfit : float
+        RMS of the fit's residual relative to ``peak`` [-].
+    """
+
+    omega_n: float
+    zeta: float
+    peak: float
+    rms_misfit: float
+
+
+def mode_damping(omega: np.ndarray, response: np.ndarray, *, near: float, window: float = 0.15) -> ModeDamping:
+    """The damping ratio of the resonance of a complex transfer function nearest ``near``.
+
+    Fits H(omega) = r / (omega_n^2 - omega^2 - 2 i zeta omega_n omega) + c0 + c1 omega (time
+    convention exp(-i omega t); r, c0, c1 complex) by least squares over the grid points within
+    ``near`` (1 +- ``window``), starting from the largest |H| there; a fit rather than the
+    half-power width, so that a peak a few grid steps wide is measured.
+
+    Parameters
+    ----------
+    omega : ndarray (nw,)
+        [rad/s].
+    response : ndarray (nw,) complex
+        E.g. the gap's elevation per unit wave amplitude (``hydro/diffraction_elevation``).
+    near : float
+        [rad/s], roughly where the mode is.
+    window : float
+        Half-width of the fitted band, a fraction of ``near``.
+    """
+    from scipy.optimize import least_squares
+
+    omega = np.asarray(omega, dtype=float)
+    h = np.asarray(response, dtype=complex)
+    inside = np.abs(omega - near) <= window * near
+    if inside.sum() < 6:
+        raise ValueError(f"only {int(inside.sum())} frequencies within {window:.0%} of {near} rad/s: "
+                         "too few to fit a resonance")
+    w, hw = omega[inside], h[inside]
+    k = int(np.argmax(np.abs(hw)))
+    w0 = float(w[k])
+
+    def model(p: np.ndarray) -> np.ndarray:
+        wn, z = p[0], p[1]
+        r, c0, c1 = p[2] + 1j * p[3], p[4] + 1j * p[5], p[6] + 1j * p[7]
+        return r / (wn**2 - w**2 - 2j * z * wn * w) + c0 + c1 * w
+
+    def residual(p: np.ndarray) -> np.ndarray:
+        d = model(p) - hw
+        return np.concatenate([d.real, d.imag])
+
+    best = None
+    for z0 in (0.005, 0.02, 0.08):
+        r0 = hw[k] * (-2j * z0 * w0**2)
+        p0 = np.array([w0, z0, r0.real, r0.imag, 0, 0, 0, 0], dtype=float)
+        fit = least_squares(residual, p0, bounds=([0.5 * w0, 1e-5] + [-np.inf] * 6,
+                                                  [1.5 * w0, 1.0] + [np.inf] * 6))
+        if best is None or fit.cost < best.cost:
+            best = fit
+    peak = float(np.abs(hw).max())
+    misfit = float(np.sqrt(np.mean(np.abs(model(best.x) - hw) ** 2)) / peak)
+    return ModeDamping(omega_n=float(best.x[0]), zeta=float(best.x[1]), peak=peak, rms_misfit=misfit)
+
+
+def epsilon_for_damping(epsilon: np.ndarray, zeta: np.ndarray, target: float) -> float:
+    """The lid's eps that gives a gap mode the damping ratio ``target``, from measured pairs
+    (eps, zeta) (e.g. of :func:`mode_damping` on an eps sweep): the least-squares line
+    zeta = zeta_0 + s eps through them, solved for ``target`` (zeta grows about linearly with
+    eps for small eps; docs/freqdomain.md gives the twin barges' slope).
+
+    Raises
+    ------
+    ValueError
+        When the target lies below the damping without the lid (no eps >= 0 gives it) or the
+        pairs do not rise with eps.
+    """
+    eps, z = np.asarray(epsilon, dtype=float), np.asarray(zeta, dtype=float)
+    slope, zeta0 = np.polyfit(eps, z, 1)
+    if not slope > 0:
+        raise ValueError("the damping ratios do not grow with eps: no calibration from them")
+    if target < zeta0:
+        raise ValueError(f"target damping ratio {target:g} is below the mode's own radiation damping "
+                         f"{zeta0:.4g} without a lid: no eps >= 0 gives it")
+    return float((target - zeta0) / slope)

@@ -242,6 +242,22 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
                  + LU_SECONDS_PER_CUBE * float(n) ** 3 / 4 ** p)
     seconds = (builds * per_build + problems * OVERHEAD_SECONDS_PER_PROBLEM) / max(1, n_jobs)
     memory = max(1, n_jobs) * MATRICES * BYTES_PER_ENTRY * float(n) ** 2 * SYMMETRY_MEMORY_FACTOR[p]
+    config = case.configuration(configuration)
+    if config.gap_lid_epsilon is not None:
+        # the gap lid's solve (simcat.hydro.gaplid): hull + lid panels, the matrices dense
+        # once built, one dense LU per eps of the sweep solved together
+        from .gaplid import configuration_lid
+
+        gap = configuration_lid(case, config.name)
+        n_gap = 0 if gap is None else len(gap.mesh.faces)
+        base = config.base or config.name
+        n_eps = sum(1 for c in case.configurations if (c.base or c.name) == base
+                    and c.gap_lid_epsilon is not None)
+        n += n_gap
+        lid += n_gap
+        seconds = builds * (GREEN_SECONDS_PER_ENTRY[depth][p] * float(n) ** 2
+                            + n_eps * LU_SECONDS_PER_CUBE * float(n) ** 3)
+        memory = (MATRICES + 1) * BYTES_PER_ENTRY * float(n) ** 2
     return BEMCost(panels=int(n), hull_panels=counts, lid_panels=int(lid), planes=planes,
                    frequencies=builds, problems=int(problems), memory=memory, seconds=seconds,
                    from_mesh_files=any(h.hull.kind == "mesh" for h in hulls))
