@@ -216,3 +216,21 @@ def test_probe_elevation_is_capytaines_at_eps_zero(solved):
     rad = solver.solve(cpt.RadiationProblem(body=model.body, radiating_dof=dof, omega=w, rho=1025.0))
     ref = solver.compute_free_surface_elevation(pts[:, :2], rad)
     np.testing.assert_allclose(sol.radiation_elevation[0, 1], ref, rtol=1e-6, atol=1e-8 * np.abs(ref).max())
+
+
+def test_probes_without_a_lid(tmp_path):
+    """[[wave_probes]] alone: every configuration is solved by the same path without lid
+    panels, its database equal to Capytaine's (same matrices) and carrying the probes."""
+    from simcat.hydro.bem import solve_case
+
+    probes = "[[wave_probes]]\nname = 'side'\nposition = [0.0, 1.0]\n[[wave_probes]]\nposition = [5.0, 0.0]"
+    case = load_case(write(tmp_path, "", probes))
+    plain = load_case(write(tmp_path, "", name="plain.toml"))
+    assert [c.gap_lid_epsilon for c in case.configurations] == [None, None]
+    db = solve_case(case, "one")
+    ref = solve_case(plain, "one")
+    assert db.probe_names == ("side", "probe2") and db.diffraction_elevation.shape == (1, 2, 2)
+    np.testing.assert_allclose(db.radiation_damping, ref.radiation_damping, rtol=1e-6,
+                               atol=1e-9 * np.abs(ref.radiation_damping).max())
+    # far from a small box in long-ish waves the elevation is close to the incident wave's
+    assert np.all(np.abs(np.abs(db.diffraction_elevation[0, 0, 1]) - 1.0) < 0.2)

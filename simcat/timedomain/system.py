@@ -188,7 +188,8 @@ class CoupledSystem:
                                    water_depth=db.water_depth, g=db.g, method=method)
         return db.replace(omega=w, heading=np.atleast_1d(np.asarray(heading, dtype=float)),
                           added_mass=a, radiation_damping=b, excitation_force=exc,
-                          froude_krylov_force=None, diffraction_force=None)
+                          froude_krylov_force=None, diffraction_force=None, probe_positions=None,
+                          probe_names=(), radiation_elevation=None, diffraction_elevation=None)
 
     def frequency_response(self, omega: np.ndarray, heading: np.ndarray, *,
                            method: str = "dephased", reciprocal: bool = False) -> Any:
