@@ -224,3 +224,26 @@ def test_mode_damping_recovers_a_known_resonance():
     assert epsilon_for_damping([0.0, 0.02, 0.05], [0.03, 0.04, 0.055], 0.05) == pytest.approx(0.04)
     with pytest.raises(ValueError, match="below"):
         epsilon_for_damping([0.0, 0.02, 0.05], [0.03, 0.04, 0.055], 0.01)
+
+
+@pytest.mark.parametrize("method", ["indirect", "direct"])
+def test_symmetric_blocks_equal_the_dense_solve(pair, method):
+    """The nested xOz + yOz reflections: the lid-modified system solved block by block in the
+    characters' basis equals the dense solve, lid tapered, probes on and off the lid (to the
+    Green function's own difference between the quarter and the whole mesh, ~3e-5)."""
+    from simcat.hydro.gaplid import _Symmetric
+
+    lid = make_gap_lid(pair["rects"], panel_size=PS, taper=0.25)
+    dense = direct_model(pair["body"], pair["hull"], lid, ())
+    sym = direct_model(pair["body"], pair["hull"], lid, ("xOz", "yOz"))
+    probes = np.array([[0.3, 0.1, 0.0], [3.0, 0.0, 0.0], [-1.0, 2.5, 0.0]])
+    kw = dict(omega=2.9, headings=np.array([np.pi / 2, np.pi]), epsilons=[0.0, 0.05], depth=np.inf,
+              rho=RHO, g=G, probes=probes, method=method)
+    a = solve_frequency(dense, weight=lid.weight, **kw)
+    b = solve_frequency(sym, weight=lid.weight, **kw)      # weights in the lid's own panel order
+    for key in ("radiation_force", "diffraction_force", "radiation_elevation", "diffraction_elevation"):
+        x, y = getattr(a, key), getattr(b, key)
+        assert np.abs(x - y).max() <= 2e-4 * np.abs(x).max(), key
+    S, K = cpt.BEMSolver().engine.build_matrices(sym.cpt_mesh, sym.cpt_mesh, free_surface=0.0,
+                                                 water_depth=np.inf, wavenumber=1.0)
+    assert _Symmetric.of(S, K, sym.lid_index, np.ones(len(sym.lid_index))).N == 4

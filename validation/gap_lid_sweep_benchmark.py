@@ -12,7 +12,8 @@ frequencies. Per frequency, alternately:
   problems of the hulls alone (simcat's path without a lid), for scale.
 
 Prints the median wall time per frequency of each, the ratios, and the largest relative
-difference between the sweep's and the separate solves' coefficients (must be round-off).
+difference between the sweep's and the separate solves' coefficients (the finite-depth
+Green function's run-to-run noise, ~1e-5: each separate solve has a solver of its own).
 Usage::
 
     python validation/gap_lid_sweep_benchmark.py [--omega 0.6 0.95 1.3] [--repeats 2]
@@ -92,7 +93,7 @@ def main() -> None:
     print(f"{'Capytaine, hulls alone (no lid)':<44}{med['capytaine']:>26.2f}")
     print(f"separate / sweep: {med['separate'] / med['sweep']:.2f}x; "
           f"sweep / Capytaine without lid: {med['sweep'] / med['capytaine']:.2f}x")
-    print(f"largest relative difference, sweep vs separate solves: {worst:.1e}")
+    print(f"largest relative difference, sweep vs separate solves: {worst:.1e} (finite-depth noise)")
 
 
 if __name__ == "__main__":

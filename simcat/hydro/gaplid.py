@@ -312,11 +312,12 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
     S, K = solver.engine.build_matrices(model.cpt_mesh, model.cpt_mesh, **gf,
                                         adjoint_double_layer=(method == "indirect"),
                                         diagonal_term_in_double_layer=True)
-    S, K = np.asarray(S), np.asarray(K)
     h, lid = model.hull_index, model.lid_index
     n_dof, n_b = len(model.dof_motion), len(headings)
     epsilons = np.atleast_1d(np.asarray(epsilons, dtype=float))
-    n_all = S.shape[0]
+    w_lid = np.ones(len(lid)) if weight is None else np.asarray(weight, dtype=float)
+    sym = _Symmetric.of(S, K, lid, w_lid)
+    n_all = sym.size
     # normal velocities on the hull faces (the body's order), placed on the joint mesh
     vn_rad = -1j * omega * np.einsum("dfk,fk->df", model.dof_motion, model.normals)      # (n_dof, n_hull)
     grad_inc = [_airy(model.centers, k, omega, b, depth, g)[1] for b in headings]
@@ -344,31 +345,29 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
     out_re = np.zeros((len(epsilons), n_dof, n_p), dtype=complex)
     out_de = np.zeros((len(epsilons), n_b, n_p), dtype=complex)
     out_lid = np.zeros((len(epsilons), n_dof, len(lid)), dtype=complex)
-    w_lid = np.ones(len(lid)) if weight is None else np.asarray(weight, dtype=float)
     proj = -np.einsum("dfk,fk->df", model.dof_motion, model.normals) * model.areas[None, :]
-    rhs_direct = S[:, h] @ V[h] if method == "direct" else None
+    V_hat = sym.hat(V)
+    rhs_direct_hat = sym.single_layer(V_hat) if method == "direct" else None
     for e, eps in enumerate(epsilons):
         c = 1j * eps * nu * w_lid                     # the lid term's factor on each lid panel
+        c_full = np.zeros(n_all, dtype=complex)
+        c_full[lid] = c
+        lid_inc = np.zeros((n_all, n_b), dtype=complex)
+        lid_inc[lid] = c[:, None] * phi_inc_l            # the lid term of the incident wave
         if method == "direct":
-            # D phi = S V with the lid's columns i eps nu S_.L and lid rows' free term 1
-            M = K.copy()
-            rhs = rhs_direct.copy()
-            if len(lid):
-                M[:, lid] = S[:, lid] * c[None, :]
-                M[np.ix_(lid, lid)] += np.eye(len(lid))
-                rhs[:, n_dof:] -= S[:, lid] @ (c[:, None] * phi_inc_l)   # lid term on the total phi
-            phi = lu_solve(lu_factor(M, overwrite_a=True), rhs)
+            # D phi = S V with the lid's columns i eps nu S_.L and the lid rows' free term 1;
+            # diffraction: the lid term acts on the total potential
+            rhs_hat = rhs_direct_hat.copy()
+            rhs_hat[:, :, n_dof:] -= sym.single_layer(sym.hat(lid_inc))
+            phi = sym.unhat(sym.solve(sym.system(c_full, rows=False), rhs_hat))
             src = None
         else:
             # hull rows: K sigma = V; lid rows: sigma_L + i eps nu (S sigma)_L = -i eps nu phi_I,L
-            M = K.copy()
             rhs = V.copy()
-            if len(lid):
-                M[lid] = S[lid] * c[:, None]
-                M[lid, lid] += 1.0
-                rhs[lid, n_dof:] = -c[:, None] * phi_inc_l
-            src = lu_solve(lu_factor(M, overwrite_a=True), rhs)
-            phi = S @ src
+            rhs[lid, n_dof:] = -lid_inc[lid]
+            src_hat = sym.solve(sym.system(c_full, rows=True), sym.hat(rhs))
+            phi = sym.unhat(sym.single_layer(src_hat))
+            src = sym.unhat(src_hat)
         forces = proj @ (1j * omega * rho * phi[h])      # -int p (dof_i . n) dS, as Capytaine
         out_rf[e] = forces[:, :n_dof]
         out_df[e] = forces[:, n_dof:].T
@@ -398,6 +397,71 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
             out_de[e] = eta[:, n_dof:].T
     return DirectSolution(radiation_force=out_rf, diffraction_force=out_df, radiation_elevation=out_re,
                           diffraction_elevation=out_de, lid_potential_radiation=out_lid)
+
+
+class _Symmetric:
+    """Capytaine's S and K as their first column of blocks under the mesh's reflection
+    symmetries, M(i, j) = B[i xor j] for 2^p blocks (p planes; p = 0: the dense matrix), and the
+    linear algebra on them: the Z2^p characters chi_m(k) = (-1)^popcount(m & k) turn M into
+    2^p independent blocks sum_k chi_m(k) B[k], so that a lid with the mesh's symmetry keeps it
+    and each eps costs 2^p LU factorisations of size n/2^p instead of one of size n."""
+
+    def __init__(self, S: np.ndarray, K: np.ndarray, lid_q: np.ndarray) -> None:
+        self.S, self.K, self.lid_q = S, K, lid_q
+        self.N, self.n = S.shape[0], S.shape[1]
+        k = np.arange(self.N)
+        self.H = np.array([[(-1.0) ** bin(m & j).count("1") for j in k] for m in k])
+        self.S_hat = np.einsum("mk,kij->mij", self.H, S)
+
+    @classmethod
+    def of(cls, S, K, lid: np.ndarray, weight: np.ndarray) -> _Symmetric:
+        """From ``engine.build_matrices``' output; dense when the blocks are not the nested
+        reflections' or the lid's eps pattern lacks the symmetry."""
+        SB, KB = getattr(S, "blocks", None), getattr(K, "blocks", None)
+        if SB is not None and KB is not None:
+            SB, KB = np.asarray(SB), np.asarray(KB)
+            N, n = SB.shape[0], SB.shape[1]
+            if SB.ndim == 3 and N in (2, 4) and SB.shape == KB.shape:
+                w_full = np.full(N * n, np.nan)
+                w_full[lid] = weight
+                w = w_full.reshape(N, n)
+                lid_q = np.flatnonzero(np.isfinite(w[0]))
+                same = np.array_equal(np.isfinite(w), np.broadcast_to(np.isfinite(w[0]), w.shape)) \
+                    and np.allclose(w[:, lid_q], w[0, lid_q])
+                if same:
+                    return cls(SB, KB, lid_q)
+        return cls(np.asarray(S)[None], np.asarray(K)[None], np.asarray(lid))
+
+    @property
+    def size(self) -> int:
+        return self.N * self.n
+
+    def hat(self, x: np.ndarray) -> np.ndarray:
+        """(N n, m) -> (N, n, m) in the characters' basis."""
+        return np.einsum("mk,knr->mnr", self.H, x.reshape(self.N, self.n, -1))
+
+    def unhat(self, xh: np.ndarray) -> np.ndarray:
+        return (np.einsum("mk,mnr->knr", self.H, xh) / self.N).reshape(self.N * self.n, -1)
+
+    def single_layer(self, xh: np.ndarray) -> np.ndarray:
+        return np.einsum("mij,mjr->mir", self.S_hat, xh)
+
+    def system(self, c_full: np.ndarray, *, rows: bool) -> list:
+        """LU factors of the lid-modified matrix, per block: the lid rows (indirect, ``rows``)
+        or columns (direct) replaced by c S, plus the identity on the lid's own panels."""
+        c = c_full[: self.n][self.lid_q]
+        M = self.K.copy()
+        if len(self.lid_q):
+            if rows:
+                M[:, self.lid_q, :] = self.S[:, self.lid_q, :] * c[None, :, None]
+            else:
+                M[:, :, self.lid_q] = self.S[:, :, self.lid_q] * c[None, None, :]
+            M[0][np.ix_(self.lid_q, self.lid_q)] += np.eye(len(self.lid_q))
+        M_hat = np.einsum("mk,kij->mij", self.H, M)
+        return [lu_factor(M_hat[m], overwrite_a=True) for m in range(self.N)]
+
+    def solve(self, lus: list, rhs_hat: np.ndarray) -> np.ndarray:
+        return np.stack([lu_solve(lus[m], rhs_hat[m]) for m in range(self.N)])
 
 
 def _on_lid(points: np.ndarray, model: DirectModel) -> np.ndarray:
