@@ -83,6 +83,12 @@ def main() -> None:
                 for key in ("radiation_force", "diffraction_force", "diffraction_elevation"):
                     a, b = getattr(sweep, key)[e], getattr(one, key)[0]
                     worst = max(worst, float(np.abs(a - b).max() / np.abs(b).max()))
+    # the same matrices (one solver: its engine's cache): the sweep equals the separate solves
+    same = cpt.BEMSolver()
+    sweep = solve_frequency(dm, omega=args.omega[0], epsilons=EPS, solver=same, **common)
+    exact = max(float(np.abs(sweep.radiation_force[e] - solve_frequency(
+        dm, omega=args.omega[0], epsilons=[x], solver=same, **common).radiation_force[0]).max())
+        for e, x in enumerate(EPS))
     med = {k: statistics.median(v) for k, v in times.items()}
     print(f"twin barges: {len(dm.hull_index)} hull + {len(dm.lid_index)} lid panels, symmetry "
           f"{'+'.join(planes)}, {len(heading)} headings, {len(probes)} probes, "
@@ -93,7 +99,10 @@ def main() -> None:
     print(f"{'Capytaine, hulls alone (no lid)':<44}{med['capytaine']:>26.2f}")
     print(f"separate / sweep: {med['separate'] / med['sweep']:.2f}x; "
           f"sweep / Capytaine without lid: {med['sweep'] / med['capytaine']:.2f}x")
-    print(f"largest relative difference, sweep vs separate solves: {worst:.1e} (finite-depth noise)")
+    print(f"largest relative difference, sweep vs separate solves: {worst:.1e} (each a new solver: the "
+          "finite-depth Green function's run-to-run noise, amplified next to the sharp gap modes)")
+    print(f"on the same matrices (one solver) the sweep's radiation forces equal the separate solves': "
+          f"largest difference {exact:.1e} N/m")
 
 
 if __name__ == "__main__":
