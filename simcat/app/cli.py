@@ -237,6 +237,43 @@ def _run(p: Pipeline, args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(p: Pipeline, args: argparse.Namespace) -> int:
+    """``simcat sweep``: the case's [[sweeps]] (or one), on Dask or in this process."""
+    from ..errors import CaseError
+    from .sweep import describe_failures, run_sweep, write_operability_figure
+
+    specs = p.case.stages.get("sweeps", ())
+    if args.only is not None:
+        specs = tuple(s for s in specs if s.name == args.only)
+        if not specs:
+            known = [s.name for s in p.case.stages.get("sweeps", ())]
+            raise CaseError(str(p.case.path), "sweeps", f"has no sweep {args.only!r}; known: {known}")
+    if not specs:
+        print(f"{p.case.path}: no [[sweeps]] to run")
+        return 0
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    failed = 0
+    for spec in specs:
+        outcome = run_sweep(p, spec, workers=workers, scheduler=args.scheduler,
+                            progress=ProgressBar(f"sweep {spec.name}", quiet=args.quiet))
+        print(f"sweep {spec.name}: {outcome.computed} tasks computed, {outcome.reused} reused, "
+              f"{len(outcome.failures)} failed ({outcome.wall_time:.1f} s)")
+        if outcome.csv_path is not None:
+            print(outcome.csv_path.read_text(encoding="utf-8").rstrip())
+            print(f"operability table: {outcome.csv_path}")
+        if not args.no_figures and outcome.sea_states:
+            print(f"figure: {write_operability_figure(p, spec, outcome)}")
+        for line in describe_failures(outcome.failures):
+            print(f"  failed: {line}")
+        failed += len(outcome.failures)
+    print(f"results: {p.path} (sweeps/)")
+    if failed:
+        print(f"simcat: {failed} task(s) failed; a rerun computes them (and only them) again",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
 # -- files of other codes, and the results file ------------------------------------------------
 def _cmd_import(args: argparse.Namespace) -> int:
     from ..hydro.formats import ImportedDB, apply_case, read_imported, write_imported_group
@@ -410,6 +447,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = case_parser("check", _check, "cross-validate the time and frequency domains (exit 1 "
                     "beyond tolerance)")
     p.add_argument("--quick", action="store_true", help="irregular sea of 1 h instead of 3 h")
+    p = case_parser("sweep", _sweep, "run the case's [[sweeps]]: sea states x headings x seeds x "
+                    "variants, the operability table")
+    p.add_argument("--only", metavar="NAME", help="run only this sweep")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local Dask worker processes (default: the machine's cores; 0: in this "
+                   "process, no Dask)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on an existing Dask cluster (e.g. tcp://host:8786) instead")
+    no_figures(p)
     p = case_parser("run", _run, "every stage the case asks for, in pipeline order")
     no_figures(p)
     force_bem(p)
@@ -446,6 +492,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     if not args.debug:
         logging.getLogger("capytaine").setLevel(logging.WARNING)
+        logging.getLogger("distributed").setLevel(logging.WARNING)
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # output piped into head & co.: stop quietly

@@ -26,6 +26,7 @@ from ..casefile import Table
 from ..connectors.case import ConnectorSpec, parse_connectors
 from ..errors import CaseError
 from ..freqdomain.case import FrequencyDomainSpec, parse_frequency_domain
+from ..post.sweeps import SweepSpec, parse_sweeps
 from ..radiation.case import RadiationSpec, parse_radiation
 from ..timedomain.case import CheckSpec, SimulationSpec, parse_check, parse_simulations
 from ..timedomain.nonlinear import ElementSpec, parse_nonlinear_forces
@@ -59,14 +60,19 @@ STAGE_TABLES: dict[str, StageTable] = {
     "simulations": StageTable(parse_simulations, SimulationSpec, array=True),
     "check": StageTable(parse_check, CheckSpec, array=False),
     "nonlinear_forces": StageTable(parse_nonlinear_forces, ElementSpec, array=True),
+    "sweeps": StageTable(parse_sweeps, SweepSpec, array=True),
 }
 """Top-level table name -> its parser and spec type.
 
 A parser is called as ``parse(table, case)`` where ``table`` is the raw TOML value wrapped in a
 :class:`Table` (or a list of them for an array of tables) and ``case`` is the case with its
 foundation tables read; it validates every key and returns the spec (an array of tables: a
-tuple of specs).
+tuple of specs). ``case.stages`` holds the tables parsed before it: every table but
+``[[variants]]`` and ``[[sweeps]]`` first, then ``[[variants]]``, then ``[[sweeps]]`` (which
+names simulations and variants).
 """
+
+_LAST = {"variants": 1, "sweeps": 2}
 
 
 def load_case(path: str | Path) -> Case:
@@ -111,7 +117,8 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Cas
     stages: dict[str, Any] = {}
     # [[variants]] last: each variant re-reads the whole case, so the case's own tables are
     # validated (and their errors named) first, not reported as an invalid variant
-    for key in sorted(case.raw, key=lambda k: k == "variants"):
+    # a sweep names simulations and variants: it comes after both
+    for key in sorted(case.raw, key=lambda k: _LAST.get(k, 0)):
         if key in FOUNDATION_TABLES:
             continue
         if key not in STAGE_TABLES:
@@ -119,7 +126,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Cas
                             + ", ".join(sorted((*FOUNDATION_TABLES, *STAGE_TABLES))))
         top.raw(key)
         entry = STAGE_TABLES[key]
-        spec = entry.parse(_wrap(case.raw[key], file, key), case)
+        spec = entry.parse(_wrap(case.raw[key], file, key), dataclasses.replace(case, stages=dict(stages)))
         items = spec if entry.array else (spec,)
         if not all(isinstance(s, entry.spec) for s in items):
             raise TypeError(f"the parser of [{key}] returned {type(spec).__name__}, not "
@@ -175,7 +182,7 @@ def _wrap(value: Any, file: str, key: str) -> Any:
 # Top-level tables whose change would change the BEM inputs; a variant may not touch them,
 # except the extra damping of bodies and groups.
 _SHARED = ("name", "description", "environment", "bodies", "groups", "configurations", "mesh",
-           "hydrodynamics", "wave_probes", "variants")
+           "hydrodynamics", "wave_probes", "variants", "sweeps")
 _DAMPING_KEY = re.compile(r"^(bodies|groups)\[\d+\]\.extra_damping(\.|$)")
 _NAME = re.compile(r"^[A-Za-z0-9_\-]+$")
 
@@ -190,7 +197,8 @@ def parse_variants(tables: list[Table], case: Case) -> tuple[Variant, ...]:
     """
     if isinstance(tables, Table):
         raise tables.error("", "must be an array of tables: write [[variants]]")
-    base = {k: v for k, v in case.raw.items() if k != "variants"}
+    # a variant's case has neither variants nor sweeps (the sweeps run the variants)
+    base = {k: v for k, v in case.raw.items() if k not in ("variants", "sweeps")}
     out: list[Variant] = []
     for t in tables:
         name = t.str("name")

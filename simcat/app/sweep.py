@@ -1,0 +1,566 @@
+"""Running a case's ``[[sweeps]]``: one task a (sea state, seed), on Dask or in this process.
+
+Depends on: :mod:`simcat.app.pipeline` (the systems, the keys), :mod:`simcat.app.results`,
+:mod:`simcat.app.store`, :mod:`simcat.post.sweeps`, :mod:`simcat.post.extremes`,
+:mod:`simcat.post.operability`, :mod:`simcat.timedomain`; ``dask.distributed`` for the
+parallel run.
+
+The model of each variant (the coupled system with its fitted radiation, its exact
+discretisation at the sweep's time step, its nonlinear elements: a :class:`SweepModel`) is
+built once in this process and scattered to every worker once; each task then gets the
+model's future and its own sea (:func:`run_task`: a pure function of the two, run with one
+BLAS thread, so the same inputs give the same numbers bit for bit on any number of workers).
+
+Safety: each finished task goes at once into ``<results folder>/partial/sweeps/<name>/
+<task>.npz`` (written aside and renamed); at the end every task, the sea states' extremes and
+the operability table move into the results file in one atomic change
+(:func:`simcat.app.results.update`) and the side files are removed. A rerun (after a kill, a
+failed task or a change of the axes) takes every stored or side-file task whose input key is
+unchanged and computes only the rest. A task that raises is reported with its inputs; the
+others finish.
+
+Layout written for a sweep ``<name>`` (units in each dataset's ``units`` attribute)::
+
+    sweeps/<name>/output_names (m,), output_units (m,), element_names (e,)
+    sweeps/<name>/tasks/{label, variant, heading, hs, tp, gamma, spreading, seed,
+                         probability, input_hash, wall_time} (T,)
+    sweeps/<name>/tasks/{maximum, minimum, mean, std, absolute_maximum} (T, m)
+    sweeps/<name>/tasks/{impacts, time_in_contact} (T, e)
+    sweeps/<name>/sea_states/{variant, heading, hs, tp, gamma, spreading, probability,
+                              n_seeds, complete, method, utilisation, governing, passed} (k,)
+    sweeps/<name>/sea_states/{maxima (k, s, m), gumbel_location, gumbel_scale, extreme (k, m)}
+
+with the limits (JSON, as given), the base simulation and the counts as attributes and the
+operability table (CSV) also written to ``sweep_<name>.csv`` beside the results file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import logging
+import os
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..conventions import DOF_UNITS
+from ..errors import CaseError
+from ..freqdomain import extra_damping
+from ..h5io import read_strings, replace_group, write_dataset
+from ..post.extremes import contact_statistics, record_statistics
+from ..post.operability import SeaStateExtremes, operability_csv, sea_state_extremes
+from ..post.sweeps import BASE_VARIANT, SweepSpec, SweepTask, sweep_coverage
+from ..timedomain.case import SeaSpec, SimulationSpec
+from ..timedomain.excitation import excitation_force
+from ..timedomain.integrate import discretise, simulate_general, simulate_linear
+from ..timedomain.nonlinear import build_elements
+from ..timedomain.system import CoupledSystem, coupled_system
+from . import store
+from .results import update
+
+log = logging.getLogger(__name__)
+
+SWEEP_FORMAT = 1
+"""Bumped when a task's computation changes, to invalidate stored tasks."""
+
+STATISTICS = ("maximum", "minimum", "mean", "std", "absolute_maximum")
+
+
+@dataclass(frozen=True)
+class SweepModel:
+    """What every task of one variant shares, built once and shipped to the workers.
+
+    Attributes
+    ----------
+    variant : str
+    system : CoupledSystem
+    elements : UnilateralElements or None
+    discretisation : Discretisation
+        Of ``system.model`` at the base simulation's step (with the elements' extra states).
+    simulation : SimulationSpec
+        The base simulation (duration, dt, ramp, integrator, interpolation).
+    output_names : tuple of str (m,)
+        DOFs, connector forces, then ``<element>.force``.
+    output_units : tuple of str (m,)
+    element_names : tuple of str (e,)
+    key : str
+        The model's input key (:func:`variant_model`).
+    """
+
+    variant: str
+    system: CoupledSystem
+    elements: Any
+    discretisation: Any
+    simulation: SimulationSpec
+    output_names: tuple[str, ...]
+    output_units: tuple[str, ...]
+    element_names: tuple[str, ...]
+    key: str
+
+
+@dataclass(frozen=True)
+class TaskResult:
+    """The statistics of one task's record after the ramp (arrays over outputs (m,) and
+    elements (e,), SI units: m, rad, N, N m)."""
+
+    maximum: np.ndarray
+    minimum: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+    absolute_maximum: np.ndarray
+    impacts: np.ndarray
+    time_in_contact: np.ndarray          # [s]
+    wall_time: float                     # [s] of the task on its worker
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The fields as arrays (for a side file)."""
+        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_arrays(cls, data: Any) -> TaskResult:
+        """The inverse of :meth:`arrays`."""
+        kw = {f.name: np.asarray(data[f.name]) for f in dataclasses.fields(cls)}
+        kw["wall_time"] = float(kw["wall_time"])
+        return cls(**kw)
+
+
+@dataclass(frozen=True)
+class TaskFailure:
+    """A task that raised: its inputs and the error."""
+
+    task: SweepTask
+    error: str
+    traceback: str = ""
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What :func:`run_sweep` did."""
+
+    name: str
+    computed: int
+    reused: int
+    failures: tuple[TaskFailure, ...]
+    sea_states: tuple[SeaStateExtremes, ...]
+    output_names: tuple[str, ...]
+    csv_path: Path | None
+    wall_time: float
+
+
+# -- the task ------------------------------------------------------------------------------------
+def run_task(model: SweepModel, task: SweepTask, sea: SeaSpec) -> TaskResult:
+    """One task: the sea's excitation, the integration, the statistics after the ramp.
+
+    A pure function of ``model`` and ``sea`` (``task`` only names it): run with one BLAS
+    thread, so that the numbers do not depend on the worker or the thread count.
+    """
+    from threadpoolctl import threadpool_limits
+
+    t0 = time.perf_counter()
+    spec = model.simulation
+    with threadpool_limits(limits=1):
+        dt = spec.dt
+        t = np.arange(0.0, spec.duration + dt / 2, dt)
+        waves = sea.components(duration=spec.duration, dt=dt)
+        system = model.system
+        force = excitation_force(system.db, waves, t, ramp_duration=spec.ramp,
+                                 method=spec.interpolation)
+        if spec.integrator == "linear":
+            r = simulate_linear(system.model, t, force, discretisation=model.discretisation)
+        else:
+            r = simulate_general(system.model, t, force, nonlinear_force=model.elements,
+                                 discretisation=model.discretisation)
+        tail = t >= spec.ramp
+        columns = [r.motion[tail]]
+        if system.connectors is not None:
+            columns.append(np.asarray(system.connectors.forces(
+                r.motion[tail], r.acceleration[tail], velocity=r.velocity[tail])))
+        if model.elements is not None:
+            element_force = model.elements.element_force(r.motion[tail], r.velocity[tail])
+            columns.append(element_force)
+        else:
+            element_force = np.zeros((int(tail.sum()), 0))
+        st = record_statistics(np.concatenate(columns, axis=1))
+        impacts, contact = contact_statistics(element_force, dt)
+    return TaskResult(maximum=st.maximum, minimum=st.minimum, mean=st.mean, std=st.std,
+                      absolute_maximum=st.absolute_maximum, impacts=impacts,
+                      time_in_contact=contact, wall_time=time.perf_counter() - t0)
+
+
+# -- the models ----------------------------------------------------------------------------------
+def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
+    """The :class:`SweepModel` of one variant of a sweep, from the pipeline's artefacts.
+
+    The base variant is the case's own system (:meth:`Pipeline.system`); a variant takes its
+    own connectors, extra damping and nonlinear forces on the main configuration's database
+    and the case's radiation fit (the memory of the fluid depends on the BEM alone, which the
+    variants share).
+    """
+    sim = spec.simulation
+    config = sim.configuration
+    if variant == BASE_VARIANT:
+        case = p.case
+        system = p.system(config)
+        conn_key = None
+    else:
+        v = next(x for x in p.case.stages.get("variants", ()) if x.name == variant)
+        case = v.case
+        db = p.database(p.main)
+        conn = p.connectors(p.main, v)
+        system = coupled_system(db, conn, extra_damping(case, db, conn), p.radiation(p.main))
+        conn_key = p.connectors_key(p.main, v)
+    element_specs = case.stages.get("nonlinear_forces", ())
+    if element_specs and sim.integrator == "linear":
+        raise CaseError(str(p.case.path), f"sweeps.{spec.name}",
+                        f"the base simulation {sim.name!r} asks for the linear path but the case has "
+                        "[[nonlinear_forces]]: set its integrator = \"general\"")
+    elements = build_elements(element_specs, system.db) if element_specs else None
+    n_extra = int(getattr(elements, "n_states", 0) or 0) if sim.integrator == "general" else 0
+    disc = discretise(system.model, sim.dt, extra_states=n_extra)
+    dofs = tuple(system.dof_names)
+    conn = system.connectors
+    fnames = tuple(conn.force_names) if conn is not None else ()
+    enames = tuple(elements.names) if elements is not None else ()
+    names = dofs + fnames + tuple(f"{e}.force" for e in enames)
+    units = (tuple(DOF_UNITS[i % 6] for i in range(len(dofs)))
+             + tuple("N m" if n.rsplit(".", 1)[-1].startswith("m") else "N" for n in fnames)
+             + ("N",) * len(enames))
+    key = store.artefact_key(
+        "sweep_model", format=SWEEP_FORMAT, radiation=p.fit_key(config if variant == BASE_VARIANT
+                                                                 else p.main),
+        system=p.system_key(config), connectors=conn_key,
+        extra_damping=[(b.name, b.extra_damping) for b in case.bodies]
+        + [(g.name, g.extra_damping) for g in case.groups],
+        elements=element_specs)
+    return SweepModel(variant=variant, system=system, elements=elements, discretisation=disc,
+                      simulation=sim, output_names=names, output_units=units, element_names=enames,
+                      key=key)
+
+
+def task_key(model: SweepModel, spec: SweepSpec, task: SweepTask) -> str:
+    """The input key of one task: its model, the base simulation's record and its sea."""
+    sim = spec.simulation
+    return store.artefact_key("sweep_task", model=model.key, duration=sim.duration, dt=sim.dt,
+                              ramp=sim.ramp, integrator=sim.integrator,
+                              interpolation=sim.interpolation, sea=spec.sea(task))
+
+
+# -- side files and the stored tasks -------------------------------------------------------------
+def _side_folder(results_path: Path, name: str) -> Path:
+    return results_path.parent / "partial" / "sweeps" / name
+
+
+def _write_side(folder: Path, task: SweepTask, key: str, result: TaskResult) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=task.label + ".", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, input_hash=np.array(key), **result.arrays())
+        os.replace(tmp, folder / f"{task.label}.npz")
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _read_side(folder: Path) -> dict[str, tuple[str, TaskResult]]:
+    out: dict[str, tuple[str, TaskResult]] = {}
+    if not folder.is_dir():
+        return out
+    for tmp in folder.glob("*.tmp"):
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+    for path in folder.glob("*.npz"):
+        try:
+            with np.load(path) as data:
+                out[path.stem] = (str(data["input_hash"]), TaskResult.from_arrays(data))
+        except Exception as exc:   # a side file that cannot be read: computed again
+            log.warning("%s: unreadable (%s); the task will be computed again", path, exc)
+    return out
+
+
+def _read_stored(results_path: Path, name: str) -> dict[str, tuple[str, TaskResult]]:
+    out: dict[str, tuple[str, TaskResult]] = {}
+    if not results_path.is_file():
+        return out
+    with h5py.File(results_path, "r") as f:
+        g = f.get(f"sweeps/{name}/tasks")
+        if g is None or "label" not in g:
+            return out
+        labels = read_strings(g["label"])
+        keys = read_strings(g["input_hash"])
+        data = {k: g[k][()] for k in (*STATISTICS, "impacts", "time_in_contact", "wall_time")}
+    for i, (label, key) in enumerate(zip(labels, keys, strict=True)):
+        res = TaskResult(**{k: data[k][i] for k in (*STATISTICS, "impacts", "time_in_contact")},
+                         wall_time=float(data["wall_time"][i]))
+        if all(np.all(np.isfinite(getattr(res, k))) for k in STATISTICS):
+            out[label] = (key, res)
+    return out
+
+
+# -- the run -------------------------------------------------------------------------------------
+def run_sweep(p: Any, spec: SweepSpec, *, workers: int = 0, scheduler: str | None = None,
+              client: Any = None, progress: Callable[[int, int], None] | None = None,
+              runner: Callable[[SweepModel, SweepTask, SeaSpec], TaskResult] = run_task
+              ) -> SweepOutcome:
+    """Run one sweep, computing only the tasks whose stored result is missing or stale.
+
+    Parameters
+    ----------
+    p : Pipeline
+    spec : SweepSpec
+    workers : int
+        0: every task in this process, one after the other; N >= 1: a local Dask cluster of N
+        single-threaded worker processes (ignored with ``scheduler`` or ``client``).
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:8786``): the tasks run there.
+    client : distributed.Client, optional
+        A client to use as it is (tests, scripts).
+    progress : callable, optional
+        ``progress(done, total)`` over the tasks to compute.
+    runner : callable
+        The task function (:func:`run_task`; another one for tests).
+
+    Returns
+    -------
+    SweepOutcome
+    """
+    t_start = time.perf_counter()
+    case = p.case
+    if case.hydrodynamics.source is not None:   # an imported database: checked now it is read
+        from ..timedomain.case import Coverage
+
+        index = [s.name for s in case.stages.get("sweeps", ())].index(spec.name)
+        db = p.database(spec.simulation.configuration)
+        sweep_coverage(spec, index, Coverage.of_database(db, source=str(case.hydrodynamics.source)),
+                       file=str(case.path))
+    models = {v: variant_model(p, spec, v) for v in spec.variants}
+    first = models[spec.variants[0]]
+    for m in models.values():
+        if m.output_names != first.output_names:
+            raise CaseError(str(case.path), f"sweeps.{spec.name}.variants",
+                            f"variant {m.variant!r} has other outputs than {first.variant!r} "
+                            "(a sweep compares variants with the same connectors and elements)")
+    for k in spec.limits:
+        if k not in first.output_names:
+            raise CaseError(str(case.path), f"sweeps.{spec.name}.limits.{k}",
+                            "names no output of the sweep; outputs: " + ", ".join(first.output_names))
+    tasks = spec.tasks()
+    keys = {t.label: task_key(models[t.variant], spec, t) for t in tasks}
+    side = _side_folder(p.path, spec.name)
+    known = _read_stored(p.path, spec.name)
+    known.update(_read_side(side))
+    done: dict[str, TaskResult] = {}
+    todo: list[SweepTask] = []
+    for t in tasks:
+        hit = known.get(t.label)
+        if hit is not None and hit[0] == keys[t.label]:
+            done[t.label] = hit[1]
+        else:
+            todo.append(t)
+    reused = len(done)
+    log.info("sweep %s: %d tasks, %d stored (reused), %d to compute", spec.name, len(tasks),
+             reused, len(todo))
+    failures: list[TaskFailure] = []
+
+    def finished(task: SweepTask, result: TaskResult) -> None:
+        _write_side(side, task, keys[task.label], result)
+        done[task.label] = result
+
+    def failed(task: SweepTask, exc: BaseException, tb: str) -> None:
+        failures.append(TaskFailure(task, f"{type(exc).__name__}: {exc}", tb))
+        log.error("sweep %s: task failed (%s): %s: %s", spec.name, task.describe(),
+                  type(exc).__name__, exc)
+
+    if todo:
+        if client is None and scheduler is None and workers <= 0:
+            _run_here(models, spec, todo, runner, finished, failed, progress)
+        else:
+            _run_dask(models, spec, todo, runner, finished, failed, progress, workers=workers,
+                      scheduler=scheduler, client=client)
+    rows = _store(p, spec, tasks, keys, done, first)
+    for path in side.glob("*.npz"):
+        with contextlib.suppress(OSError):
+            path.unlink()
+    with contextlib.suppress(OSError):
+        side.rmdir()
+    csv_path = p.path.parent / f"sweep_{spec.name}.csv"
+    csv_path.write_text(operability_csv(rows, first.output_names, spec.limits), encoding="utf-8")
+    return SweepOutcome(name=spec.name, computed=len(done) - reused, reused=reused,
+                        failures=tuple(failures), sea_states=tuple(rows),
+                        output_names=first.output_names, csv_path=csv_path,
+                        wall_time=time.perf_counter() - t_start)
+
+
+def _run_here(models: dict[str, SweepModel], spec: SweepSpec, todo: Sequence[SweepTask],
+              runner: Callable[..., TaskResult], finished: Callable[..., None],
+              failed: Callable[..., None], progress: Callable[[int, int], None] | None) -> None:
+    for i, task in enumerate(todo):
+        try:
+            result = runner(models[task.variant], task, spec.sea(task))
+        except Exception as exc:
+            failed(task, exc, traceback.format_exc())
+        else:
+            finished(task, result)
+        if progress is not None:
+            progress(i + 1, len(todo))
+
+
+def _run_dask(models: dict[str, SweepModel], spec: SweepSpec, todo: Sequence[SweepTask],
+              runner: Callable[..., TaskResult], finished: Callable[..., None],
+              failed: Callable[..., None], progress: Callable[[int, int], None] | None, *,
+              workers: int, scheduler: str | None, client: Any) -> None:
+    from distributed import Client, LocalCluster, as_completed
+
+    with contextlib.ExitStack() as stack:
+        if client is None:
+            if scheduler is not None:
+                client = stack.enter_context(Client(scheduler))
+            else:
+                cluster = stack.enter_context(LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=logging.WARNING))
+                client = stack.enter_context(Client(cluster))
+        # each model once to every worker; the tasks get its future
+        shipped = {v: client.scatter(m, broadcast=True, hash=False) for v, m in models.items()}
+        futures = {}
+        for task in todo:
+            fut = client.submit(runner, shipped[task.variant], task, spec.sea(task), pure=False,
+                                key=f"simcat-sweep-{spec.name}-{task.label}-{time.monotonic_ns()}")
+            futures[fut] = task
+        n = 0
+        try:
+            for fut in as_completed(futures):
+                task = futures[fut]
+                if fut.status == "error":
+                    exc = fut.exception()
+                    tb = "".join(traceback.format_tb(fut.traceback())) if fut.traceback() else ""
+                    failed(task, exc, tb)
+                else:
+                    finished(task, fut.result())
+                n += 1
+                if progress is not None:
+                    progress(n, len(todo))
+        finally:
+            client.cancel(list(futures))
+
+
+def _store(p: Any, spec: SweepSpec, tasks: Sequence[SweepTask], keys: dict[str, str],
+           done: dict[str, TaskResult], model: SweepModel) -> list[SeaStateExtremes]:
+    """Every finished task, the sea states' extremes and the operability table into the
+    results file (one atomic change); returns the sea states."""
+    present = [t for t in tasks if t.label in done]
+    results = [(t, done[t.label].absolute_maximum) for t in present]
+    rows = sea_state_extremes(results, model.output_names, spec.limits, spec.seeds)
+    nan = float("nan")
+    with update(p.path, case_text=p.case.text) as f:
+        g = replace_group(f.require_group("sweeps"), spec.name)
+        g.attrs["simulation"] = spec.simulation.name
+        g.attrs["variants"] = json.dumps(list(spec.variants))
+        g.attrs["limits"] = json.dumps(spec.limits_as_given)
+        g.attrs["limits_si"] = json.dumps(spec.limits)
+        g.attrs["n_tasks"] = len(tasks)
+        g.attrs["n_done"] = len(present)
+        g.attrs["complete"] = len(present) == len(tasks)
+        g.attrs["duration"] = spec.simulation.duration
+        g.attrs["dt"] = spec.simulation.dt
+        g.attrs["ramp"] = spec.simulation.ramp
+        g.attrs["integrator"] = spec.simulation.integrator
+        g.attrs["waves"] = spec.simulation.sea.kind
+        write_dataset(g, "output_names", list(model.output_names), "")
+        write_dataset(g, "output_units", list(model.output_units), "")
+        if model.element_names:
+            write_dataset(g, "element_names", list(model.element_names), "")
+        tg = g.create_group("tasks")
+        if present:
+            write_dataset(tg, "label", [t.label for t in present], "")
+            write_dataset(tg, "input_hash", [keys[t.label] for t in present], "")
+            write_dataset(tg, "variant", [t.variant for t in present], "")
+            write_dataset(tg, "heading", [t.heading for t in present], "deg")
+            write_dataset(tg, "hs", [t.hs for t in present], "m")
+            write_dataset(tg, "tp", [t.tp for t in present], "s")
+            write_dataset(tg, "gamma", [t.gamma for t in present], "")
+            write_dataset(tg, "spreading", [nan if t.spreading is None else t.spreading
+                                            for t in present], "(cos-2s exponent; NaN long-crested)")
+            write_dataset(tg, "seed", [t.seed for t in present], "")
+            write_dataset(tg, "probability", [nan if t.probability is None else t.probability
+                                              for t in present], "")
+            units = "by output: output_units (m, rad, N, N m), after the ramp"
+            for k in STATISTICS:
+                write_dataset(tg, k, np.array([getattr(done[t.label], k) for t in present]), units)
+            e = len(model.element_names)
+            write_dataset(tg, "impacts", np.array([done[t.label].impacts for t in present]
+                                                  ).reshape(len(present), e), "(by element)")
+            write_dataset(tg, "time_in_contact", np.array([done[t.label].time_in_contact
+                                                           for t in present]).reshape(len(present), e),
+                          "s (by element)")
+            write_dataset(tg, "wall_time", [done[t.label].wall_time for t in present], "s")
+        sg = g.create_group("sea_states")
+        if rows:
+            s_max = max(len(r.seeds) for r in rows)
+            m = len(model.output_names)
+            maxima = np.full((len(rows), s_max, m), np.nan)
+            for i, r in enumerate(rows):
+                maxima[i, :len(r.seeds)] = r.maxima
+            write_dataset(sg, "variant", [r.variant for r in rows], "")
+            write_dataset(sg, "heading", [r.heading for r in rows], "deg")
+            write_dataset(sg, "hs", [r.hs for r in rows], "m")
+            write_dataset(sg, "tp", [r.tp for r in rows], "s")
+            write_dataset(sg, "gamma", [r.gamma for r in rows], "")
+            write_dataset(sg, "spreading", [nan if r.spreading is None else r.spreading for r in rows],
+                          "(NaN long-crested)")
+            write_dataset(sg, "probability", [nan if r.probability is None else r.probability
+                                              for r in rows], "")
+            write_dataset(sg, "n_seeds", [len(r.seeds) for r in rows], "")
+            write_dataset(sg, "complete", [r.complete for r in rows], "")
+            write_dataset(sg, "maxima", maxima, "max |x| per seed (k, seeds, outputs), SI; NaN pads")
+            for k in ("gumbel_location", "gumbel_scale", "extreme"):
+                write_dataset(sg, k, np.array([getattr(r, k) for r in rows]), "SI by output")
+            write_dataset(sg, "method", [r.method for r in rows], "")
+            write_dataset(sg, "utilisation", [r.utilisation for r in rows], "extreme / limit")
+            write_dataset(sg, "governing", [r.governing or "-" for r in rows], "")
+            write_dataset(sg, "passed", [r.passed for r in rows], "")
+        g.attrs["operability_csv"] = operability_csv(rows, model.output_names, spec.limits)
+    return rows
+
+
+def stored_sweep_rows(results_path: str | Path, name: str) -> dict[str, Any]:
+    """The stored sea-state arrays of a sweep (for plots and scripts): name -> array."""
+    out: dict[str, Any] = {}
+    with h5py.File(results_path, "r") as f:
+        g = f[f"sweeps/{name}/sea_states"]
+        for k, ds in g.items():
+            out[k] = read_strings(ds) if ds.dtype.kind == "O" else ds[()]
+    return out
+
+
+def describe_failures(failures: Sequence[TaskFailure]) -> list[str]:
+    """One line a failed task: its inputs and the error."""
+    return [f"{f.task.describe()}: {f.error}" for f in failures]
+
+
+
+def write_operability_figure(p: Any, spec: SweepSpec, outcome: SweepOutcome) -> Path:
+    """``figures/sweep_<name>_operability.png`` beside the results file
+    (:func:`simcat.post.operability.operability_figure`); returns its path."""
+    from ..post.operability import limits_row, operability_figure
+
+    folder = p.path.parent / "figures"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"sweep_{spec.name}_operability.png"
+    sim = spec.simulation
+    title = (f"{p.case.name}: sweep {spec.name} ({sim.sea.kind}, {len(spec.seeds)} seeds of "
+             f"{sim.duration:g} s)\nlimits: {limits_row(spec.limits) or 'none'}")
+    fig = operability_figure(outcome.sea_states, title=title)
+    fig.savefig(path, dpi=110)
+    log.info("wrote %s", path)
+    return path
