@@ -220,9 +220,9 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
         conn_key = p.connectors_key(p.main, v)
     element_specs = case.stages.get("nonlinear_forces", ())
     if element_specs and sim.integrator == "linear":
-        raise CaseError(str(p.case.path), f"sweeps.{spec.name}",
-                        f"the base simulation {sim.name!r} asks for the linear path but the case has "
-                        "[[nonlinear_forces]]: set its integrator = \"general\"")
+        raise CaseError(str(p.case.path), "sweeps",
+                        f"sweep {spec.name!r}: the base simulation {sim.name!r} asks for the linear "
+                        "path but the case has [[nonlinear_forces]]: set its integrator = \"general\"")
     elements = build_elements(element_specs, system.db) if element_specs else None
     n_extra = int(getattr(elements, "n_states", 0) or 0) if sim.integrator == "general" else 0
     disc = discretise(system.model, sim.dt, extra_states=n_extra)
@@ -334,25 +334,31 @@ def run_sweep(p: Any, spec: SweepSpec, *, workers: int = 0, scheduler: str | Non
     -------
     SweepOutcome
     """
+    from ..timedomain.case import Coverage
+
     t_start = time.perf_counter()
     case = p.case
-    if case.hydrodynamics.source is not None:   # an imported database: checked now it is read
-        from ..timedomain.case import Coverage
-
-        index = [s.name for s in case.stages.get("sweeps", ())].index(spec.name)
+    # the seas against the database (an imported one is checked only now that it is read);
+    # the losses allow_outside_band accepts are stated
+    index = [s.name for s in case.stages.get("sweeps", ())].index(spec.name) \
+        if spec in case.stages.get("sweeps", ()) else 0
+    if case.hydrodynamics.source is not None:
         db = p.database(spec.simulation.configuration)
-        sweep_coverage(spec, index, Coverage.of_database(db, source=str(case.hydrodynamics.source)),
-                       file=str(case.path))
+        cover = Coverage.of_database(db, source=str(case.hydrodynamics.source))
+    else:
+        cover = Coverage.of_case(case)
+    for text in sweep_coverage(spec, index, cover, file=str(case.path)):
+        log.warning("%s", text)
     models = {v: variant_model(p, spec, v) for v in spec.variants}
     first = models[spec.variants[0]]
     for m in models.values():
         if m.output_names != first.output_names:
-            raise CaseError(str(case.path), f"sweeps.{spec.name}.variants",
+            raise CaseError(str(case.path), f"sweeps[{index}].variants",
                             f"variant {m.variant!r} has other outputs than {first.variant!r} "
                             "(a sweep compares variants with the same connectors and elements)")
     for k in spec.limits:
         if k not in first.output_names:
-            raise CaseError(str(case.path), f"sweeps.{spec.name}.limits.{k}",
+            raise CaseError(str(case.path), f"sweeps[{index}].limits.{k}",
                             "names no output of the sweep; outputs: " + ", ".join(first.output_names))
     tasks = spec.tasks()
     keys = {t.label: task_key(models[t.variant], spec, t) for t in tasks}

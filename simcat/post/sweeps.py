@@ -113,6 +113,9 @@ class SweepSpec:
         Output name -> the value as the case gives it (rotations in deg).
     scatter : bool
         Whether the sea states came from a table (scatter diagram).
+    allow_outside_band : bool
+        Accept seas losing more than 1 % of their variance outside the database's band
+        (default: the base simulation's setting).
     """
 
     name: str
@@ -125,6 +128,7 @@ class SweepSpec:
     limits: dict[str, float] = dataclasses.field(default_factory=dict)
     limits_as_given: dict[str, float] = dataclasses.field(default_factory=dict)
     scatter: bool = False
+    allow_outside_band: bool = False
 
     def tasks(self) -> list[SweepTask]:
         """Every task, variant-major (then heading, sea state, spreading, seed)."""
@@ -144,7 +148,8 @@ class SweepSpec:
         """
         base = self.simulation.sea
         heading = float(heading_to_rad(task.heading))
-        kw: dict[str, Any] = {"heading": heading, "hs": task.hs, "tp": task.tp, "seed": task.seed}
+        kw: dict[str, Any] = {"heading": heading, "hs": task.hs, "tp": task.tp, "seed": task.seed,
+                              "allow_outside_band": self.allow_outside_band}
         if base.kind == "jonswap":
             kw["gamma"] = task.gamma
         if task.spreading is None:
@@ -277,6 +282,7 @@ def parse_sweeps(tables: list[Table], case: Case) -> tuple[SweepSpec, ...]:
         if names != [BASE_VARIANT] and base.configuration not in (None, case.configuration(None).name):
             raise t.error("variants", "need the base simulation on the main configuration "
                           f"(variants change its connectors); it runs on {base.configuration!r}")
+        allow = t.bool("allow_outside_band", base.sea.allow_outside_band)
         limits: dict[str, float] = {}
         given: dict[str, float] = {}
         if t.has("limits"):
@@ -289,7 +295,7 @@ def parse_sweeps(tables: list[Table], case: Case) -> tuple[SweepSpec, ...]:
         t.finish()
         spec = SweepSpec(name=name, simulation=base, sea_states=seas, headings=headings,
                          spreading=spreading, seeds=seeds, variants=tuple(names), limits=limits,
-                         limits_as_given=given, scatter=scatter)
+                         limits_as_given=given, scatter=scatter, allow_outside_band=allow)
         if case.hydrodynamics.source is None:
             sweep_coverage(spec, len(out), Coverage.of_case(case), file=t.file)
         out.append(spec)
@@ -314,5 +320,5 @@ def sweep_coverage(spec: SweepSpec, index: int, cover: Coverage, *, file: str) -
             message = str(exc).removeprefix(f"{exc.file}: {exc.key}: ")
             raise CaseError(file, exc.key, f"{task.describe()}: {message}") from None
         if text:
-            warnings.append(text)
+            warnings.append(text.replace(f"sweeps[{index}]: ", f"sweeps[{index}]: {task.describe()}: ", 1))
     return warnings

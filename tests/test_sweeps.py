@@ -1,0 +1,379 @@
+"""Sweeps: the [[sweeps]] table, tasks on Dask and in-process, resume, failures, statistics.
+
+The small case is the single moored barge of tests/test_app_reuse.py (a real BEM of 12
+frequencies on 6 m panels and a real radiation fit, a few seconds, once for the module);
+each task is a 300-s JONSWAP record at dt = 0.2 s on the fast path (~30 ms).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import shutil
+
+import h5py
+import numpy as np
+import pytest
+import scipy.stats
+
+from simcat.app.cli import main
+from simcat.app.loader import case_from_dict, load_case
+from simcat.app.pipeline import Pipeline
+from simcat.app.sweep import run_sweep, run_task, variant_model
+from simcat.errors import CaseError
+from simcat.post.extremes import contact_statistics, gumbel_fit, record_statistics
+
+CASE = """
+name = "sweepcase"
+[environment]
+water_depth = 347.8
+[mesh]
+panel_size = 6.0
+[hydrodynamics]
+omega = {start = 0.2, stop = 1.3, num = 12}
+headings = [180.0, 90.0]
+[[bodies]]
+name = "barge1"
+hull = {type = "box", length = 91.44, beam = 27.43, draft = 4.0}
+position = [0.0, -34.215, 0.0]
+center_of_gravity = [0.0, 0.0, -0.95]
+radii_of_gyration = [9.6, 22.9, 23.8]
+extra_damping = {fraction_of_critical = [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]}
+[[connectors]]
+name = "mooring1"
+type = "spring"
+body = "barge1"
+point = [0.0, -34.215, -0.95]
+stiffness = [4.06e4, 4.06e4, 0.0, 0.0, 0.0, 2.30e7]
+damping = [2.58e5, 2.58e5, 0.0, 0.0, 0.0, 1.46e8]
+[[variants]]
+name = "stiff"
+set = { "connectors[0].stiffness" = [4.06e5, 4.06e5, 0.0, 0.0, 0.0, 2.30e8] }
+[radiation]
+accuracy = 0.05
+[[simulations]]
+name = "irregular"
+waves = "jonswap"
+hs = 2.0
+tp = 9.0
+heading = 90.0
+seed = 1
+allow_outside_band = true   # 6.5 % of the variance above the 1.3 rad/s of this small BEM
+duration = 300.0
+dt = 0.2
+ramp = 50.0
+[[sweeps]]
+name = "ops"
+simulation = "irregular"
+hs = [1.0, 2.0]
+tp = [8.0, 10.0]
+seeds = 3
+limits = { "barge1.roll" = 4.0, "barge1.heave" = 1.0, "mooring1.a.fy" = 2.0e5 }
+"""
+
+N_TASKS = 12
+
+
+def _write(folder, text=CASE, name="sweepcase.toml"):
+    path = folder / name
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def prepared(tmp_path_factory):
+    """The case with its BEM and fit stored in a results file (copied by each test)."""
+    folder = tmp_path_factory.mktemp("sweep")
+    case = load_case(_write(folder))
+    path = folder / "prepared" / "results.h5"
+    p = Pipeline(case, path)
+    p.system()
+    p.radiation()
+    for v in case.stages["variants"]:
+        p.connectors(None, v)
+    return case, path
+
+
+def _pipeline(prepared, tmp_path, name="results"):
+    case, stored = prepared
+    path = tmp_path / name / "results.h5"
+    path.parent.mkdir(parents=True)
+    shutil.copy(stored, path)
+    return Pipeline(case, path)
+
+
+def _tasks(path, name="ops"):
+    with h5py.File(path, "r") as f:
+        g = f[f"sweeps/{name}/tasks"]
+        return {k: g[k][()] for k in g}
+
+
+@pytest.fixture(scope="module")
+def client():
+    """A local Dask cluster of two single-threaded worker processes, shared by the module."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=40)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+# -- the table -----------------------------------------------------------------------------------
+def test_sweep_table_gives_its_tasks() -> None:
+    import tomllib
+    from pathlib import Path
+
+    raw = tomllib.loads(CASE)
+    spec = case_from_dict(raw, path=Path("sweepcase.toml")).stages["sweeps"][0]
+    tasks = spec.tasks()
+    assert len(tasks) == N_TASKS and len({t.label for t in tasks}) == N_TASKS
+    assert sorted({t.seed for t in tasks}) == [1, 2, 3]      # from the base simulation's seed
+    assert {(t.hs, t.tp) for t in tasks} == {(1.0, 8.0), (1.0, 10.0), (2.0, 8.0), (2.0, 10.0)}
+    assert spec.limits["barge1.roll"] == pytest.approx(np.deg2rad(4.0), rel=1e-15)   # deg in, rad
+    assert spec.limits["barge1.heave"] == 1.0 and spec.limits_as_given["barge1.roll"] == 4.0
+    sea = spec.sea(tasks[-1])
+    assert (sea.hs, sea.tp, sea.seed, sea.kind) == (2.0, 10.0, 3, "jonswap")
+    # a scatter diagram with probabilities, headings and two variants
+    raw["sweeps"] = [{"name": "scatter", "simulation": "irregular", "heading": [90.0, 180.0],
+                      "seeds": [5, 7], "variants": ["base", "stiff"],
+                      "sea_states": [{"hs": 1.0, "tp": 8.0, "probability": 0.3},
+                                     {"hs": 1.5, "tp": 9.0, "probability": 0.2}]}]
+    spec = case_from_dict(raw, path=Path("sweepcase.toml")).stages["sweeps"][0]
+    tasks = spec.tasks()
+    assert len(tasks) == 2 * 2 * 2 * 2 and spec.scatter
+    assert {t.probability for t in tasks} == {0.3, 0.2} and {t.seed for t in tasks} == {5, 7}
+
+
+@pytest.mark.parametrize("change, key, match", [
+    ({"simulation": "nope"}, "sweeps[0].simulation", "names no"),
+    ({"hs": [1.0, -1.0]}, "sweeps[0].hs", "> 0"),
+    ({"tp": [8.0, 8.0]}, "sweeps[0].tp", "twice"),
+    ({"seeds": [1, 1]}, "sweeps[0].seeds", "distinct"),
+    ({"variants": ["base", "soft"]}, "sweeps[0].variants", "names no variant"),
+    ({"heading": [45.0]}, "sweeps[0].heading", "outside the database's headings"),
+    ({"spreading": [2.0]}, "sweeps[0].spreading", "spreading_headings"),
+    ({"limits": {"barge1.roll": -1.0}}, "sweeps[0].limits.barge1.roll", "> 0"),
+    ({"tp": [2.0], "allow_outside_band": False}, "sweeps[0].tp",
+     "outside the database's frequency band"),
+    ({"sea_states": [{"hs": 1.0, "tp": 8.0, "probability": 0.5}, {"hs": 2.0, "tp": 8.0}]},
+     "sweeps[0].sea_states", "some rows only"),
+    ({"colour": "red"}, "sweeps[0].colour", "not a known key"),
+])
+def test_bad_sweep_entries_name_file_key_and_value(change, key, match) -> None:
+    import tomllib
+    from pathlib import Path
+
+    raw = tomllib.loads(CASE)
+    sweep = {k: v for k, v in raw["sweeps"][0].items()}
+    if "sea_states" in change:
+        sweep = {k: v for k, v in sweep.items() if k not in ("hs", "tp")}
+    sweep.update(change)
+    raw["sweeps"] = [sweep]
+    with pytest.raises(CaseError, match=match) as info:
+        case_from_dict(raw, path=Path("sweepcase.toml"))
+    assert info.value.file == "sweepcase.toml" and info.value.key == key
+
+
+# -- execution -----------------------------------------------------------------------------------
+def test_two_dask_workers_give_the_numbers_of_task_by_task_bit_for_bit(prepared, tmp_path, client):
+    p_serial = _pipeline(prepared, tmp_path, "serial")
+    spec = p_serial.case.stages["sweeps"][0]
+    serial = run_sweep(p_serial, spec, workers=0)
+    p_dask = _pipeline(prepared, tmp_path, "dask")
+    parallel = run_sweep(p_dask, spec, client=client)
+    assert serial.computed == parallel.computed == N_TASKS and not parallel.failures
+    a, b = _tasks(p_serial.path), _tasks(p_dask.path)
+    assert list(a["label"]) == list(b["label"])
+    for key in ("maximum", "minimum", "mean", "std", "absolute_maximum"):
+        np.testing.assert_array_equal(a[key], b[key])
+    # and both are the task function called directly, here
+    model = variant_model(p_serial, spec, "base")
+    task = spec.tasks()[4]
+    direct = run_task(model, task, spec.sea(task))
+    i = [s.decode() for s in a["label"]].index(task.label)
+    np.testing.assert_array_equal(direct.maximum, a["maximum"][i])
+    assert not (p_dask.path.parent / "partial" / "sweeps" / "ops").exists()   # merged, removed
+
+
+def test_task_statistics_are_those_of_the_simulation_run_directly(prepared, tmp_path) -> None:
+    """The task's numbers against CoupledSystem.simulate (its own discretisation and outputs),
+    and the linearity of the fast path: the same seeds at twice Hs give twice every extreme."""
+    p = _pipeline(prepared, tmp_path)
+    spec = p.case.stages["sweeps"][0]
+    model = variant_model(p, spec, "base")
+    task = spec.tasks()[0]
+    res = run_task(model, task, spec.sea(task))
+    sim = spec.simulation
+    t = np.arange(0.0, sim.duration + sim.dt / 2, sim.dt)
+    run = p.system().simulate(spec.sea(task).components(duration=sim.duration, dt=sim.dt), t,
+                              ramp_duration=sim.ramp)
+    tail = t >= sim.ramp
+    series = np.concatenate([run.response.motion[tail], run.connector_force[tail]], axis=1)
+    ref = record_statistics(series)
+    for key in ("maximum", "minimum", "mean", "std"):
+        np.testing.assert_allclose(getattr(res, key), getattr(ref, key), rtol=1e-9,
+                                   atol=1e-12 * np.abs(ref.absolute_maximum).max())
+    double = run_sweep(p, spec, workers=0)
+    by_state = {(r.hs, r.tp): r for r in double.sea_states}
+    for tp in (8.0, 10.0):
+        one, two = by_state[(1.0, tp)], by_state[(2.0, tp)]
+        np.testing.assert_allclose(two.maxima, 2 * one.maxima, rtol=1e-9)
+        np.testing.assert_allclose(two.extreme, 2 * one.extreme, rtol=1e-9)
+
+
+def test_an_interrupted_sweep_resumes_and_computes_only_the_rest(prepared, tmp_path) -> None:
+    p = _pipeline(prepared, tmp_path)
+    spec = p.case.stages["sweeps"][0]
+    calls = []
+
+    def interrupted(model, task, sea):
+        if len(calls) == 5:
+            raise KeyboardInterrupt   # Ctrl-C (or a kill) during the sixth task
+        calls.append(task.label)
+        return run_task(model, task, sea)
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(p, spec, workers=0, runner=interrupted)
+    side = p.path.parent / "partial" / "sweeps" / "ops"
+    assert len(list(side.glob("*.npz"))) == 5
+    (side / "junk.tmp").write_bytes(b"half a file")   # a write the kill cut short
+    counted = []
+
+    def counting(model, task, sea):
+        counted.append(task.label)
+        return run_task(model, task, sea)
+
+    resumed = run_sweep(p, spec, workers=0, runner=counting)
+    assert (resumed.computed, resumed.reused) == (N_TASKS - 5, 5)
+    assert not set(counted) & set(calls) and len(counted) == N_TASKS - 5
+    # the same numbers as an uninterrupted run
+    clean = _pipeline(prepared, tmp_path, "clean")
+    run_sweep(clean, spec, workers=0)
+    a, b = _tasks(p.path), _tasks(clean.path)
+    np.testing.assert_array_equal(a["absolute_maximum"], b["absolute_maximum"])
+    # an unchanged rerun computes nothing; a changed axis computes only the new tasks
+    assert run_sweep(p, spec, workers=0).computed == 0
+    import tomllib
+
+    raw = tomllib.loads(p.case.path.read_text().replace("seeds = 3", "seeds = 4"))
+    more = case_from_dict(raw, path=p.case.path)   # the same file (its path is in the keys)
+    p4 = Pipeline(more, p.path)
+    grown = run_sweep(p4, more.stages["sweeps"][0], workers=0)
+    assert (grown.computed, grown.reused) == (4, N_TASKS)
+
+
+def _fail_one(model, task, sea):
+    if task.hs == 2.0 and task.tp == 8.0 and task.seed == 2:
+        raise ValueError("a task that cannot be computed")
+    return run_task(model, task, sea)
+
+
+def test_a_failing_task_is_reported_with_its_inputs_and_the_others_finish(prepared, tmp_path,
+                                                                          client):
+    p = _pipeline(prepared, tmp_path)
+    spec = p.case.stages["sweeps"][0]
+    out = run_sweep(p, spec, client=client, runner=_fail_one)
+    assert out.computed == N_TASKS - 1 and len(out.failures) == 1
+    failure = out.failures[0]
+    assert "Hs 2 m, Tp 8 s" in failure.task.describe() and "seed 2" in failure.task.describe()
+    assert "ValueError: a task that cannot be computed" in failure.error
+    state = next(r for r in out.sea_states if (r.hs, r.tp) == (2.0, 8.0))
+    assert not state.complete and not state.passed and state.seeds == (1, 3)
+    with h5py.File(p.path, "r") as f:
+        assert f["sweeps/ops"].attrs["n_done"] == N_TASKS - 1
+        assert not f["sweeps/ops"].attrs["complete"]
+    assert "incomplete" in out.csv_path.read_text()
+    again = run_sweep(p, spec, workers=0)
+    assert (again.computed, again.reused, again.failures) == (1, N_TASKS - 1, ())
+
+
+def test_variants_build_their_own_model(prepared, tmp_path) -> None:
+    p = _pipeline(prepared, tmp_path)
+    spec = p.case.stages["sweeps"][0]
+    import dataclasses
+
+    both = dataclasses.replace(spec, variants=("base", "stiff"), seeds=(1,))
+    out = run_sweep(p, both, workers=0)
+    rows = {(r.variant, r.hs, r.tp): r for r in out.sea_states}
+    base_only = run_sweep(_pipeline(prepared, tmp_path, "b"), dataclasses.replace(spec, seeds=(1,)),
+                          workers=0)
+    for r in base_only.sea_states:
+        np.testing.assert_array_equal(r.maxima, rows[("base", r.hs, r.tp)].maxima)
+    # the variant's own connectors (ten times the mooring's sway stiffness) in its model, and
+    # other numbers
+    names = list(out.output_names)
+    sway = names.index("barge1.sway")
+    k_base = variant_model(p, both, "base").system.connectors.stiffness[sway, sway]
+    k_stiff = variant_model(p, both, "stiff").system.connectors.stiffness[sway, sway]
+    assert k_stiff == pytest.approx(10 * k_base, rel=1e-12)
+    stiff, base = rows[("stiff", 2.0, 10.0)], rows[("base", 2.0, 10.0)]
+    assert abs(stiff.maxima[0, sway] / base.maxima[0, sway] - 1) > 0.01
+
+
+# -- statistics ----------------------------------------------------------------------------------
+def test_gumbel_fit_recovers_a_known_gumbel() -> None:
+    """4000 samples of Gumbel(mu = 3, beta = 0.5): the MLE's standard errors are
+    1.05 beta / sqrt(n) for mu and 0.78 beta / sqrt(n) for beta (Fisher information); within
+    4 of them, and equal to scipy's independent MLE to 1e-6."""
+    mu, beta, n = 3.0, 0.5, 4000
+    x = scipy.stats.gumbel_r.rvs(loc=mu, scale=beta, size=n, random_state=np.random.default_rng(7))
+    fit = gumbel_fit(x)
+    assert abs(fit.location - mu) < 4 * 1.05 * beta / np.sqrt(n)
+    assert abs(fit.scale - beta) < 4 * 0.78 * beta / np.sqrt(n)
+    loc, scale = scipy.stats.gumbel_r.fit(x)
+    assert fit.location == pytest.approx(loc, rel=1e-6) and fit.scale == pytest.approx(scale, rel=1e-6)
+    assert fit.mean == pytest.approx(x.mean(), rel=0.01)
+    # shifted and scaled samples give the shifted and scaled law
+    other = gumbel_fit(10.0 + 4.0 * x)
+    assert other.location == pytest.approx(10.0 + 4.0 * fit.location, rel=1e-9)
+    assert other.scale == pytest.approx(4.0 * fit.scale, rel=1e-9)
+    with pytest.raises(ValueError, match=">= 3"):
+        gumbel_fit([1.0, 2.0])
+
+
+def test_contact_statistics_count_impacts_and_time() -> None:
+    dt = 0.5
+    force = np.zeros((20, 2))
+    force[0:3, 0] = 1.0        # acting from the first sample: one impact, 1.5 s
+    force[10:12, 0] = 2.0      # a second impact, 1.0 s
+    force[5, 1] = 3.0          # one sample
+    impacts, contact = contact_statistics(force, dt)
+    np.testing.assert_array_equal(impacts, [2, 1])
+    np.testing.assert_allclose(contact, [2.5, 0.5])
+
+
+def test_operability_table_and_cli(prepared, tmp_path, capsys) -> None:
+    case, stored = prepared
+    out = tmp_path / "cli"
+    out.mkdir()
+    shutil.copy(stored, out / "results.h5")
+    assert main(["--quiet", "sweep", str(case.path), "--out", str(out), "--workers", "0"]) == 0
+    text = capsys.readouterr().out
+    assert "sweep ops: 12 tasks computed, 0 reused, 0 failed" in text
+    rows = list(csv.DictReader(io.StringIO((out / "sweep_ops.csv").read_text())))
+    assert len(rows) == 4
+    limits = {"barge1.roll": (4.0, "deg"), "barge1.heave": (1.0, "m"), "mooring1.a.fy": (2.0e5, "N")}
+    with h5py.File(out / "results.h5", "r") as f:
+        g = f["sweeps/ops"]
+        names = [s.decode() for s in g["output_names"][()]]
+        ext = g["sea_states/extreme"][()]
+        util = g["sea_states/utilisation"][()]
+        maxima = g["sea_states/maxima"][()]
+    for i, row in enumerate(rows):
+        u = {}
+        for k, (limit, unit) in limits.items():
+            value = ext[i, names.index(k)]
+            value = np.rad2deg(value) if unit == "deg" else value
+            assert float(row[f"{k} [{unit}]"]) == pytest.approx(value, rel=1e-5)
+            u[k] = value / limit
+        governing = max(u, key=u.get)
+        assert row["governing"] == governing and util[i] == pytest.approx(u[governing], rel=1e-12)
+        assert row["result"] == ("pass" if u[governing] <= 1 else "fail")
+        # the Gumbel mode of 3 seeds lies within their range
+        assert np.all(ext[i] >= maxima[i].min(axis=0) - 1e-12 * maxima[i].max(axis=0))
+        assert np.all(ext[i] <= maxima[i].max(axis=0) * (1 + 1e-12))
+    assert {r["result"] for r in rows} == {"pass", "fail"}   # the limits cut through the grid
+    assert (out / "figures" / "sweep_ops_operability.png").stat().st_size > 10_000
+    assert main(["--quiet", "sweep", str(case.path), "--out", str(out), "--only", "nope"]) == 1
