@@ -263,8 +263,10 @@ def _sweep(p: Pipeline, args: argparse.Namespace) -> int:
             print(f"operability table: {outcome.csv_path}")
         if not args.no_figures and outcome.sea_states:
             print(f"figure: {write_operability_figure(p, spec, outcome)}")
-        for line in describe_failures(outcome.failures):
+        for line, failure in zip(describe_failures(outcome.failures), outcome.failures, strict=True):
             print(f"  failed: {line}")
+            if getattr(args, "debug", False) and failure.traceback:
+                print(failure.traceback, file=sys.stderr)
         failed += len(outcome.failures)
     print(f"results: {p.path} (sweeps/)")
     if failed:

@@ -1,0 +1,147 @@
+"""Sweep throughput: tasks per second in-process, on 1 and on 2 Dask workers, in one run.
+
+The twin barges and beams of ``cases/twin_barges_beams_timedomain.toml`` (moored, hinged
+beams, 12 DOFs) on a coarse grid (6 m panels, 27 frequencies 0.2-1.5 rad/s, no refinement;
+the radiation fit at the case's accuracy settings), 3-hour JONSWAP seeds at dt = 0.1 s on the
+fast path (108,001 steps a task). The same tasks are run
+
+- directly: :func:`simcat.app.sweep.run_task` called in a loop (the simulation alone: the
+  sea's excitation, the integration, the statistics; no Dask, no storage);
+- in-process: ``run_sweep(workers=0)`` (the same plus the side files and the merge);
+- on a local Dask cluster of 1 and of 2 single-threaded worker processes (``run_sweep``
+  with the cluster's client; the cluster's start is timed apart and not counted).
+
+Each run starts from the same results file without the sweep, so every task is computed.
+Printed: wall time, tasks per second, the time per task, the overhead per task beside the
+direct calls, the speed-up of 2 workers over 1, the cluster's start, and whether the
+numbers of every run equal the direct ones bit for bit. The machine is shared: the numbers
+are medians of ``--repeats`` runs.
+
+Usage::
+
+    python validation/sweep_benchmark.py [--tasks-seeds 4] [--repeats 3] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import shutil
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from simcat.app.pipeline import Pipeline  # noqa: E402
+from simcat.app.sweep import run_sweep, run_task, variant_model  # noqa: E402
+from simcat.post.sweeps import SeaState, SweepSpec  # noqa: E402
+
+COARSE = {"mesh": {"panel_size": 6.0, "symmetry": True},
+          "hydrodynamics": {"omega": {"start": 0.2, "stop": 1.5, "num": 27},
+                            "headings": [90.0, 135.0, 180.0], "infinite_frequency": True}}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=4, help="seeds per sea state (4 sea states)")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", default=str(ROOT / "results" / "sweep_benchmark"))
+    args = ap.parse_args()
+    logging.basicConfig(level=logging.WARNING)
+    from conftest import shipped_case
+
+    case = shipped_case("twin_barges_beams_timedomain", **COARSE)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stored = out / "prepared" / "results.h5"
+    p = Pipeline(case, stored)
+    t0 = time.perf_counter()
+    p.system()
+    print(f"model: {case.name} on 6 m panels, 27 frequencies; {p.system().model.n_states} "
+          f"states in all ({time.perf_counter() - t0:.1f} s to build or read)")
+    base = next(s for s in case.stages["simulations"] if s.name == "jonswap_beam_3h")
+    seas = tuple(SeaState(hs=hs, tp=tp, gamma=3.3) for hs in (1.0, 2.0) for tp in (8.0, 10.0))
+    spec = SweepSpec(name="bench", simulation=base, sea_states=seas, headings=(90.0,),
+                     spreading=(None,), seeds=tuple(range(1, args.seeds + 1)),
+                     allow_outside_band=True)
+    tasks = spec.tasks()
+    n = len(tasks)
+    print(f"tasks: {n} (4 sea states x {args.seeds} seeds), 3-h records at dt = "
+          f"{base.dt} s, {base.integrator} path")
+    model = variant_model(p, spec, "base")
+
+    def direct() -> tuple[float, np.ndarray]:
+        t = time.perf_counter()
+        res = [run_task(model, task, spec.sea(task)).absolute_maximum for task in tasks]
+        return time.perf_counter() - t, np.array(res)
+
+    def swept(client=None, workers: int = 0) -> tuple[float, np.ndarray]:
+        path = out / "run" / "results.h5"
+        shutil.rmtree(path.parent, ignore_errors=True)
+        path.parent.mkdir(parents=True)
+        shutil.copy(stored, path)
+        q = Pipeline(case, path)
+        q.system()
+        t = time.perf_counter()
+        outcome = run_sweep(q, spec, workers=workers, client=client)
+        wall = time.perf_counter() - t
+        assert outcome.computed == n and not outcome.failures
+        with h5py.File(path, "r") as f:
+            g = f["sweeps/bench/tasks"]
+            labels = [s.decode() for s in g["label"][()]]
+            values = g["absolute_maximum"][()]
+        order = [labels.index(task.label) for task in tasks]
+        return wall, values[order]
+
+    from distributed import Client, LocalCluster
+
+    rows: dict[str, list[float]] = {"direct": [], "in-process": [], "1 worker": [], "2 workers": []}
+    starts: list[float] = []
+    reference = None
+    same = {k: True for k in rows}
+    for _ in range(args.repeats):
+        wall, values = direct()
+        rows["direct"].append(wall)
+        reference = values if reference is None else reference
+        same["direct"] &= np.array_equal(values, reference)
+        wall, values = swept()
+        rows["in-process"].append(wall)
+        same["in-process"] &= np.array_equal(values, reference)
+        for workers in (1, 2):
+            t = time.perf_counter()
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR)
+            client = Client(cluster)
+            starts.append(time.perf_counter() - t)
+            try:
+                wall, values = swept(client=client)
+            finally:
+                client.close()
+                cluster.close()
+            key = f"{workers} worker" + ("s" if workers > 1 else "")
+            rows[key].append(wall)
+            same[key] &= np.array_equal(values, reference)
+    med = {k: statistics.median(v) for k, v in rows.items()}
+    per_direct = med["direct"] / n
+    print(f"\nmedians of {args.repeats} runs, {n} tasks each:")
+    print(f"{'run':<12} {'wall [s]':>9} {'tasks/s':>8} {'s/task':>8} {'overhead/task':>14} "
+          f"{'= direct bit for bit':>21}")
+    for k, wall in med.items():
+        over = "" if k == "direct" else f"{1e3 * (wall / n - per_direct):+.0f} ms"
+        print(f"{k:<12} {wall:>9.2f} {n / wall:>8.2f} {wall / n:>8.3f} {over:>14} {str(same[k]):>21}")
+    print(f"speed-up of 2 workers over 1: {med['1 worker'] / med['2 workers']:.2f}; "
+          f"over the direct loop: {med['direct'] / med['2 workers']:.2f}")
+    print(f"cluster start (not counted above): median {statistics.median(starts):.1f} s")
+    print("(overhead/task: the run's time per task minus the direct call's; on 2 workers it is "
+          "negative where the two processes run tasks at once)")
+
+
+if __name__ == "__main__":
+    main()
