@@ -377,3 +377,72 @@ def test_operability_table_and_cli(prepared, tmp_path, capsys) -> None:
     assert {r["result"] for r in rows} == {"pass", "fail"}   # the limits cut through the grid
     assert (out / "figures" / "sweep_ops_operability.png").stat().st_size > 10_000
     assert main(["--quiet", "sweep", str(case.path), "--out", str(out), "--only", "nope"]) == 1
+
+
+def test_contacts_in_a_sweep_count_impacts_and_time_in_contact(prepared, tmp_path) -> None:
+    """A fender between barge1 and the earth (general path): the task's impacts, time in
+    contact and peak force are those of the same run made by CoupledSystem.simulate."""
+    import tomllib
+
+    case, _ = prepared
+    raw = tomllib.loads(case.path.read_text())
+    raw["simulations"][0]["integrator"] = "general"
+    raw["nonlinear_forces"] = [{"name": "fender", "type": "contact", "body": "barge1",
+                                "point": [0.0, -20.5, 0.0], "body_b": "earth",
+                                "point_b": [0.0, -20.2, 0.0], "normal": [0.0, 1.0, 0.0],
+                                "stiffness": 1.0e6, "damping": 1.0e5}]
+    raw["sweeps"][0].update(hs=[2.0], tp=[10.0], seeds=[1])
+    raw["sweeps"][0]["limits"]["fender.force"] = 1.0e5
+    with_fender = case_from_dict(raw, path=case.path)   # the same BEM, connectors and fit
+    p = _pipeline((with_fender, prepared[1]), tmp_path)
+    spec = with_fender.stages["sweeps"][0]
+    out = run_sweep(p, spec, workers=0)
+    names = list(out.output_names)
+    assert names[-1] == "fender.force"
+    tasks = _tasks(p.path)
+    sim = spec.simulation
+    t = np.arange(0.0, sim.duration + sim.dt / 2, sim.dt)
+    model = variant_model(p, spec, "base")
+    run = p.system().simulate(spec.sea(spec.tasks()[0]).components(duration=sim.duration, dt=sim.dt),
+                              t, ramp_duration=sim.ramp, integrator="general",
+                              nonlinear_force=model.elements)
+    tail = t >= sim.ramp
+    force = model.elements.element_force(run.response.motion[tail], run.response.velocity[tail])
+    impacts, contact = contact_statistics(force, sim.dt)
+    assert impacts[0] >= 1 and 0 < contact[0] < sim.duration - sim.ramp   # the fender works
+    np.testing.assert_array_equal(tasks["impacts"][0], impacts)
+    np.testing.assert_allclose(tasks["time_in_contact"][0], contact, rtol=1e-12)
+    np.testing.assert_allclose(tasks["maximum"][0, -1], force.max(), rtol=1e-9)
+    assert tasks["minimum"][0, -1] == 0.0   # a contact never pulls
+
+
+def test_spreading_keeps_the_offsets_of_the_base_sea() -> None:
+    import tomllib
+    from pathlib import Path
+
+    raw = tomllib.loads(CASE)
+    raw["simulations"][0].update(heading=135.0, spreading=4.0,
+                                 spreading_headings=[90.0, 112.5, 135.0, 157.5, 180.0])
+    raw["hydrodynamics"]["headings"] = [90.0, 135.0, 180.0, 225.0]
+    raw["sweeps"][0].update(heading=[135.0, 180.0], spreading=[2.0, 8.0], seeds=1)
+    spec = case_from_dict(raw, path=Path("s.toml")).stages["sweeps"][0]
+    task = next(t for t in spec.tasks() if t.heading == 180.0 and t.spreading == 8.0)
+    sea = spec.sea(task)
+    np.testing.assert_allclose(np.rad2deg(sea.spreading_headings), [135.0, 157.5, 180.0, 202.5, 225.0])
+    assert sea.spreading == 8.0 and np.rad2deg(sea.heading) == pytest.approx(180.0)
+    # without 225 deg in the database the 180-deg spread sea cannot run: named at load
+    raw["hydrodynamics"]["headings"] = [90.0, 135.0, 180.0]
+    with pytest.raises(CaseError, match="heading 180 deg.*202.5 deg is outside") as info:
+        case_from_dict(raw, path=Path("s.toml"))
+    assert info.value.key == "sweeps[0].spreading_headings"
+
+
+def test_shipped_mating_sweep_parses_and_limits_its_elements() -> None:
+    from conftest import shipped_case
+
+    case = shipped_case("float_over_mating_sweep")
+    spec = case.stages["sweeps"][0]
+    assert spec.simulation.integrator == "general" and len(spec.tasks()) == 2 * 2 * 2 * 3
+    elements = {f"{e.name}.force" for e in case.stages["nonlinear_forces"]}
+    assert {k for k in spec.limits if k.endswith(".force")} == elements
+    assert spec.limits["barge1.roll"] == pytest.approx(np.deg2rad(2.0))
