@@ -252,6 +252,10 @@ def _sweep(p: Pipeline, args: argparse.Namespace) -> int:
         print(f"{p.case.path}: no [[sweeps]] to run")
         return 0
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if (workers > 0 or args.scheduler) and not getattr(args, "debug", False):
+        import distributed  # noqa: F401  (its logging set-up runs on import: quieten it after)
+
+        logging.getLogger("distributed").setLevel(logging.WARNING)
     failed = 0
     for spec in specs:
         outcome = run_sweep(p, spec, workers=workers, scheduler=args.scheduler,
