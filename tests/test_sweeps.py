@@ -446,3 +446,15 @@ def test_shipped_mating_sweep_parses_and_limits_its_elements() -> None:
     elements = {f"{e.name}.force" for e in case.stages["nonlinear_forces"]}
     assert {k for k in spec.limits if k.endswith(".force")} == elements
     assert spec.limits["barge1.roll"] == pytest.approx(np.deg2rad(2.0))
+
+
+def test_scheduler_address_runs_on_an_existing_cluster(prepared, tmp_path, client) -> None:
+    import dataclasses
+
+    p = _pipeline(prepared, tmp_path, "remote")
+    spec = dataclasses.replace(p.case.stages["sweeps"][0], seeds=(2,))
+    out = run_sweep(p, spec, scheduler=client.scheduler.address)
+    assert out.computed == 4 and not out.failures
+    here = _pipeline(prepared, tmp_path, "here")
+    run_sweep(here, spec, workers=0)
+    np.testing.assert_array_equal(_tasks(p.path)["absolute_maximum"], _tasks(here.path)["absolute_maximum"])
