@@ -434,7 +434,7 @@ def _run_dask(models: dict[str, SweepModel], spec: SweepSpec, todo: Sequence[Swe
             else:
                 cluster = stack.enter_context(LocalCluster(
                     n_workers=workers, threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=logging.WARNING))
+                    dashboard_address=None, silence_logs=logging.CRITICAL))
                 client = stack.enter_context(Client(cluster))
         # each model once to every worker; the tasks get its future
         shipped = {v: client.scatter(m, broadcast=True, hash=False) for v, m in models.items()}
@@ -564,8 +564,12 @@ def write_operability_figure(p: Any, spec: SweepSpec, outcome: SweepOutcome) -> 
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"sweep_{spec.name}_operability.png"
     sim = spec.simulation
-    title = (f"{p.case.name}: sweep {spec.name} ({sim.sea.kind}, {len(spec.seeds)} seeds of "
-             f"{sim.duration:g} s)\nlimits: {limits_row(spec.limits) or 'none'}")
+    import textwrap
+
+    title = "\n".join([f"{p.case.name}: sweep {spec.name} ({sim.sea.kind}, {len(spec.seeds)} seeds "
+                       f"of {sim.duration:g} s)"]
+                      + textwrap.wrap(f"limits: {limits_row(spec.limits) or 'none'}",
+                                      width=40 + 45 * len(spec.headings)))
     fig = operability_figure(outcome.sea_states, title=title)
     fig.savefig(path, dpi=110)
     log.info("wrote %s", path)
