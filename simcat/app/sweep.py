@@ -340,8 +340,7 @@ def run_sweep(p: Any, spec: SweepSpec, *, workers: int = 0, scheduler: str | Non
     case = p.case
     # the seas against the database (an imported one is checked only now that it is read);
     # the losses allow_outside_band accepts are stated
-    index = [s.name for s in case.stages.get("sweeps", ())].index(spec.name) \
-        if spec in case.stages.get("sweeps", ()) else 0
+    index = next((i for i, s in enumerate(case.stages.get("sweeps", ())) if s.name == spec.name), 0)
     if case.hydrodynamics.source is not None:
         db = p.database(spec.simulation.configuration)
         cover = Coverage.of_database(db, source=str(case.hydrodynamics.source))
