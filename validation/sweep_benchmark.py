@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import shutil
 import statistics
 import sys
@@ -75,14 +76,18 @@ def main() -> None:
     n = len(tasks)
     print(f"tasks: {n} (4 sea states x {args.seeds} seeds), 3-h records at dt = "
           f"{base.dt} s, {base.integrator} path")
+    t0 = time.perf_counter()
     model = variant_model(p, spec, "base")
+    build = time.perf_counter() - t0
+    print(f"model build (discretisation of {model.system.model.n_states} states, once a run): "
+          f"{build:.2f} s")
 
     def direct() -> tuple[float, np.ndarray]:
         t = time.perf_counter()
         res = [run_task(model, task, spec.sea(task)).absolute_maximum for task in tasks]
         return time.perf_counter() - t, np.array(res)
 
-    def swept(client=None, workers: int = 0) -> tuple[float, np.ndarray]:
+    def swept(client=None, workers: int = 0) -> tuple[float, np.ndarray, float]:
         path = out / "run" / "results.h5"
         shutil.rmtree(path.parent, ignore_errors=True)
         path.parent.mkdir(parents=True)
@@ -97,22 +102,27 @@ def main() -> None:
             g = f["sweeps/bench/tasks"]
             labels = [s.decode() for s in g["label"][()]]
             values = g["absolute_maximum"][()]
+            busy = float(g["wall_time"][()].sum())
         order = [labels.index(task.label) for task in tasks]
-        return wall, values[order]
+        return wall, values[order], busy
 
     from distributed import Client, LocalCluster
 
     rows: dict[str, list[float]] = {"direct": [], "in-process": [], "1 worker": [], "2 workers": []}
+    busy: dict[str, list[float]] = {k: [] for k in rows}
     starts: list[float] = []
     reference = None
     same = {k: True for k in rows}
+    load = os.getloadavg()
     for _ in range(args.repeats):
         wall, values = direct()
         rows["direct"].append(wall)
+        busy["direct"].append(wall)
         reference = values if reference is None else reference
         same["direct"] &= np.array_equal(values, reference)
-        wall, values = swept()
+        wall, values, b = swept()
         rows["in-process"].append(wall)
+        busy["in-process"].append(b)
         same["in-process"] &= np.array_equal(values, reference)
         for workers in (1, 2):
             t = time.perf_counter()
@@ -121,27 +131,33 @@ def main() -> None:
             client = Client(cluster)
             starts.append(time.perf_counter() - t)
             try:
-                wall, values = swept(client=client)
+                wall, values, b = swept(client=client)
             finally:
                 client.close()
                 cluster.close()
             key = f"{workers} worker" + ("s" if workers > 1 else "")
             rows[key].append(wall)
+            busy[key].append(b)
             same[key] &= np.array_equal(values, reference)
     med = {k: statistics.median(v) for k, v in rows.items()}
+    med_busy = {k: statistics.median(v) for k, v in busy.items()}
     per_direct = med["direct"] / n
-    print(f"\nmedians of {args.repeats} runs, {n} tasks each:")
-    print(f"{'run':<12} {'wall [s]':>9} {'tasks/s':>8} {'s/task':>8} {'overhead/task':>14} "
+    print(f"\nmedians of {args.repeats} runs, {n} tasks each (load average at the start "
+          f"{load[0]:.1f} on {os.cpu_count()} cores: the machine is shared):")
+    print(f"{'run':<12} {'wall [s]':>9} {'tasks/s':>8} {'task [s]':>9} {'overhead/task':>14} "
           f"{'= direct bit for bit':>21}")
     for k, wall in med.items():
-        over = "" if k == "direct" else f"{1e3 * (wall / n - per_direct):+.0f} ms"
-        print(f"{k:<12} {wall:>9.2f} {n / wall:>8.2f} {wall / n:>8.3f} {over:>14} {str(same[k]):>21}")
+        # the run's wall time less the one-off model build (not for the direct loop, which
+        # uses the model built above), less the direct loop's, per task
+        over = "" if k == "direct" else f"{1e3 * ((wall - build) / n - per_direct):+.0f} ms"
+        print(f"{k:<12} {wall:>9.2f} {n / wall:>8.2f} {med_busy[k] / n:>9.3f} {over:>14} "
+              f"{str(same[k]):>21}")
     print(f"speed-up of 2 workers over 1: {med['1 worker'] / med['2 workers']:.2f}; "
           f"over the direct loop: {med['direct'] / med['2 workers']:.2f}")
     print(f"cluster start (not counted above): median {statistics.median(starts):.1f} s")
-    print("(overhead/task: the run's time per task minus the direct call's; on 2 workers it is "
-          "negative where the two processes run tasks at once)")
-
+    print("task [s]: the mean time of one task where it ran (its worker's clock); overhead/task: "
+          "(the run's wall time - the model build) / tasks - the direct call's time per task: "
+          "scattering the model, scheduling, side files and the merge into the results file")
 
 if __name__ == "__main__":
     main()
