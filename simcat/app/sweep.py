@@ -52,7 +52,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ..conventions import DOF_UNITS
+from ..conventions import DOF_UNITS, RIGID_DOFS
 from ..errors import CaseError
 from ..freqdomain import extra_damping
 from ..h5io import read_strings, replace_group, write_dataset
@@ -231,7 +231,7 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
     fnames = tuple(conn.force_names) if conn is not None else ()
     enames = tuple(elements.names) if elements is not None else ()
     names = dofs + fnames + tuple(f"{e}.force" for e in enames)
-    units = (tuple(DOF_UNITS[i % 6] for i in range(len(dofs)))
+    units = (tuple(_dof_unit(d) for d in dofs)
              + tuple("N m" if n.rsplit(".", 1)[-1].startswith("m") else "N" for n in fnames)
              + ("N",) * len(enames))
     key = store.artefact_key(
@@ -244,6 +244,11 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
     return SweepModel(variant=variant, system=system, elements=elements, discretisation=disc,
                       simulation=sim, output_names=names, output_units=units, element_names=enames,
                       key=key)
+
+
+def _dof_unit(name: str) -> str:
+    dof = name.rsplit(".", 1)[-1]
+    return DOF_UNITS[RIGID_DOFS.index(dof)] if dof in RIGID_DOFS else "generalised coordinate"
 
 
 def task_key(model: SweepModel, spec: SweepSpec, task: SweepTask) -> str:

@@ -163,7 +163,8 @@ class SweepSpec:
 def limit_unit(name: str) -> str:
     """The unit a ``limits`` entry is given in: deg for a rotation DOF (``<body>.roll``,
     ``.pitch``, ``.yaw``), m for a translation, N for an element's force (``<element>.force``),
-    N or N m for a connector force component (``fx``-``fz``, ``mx``-``mz``)."""
+    N or N m for a connector force component (``fx``-``fz``, ``mx``-``mz``); a generalised
+    mode's coordinate as it stands."""
     if _ROTATION.match(name):
         return "deg"
     last = name.rsplit(".", 1)[-1]
@@ -171,7 +172,9 @@ def limit_unit(name: str) -> str:
         return "m"
     if last in ("mx", "my", "mz"):
         return "N m"
-    return "N"
+    if last in ("fx", "fy", "fz", "force"):
+        return "N"
+    return "SI (generalised coordinate)"
 
 
 def _values(t: Table, key: str, default: Any, *, positive: bool = True, min: float | None = None
