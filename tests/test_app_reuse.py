@@ -12,6 +12,7 @@ import logging
 import multiprocessing
 import os
 import time
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -160,6 +161,23 @@ def test_a_change_refits_only_what_depends_on_it(tmp_path, counting):
     assert counting["bem"] == 1
     with h5py.File(tmp_path / "out" / "results.h5", "r") as f:
         assert f["connectors/stiffness"][0, 0] == pytest.approx(5.0e4)
+
+
+def test_the_same_case_by_another_path_reuses_everything(tmp_path, counting, monkeypatch):
+    """Where a spec was read from is for messages, not an input: the same case file run by an
+    absolute path, then by a relative one from its folder, then as a copy elsewhere, computes
+    nothing again (the connectors' specs carry their file's path)."""
+    out = str(tmp_path / "out")
+    case = _case(tmp_path)
+    assert main(["--quiet", "simulate", case, "--out", out]) == 0
+    monkeypatch.chdir(tmp_path)
+    assert main(["--quiet", "simulate", "reuse.toml", "--out", out]) == 0
+    copy = tmp_path / "elsewhere" / "same.toml"
+    copy.parent.mkdir()
+    copy.write_text(Path(case).read_text())
+    assert main(["--quiet", "simulate", str(copy), "--out", out]) == 0
+    assert counting["bem"] == 1 and counting["fit"] == 1
+    assert counting["simulation"] == ["regular", "irregular"]
 
 
 def test_stored_fit_with_nan_is_never_reused(tmp_path, counting, caplog):

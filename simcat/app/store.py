@@ -35,14 +35,17 @@ KEY_ATTRIBUTE = "input_hash"
 def canonical(value: Any) -> Any:
     """A JSON-able form of ``value`` that two equal inputs share and two different ones do not.
 
-    Dataclasses by type name and fields, arrays by dtype, shape and a digest of their bytes,
-    paths of existing files by a digest of their contents, floats by ``repr`` (NaN and inf
-    included). Raises ``TypeError`` for what it cannot represent faithfully (rather than
-    hashing an object's address).
+    Dataclasses by type name and fields (but those marked ``metadata={"keyed": False}``),
+    arrays by dtype, shape and a digest of their bytes, paths of existing files by a digest of
+    their contents, floats by ``repr`` (NaN and inf included). Raises ``TypeError`` for what
+    it cannot represent faithfully (rather than hashing an object's address).
     """
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        # a field marked ``metadata={"keyed": False}`` (where a spec came from, for messages)
+        # is no input: the same case read by another path keys the same
         return {"__type__": type(value).__qualname__,
-                **{f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}}
+                **{f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)
+                   if f.metadata.get("keyed", True)}}
     if isinstance(value, np.ndarray):
         arr = np.ascontiguousarray(value)
         if arr.dtype == object:

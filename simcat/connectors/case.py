@@ -9,6 +9,7 @@ name of the case, or ``"earth"`` (a point fixed in space).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -63,7 +64,7 @@ class ConnectorSpec:
 
     name: str
     kind: str
-    file: str
+    file: str = dataclasses.field(metadata={"keyed": False})   # for messages only
     key: str
     bodies: tuple[str, ...]
     model: FrameModel | None = None
