@@ -189,6 +189,46 @@ class BodySpec:
 
 
 @dataclass(frozen=True)
+class HingeModeSpec:
+    """A hinge between the hulls of a group, solved by simcat's BEM as a generalised mode.
+
+    The mode's coordinate is the hinge angle: the rotation of the ``body_b`` side relative to the
+    ``body`` side about ``axis`` through ``point`` (right-hand rule) [rad]. Per unit angle the
+    ``body`` side turns by -1/2 and the ``body_b`` side by +1/2 about the hinge line, so the
+    group's six DOFs carry the two sides' mean motion. Its structural mass and hydrostatic
+    restoring are computed from the hulls (:mod:`simcat.hydro.modes`).
+
+    Attributes
+    ----------
+    name : str
+        The DOF is ``<group>.<name>``.
+    point : ndarray (3,)
+        A point of the hinge line, global frame [m].
+    axis : ndarray (3,)
+        Unit vector of the hinge line, global frame.
+    body, body_b : tuple of str
+        The group's members on either side of the hinge (each member on exactly one side).
+    stiffness : float
+        Structural spring of the hinge [N m/rad], added to the mode's restoring C.
+    damping : float
+        Structural damper of the hinge [N m s/rad], added to the extra damping B_v.
+    """
+
+    name: str
+    point: np.ndarray
+    axis: np.ndarray
+    body: tuple[str, ...]
+    body_b: tuple[str, ...]
+    stiffness: float = 0.0
+    damping: float = 0.0
+    kind: str = "hinge"
+
+    def rotation(self, hull: str) -> np.ndarray:
+        """Rotation vector of member ``hull`` per unit hinge angle [rad/rad]."""
+        return (0.5 if hull in self.body_b else -0.5) * self.axis
+
+
+@dataclass(frozen=True)
 class GroupSpec:
     """Several hulls moving as one rigid body (the seed's "catamaran barge").
 
@@ -201,12 +241,15 @@ class GroupSpec:
         Global frame [m]; default: the members' combined centre of gravity.
     extra_damping : Mapping
         As :attr:`BodySpec.extra_damping`.
+    modes : tuple of HingeModeSpec
+        Hinges between the members (``[[groups.modes]]``), DOFs after the group's six.
     """
 
     name: str
     members: tuple[str, ...]
     reference_point: np.ndarray | None = None
     extra_damping: Mapping[str, np.ndarray] = field(default_factory=dict)
+    modes: tuple[HingeModeSpec, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -394,6 +437,10 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
                 raise CaseError(file, f"groups[{i}].members", f"body {m!r} is in two groups")
     configurations = _read_configurations(top.tables("configurations", None), bodies, groups, file)
     hydro = _read_hydrodynamics(top.table("hydrodynamics"), path.parent)
+    for i, g in enumerate(groups):
+        if g.modes and hydro.source is not None:
+            raise CaseError(file, f"groups[{i}].modes", "hinge modes of a group are solved by simcat's BEM; "
+                            "an imported database's modes take [[bodies.modes]]", [m.name for m in g.modes])
     for i, b in enumerate(bodies):
         if b.modes and hydro.source is None:
             raise CaseError(file, f"bodies[{i}].modes", "generalised modes need a database that has them "
@@ -584,9 +631,38 @@ def _read_group(t: Table, body_names: list[str]) -> GroupSpec:
             raise t.error("members", f"names no body; bodies are {body_names}", m)
     group = GroupSpec(name=name, members=tuple(members),
                       reference_point=t.vector3("reference_point", None),
-                      extra_damping=_read_damping(t, "extra_damping"))
+                      extra_damping=_read_damping(t, "extra_damping"),
+                      modes=tuple(_read_hinge_mode(m, tuple(members)) for m in t.tables("modes", [])))
+    names = [m.name for m in group.modes]
+    if len(set(names)) != len(names):
+        raise t.error("modes", "mode names must be unique", names)
     t.finish()
     return group
+
+
+def _read_hinge_mode(t: Table, members: tuple[str, ...]) -> HingeModeSpec:
+    name = t.str("name")
+    if not name or any(c in name for c in ". /") or name in ("surge", "sway", "heave", "roll", "pitch", "yaw"):
+        raise t.error("name", "must be a name without '.', '/' or spaces, not a rigid DOF's", name)
+    t.str("kind", choices=("hinge",))
+    axis = t.vector3("axis")
+    if not np.linalg.norm(axis) > 0:
+        raise t.error("axis", "must be a non-zero vector", axis.tolist())
+    sides = []
+    for key in ("body", "body_b"):
+        value = t.raw(key)
+        side = (value,) if isinstance(value, str) else value
+        if not isinstance(side, list | tuple) or not side or not all(m in members for m in side):
+            raise t.error(key, f"must name members of the group {list(members)} (a name or a list)", value)
+        sides.append(tuple(side))
+    if sorted(sides[0] + sides[1]) != sorted(members):
+        raise t.error("body_b", f"every member of the group {list(members)} must be on one side of the "
+                      f"hinge exactly once (body = {list(sides[0])})", list(sides[1]))
+    mode = HingeModeSpec(name=name, point=t.vector3("point"), axis=axis / np.linalg.norm(axis),
+                         body=sides[0], body_b=sides[1], stiffness=t.float("stiffness", 0.0),
+                         damping=t.float("damping", 0.0, min=0.0))
+    t.finish()
+    return mode
 
 
 def _read_configurations(tables: list[Table] | None, bodies: tuple[BodySpec, ...],

@@ -37,6 +37,7 @@ from matplotlib.figure import Figure
 from ..case import Case
 from ..conventions import RIGID_DOFS, heading_to_deg
 from ..hydro.database import HydroDB
+from ..hydro.modes import hull_shape
 from .case import FrequencyDomainSpec
 from .solve import RAOResult, move_motion
 
@@ -99,11 +100,17 @@ def hull_motion(result: RAOResult, db: HydroDB, case: Case, hull: str) -> np.nda
     """Motion (nb, nw, 6) of ``hull``'s reference point [m/m, rad/m], or None if absent.
 
     A hull that is a body of ``db`` gives its own six DOFs; a hull inside a rigid group gives
-    the group's motion moved from the group's reference point to the hull's.
+    the group's motion moved from the group's reference point to the hull's, and in a group
+    with hinge modes its own rigid motion (:func:`simcat.hydro.modes.hull_shape`).
     """
     if hull in db.body_names:
         return result.motion[..., db.body_slice(hull)]
     for body in db.bodies:
+        if hull in body.hulls and body.modes:     # a hinged group: the hull's own rigid motion
+            group = case.group(body.name)
+            if tuple(m.name for m in group.modes) == body.modes:
+                phi = hull_shape(body.reference_point, group.modes, case.body(hull))
+                return result.motion[..., db.body_dofs(body.name)] @ phi.T
         if hull in body.hulls:
             return move_motion(result.motion[..., db.body_slice(body.name)], body.reference_point,
                                case.body(hull).reference_point_global)

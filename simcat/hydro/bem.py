@@ -28,6 +28,7 @@ from ..errors import BEMError
 from .bodies import RigidBody, body_matrices, configuration_bodies
 from .database import HydroDB
 from .meshing import PanelMesh, lid_mesh_for, owner_of_faces, symmetric_half
+from .modes import mode_fields, modes_key
 
 log = logging.getLogger(__name__)
 
@@ -130,6 +131,12 @@ def build_bem_model(case: Case, bodies: list[RigidBody], *, symmetry: bool | Non
             name = f"{b.name}__{CAPYTAINE_DOFS[k]}"
             dofs[name] = field * mask
             names.append(f"{b.name}.{dof}")
+        if b.modes:  # a group's hinges: custom dofs, the rigid motion of each hull (simcat.hydro.modes)
+            hull_index = np.full(len(centers), -1)
+            hull_index[owner == i] = owner_of_faces(centers[owner == i], list(enumerate(b.meshes)))
+            for mode, field in zip(b.modes, mode_fields(b, centers, hull_index), strict=True):
+                dofs[f"{b.name}__{mode.name}"] = field
+                names.append(f"{b.name}.{mode.name}")
     body = cpt.FloatingBody(mesh=cpt_mesh, dofs=dofs, lid_mesh=cpt_lid, name="simcat")
     log.info("BEM mesh: %d panels%s, symmetry %s", cpt_mesh.nb_faces,
              f" + {cpt_lid.nb_faces} lid panels" if cpt_lid is not None else "",
@@ -410,5 +417,7 @@ def bem_input_hash(case: Case, configuration: str | None = None) -> str:
                                              lid.mesh.faces.tolist(), lid.weight.round(12).tolist()],
             "probes": probe_points(case, lid).tolist(),
             "probe_names": [p.name for p in case.wave_probes]}
+    if any(b.modes for b in bodies):
+        key["modes"] = modes_key(bodies)
     text = json.dumps(key, sort_keys=True, default=float)
     return hashlib.sha256(text.encode()).hexdigest()

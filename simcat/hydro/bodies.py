@@ -49,6 +49,11 @@ class RigidBody:
         Of all hulls together (from the mesh).
     extra_damping : Mapping
         As given in the case (``fraction_of_critical`` or ``matrix``).
+    modes : tuple of HingeModeSpec
+        A group's hinges (:mod:`simcat.hydro.modes`), DOFs after the six.
+    hull_parts : tuple of (float, ndarray (6, 6), WaterplaneIntegrals)
+        Each hull's mass [kg], mass matrix about its own reference point and integrals (what
+        the hinge modes' matrices are built from).
     """
 
     name: str
@@ -60,6 +65,8 @@ class RigidBody:
     mass_matrix: np.ndarray
     integrals: WaterplaneIntegrals
     extra_damping: Mapping[str, np.ndarray] = field(default_factory=dict)
+    modes: tuple[Any, ...] = ()
+    hull_parts: tuple[tuple[float, np.ndarray, WaterplaneIntegrals], ...] = ()
 
     def hydrostatic_stiffness(self, *, rho: float, g: float) -> np.ndarray:
         """6x6 hydrostatic stiffness about the reference point."""
@@ -72,7 +79,7 @@ class RigidBody:
                         center_of_gravity=self.center_of_gravity,
                         center_of_buoyancy=self.integrals.center_of_buoyancy,
                         volume=self.integrals.volume, mass=self.mass,
-                        hulls=tuple(h.name for h in self.hulls))
+                        hulls=tuple(h.name for h in self.hulls), modes=tuple(m.name for m in self.modes))
 
 
 def _hull_mass(case: Case, index: int, spec: BodySpec, integrals: WaterplaneIntegrals) -> float:
@@ -123,27 +130,35 @@ def configuration_bodies(case: Case, configuration: str | None = None) -> list[R
             ref = specs[0].reference_point_global
             mass_matrix = _hull_mass_matrix(specs[0], masses[0])
             damping = specs[0].extra_damping
+            modes = ()
         else:
             ref = cog if group.reference_point is None else np.asarray(group.reference_point, dtype=float)
             mass_matrix = sum(transform_mass_matrix(_hull_mass_matrix(s, m), s.reference_point_global - ref)
                               for s, m in zip(specs, masses, strict=True))
             damping = group.extra_damping
+            modes = group.modes
         w_total = integrals[0]
         for w in integrals[1:]:
             w_total = w_total + w
         out.append(RigidBody(name=member, hulls=tuple(specs), meshes=tuple(meshes), reference_point=ref,
                              mass=total, center_of_gravity=cog, mass_matrix=mass_matrix,
-                             integrals=w_total, extra_damping=damping))
+                             integrals=w_total, extra_damping=damping, modes=modes,
+                             hull_parts=tuple((m, _hull_mass_matrix(s, m), w) for s, m, w
+                                              in zip(specs, masses, integrals, strict=True))))
     return out
 
 
-def body_matrices(bodies: list[RigidBody], *, rho: float, g: float) -> tuple[np.ndarray, np.ndarray]:
-    """Block-diagonal (6N x 6N) mass matrix and hydrostatic stiffness of the bodies."""
+def body_matrices(bodies: list[RigidBody], *, rho: float, g: float,
+                  modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Block-diagonal mass matrix and hydrostatic stiffness of the bodies (6N x 6N, plus the
+    hinge modes of groups unless ``modes`` is False: :func:`simcat.hydro.modes.mode_matrices`)."""
     from scipy.linalg import block_diag
 
-    mass = block_diag(*[b.mass_matrix for b in bodies])
-    stiffness = block_diag(*[b.hydrostatic_stiffness(rho=rho, g=g) for b in bodies])
-    return mass, stiffness
+    from .modes import mode_matrices
+
+    blocks = [mode_matrices(b, rho=rho, g=g) if modes and b.modes else
+              (b.mass_matrix, b.hydrostatic_stiffness(rho=rho, g=g)) for b in bodies]
+    return block_diag(*[m for m, _ in blocks]), block_diag(*[c for _, c in blocks])
 
 
 def with_body_matrices(case: Case, db: Any, configuration: str | None = None) -> Any:

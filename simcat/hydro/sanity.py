@@ -42,7 +42,7 @@ from __future__ import annotations
 import logging
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -454,9 +454,9 @@ class StaticModel:
 
 def static_model(case: Case, bodies: Sequence[RigidBody]) -> StaticModel:
     """The :class:`StaticModel` of ``bodies`` (:func:`simcat.hydro.bodies.configuration_bodies`)."""
-    mass, stiffness = body_matrices(list(bodies), rho=case.environment.rho, g=case.environment.g)
+    mass, stiffness = body_matrices(list(bodies), rho=case.environment.rho, g=case.environment.g, modes=False)
     return StaticModel(dof_names=tuple(n for b in bodies for n in dof_names(b.name)),
-                       bodies=tuple(b.info() for b in bodies), mass_matrix=mass,
+                       bodies=tuple(replace(b.info(), modes=()) for b in bodies), mass_matrix=mass,
                        hydrostatic_stiffness=stiffness,
                        omega=np.asarray(case.hydrodynamics.omega, dtype=float))
 
