@@ -194,3 +194,12 @@ def test_shipped_hinge_mode_case_matches_the_shipped_hinged_barges():
     rao2 = solve_rao(db2, build_connectors(two.stages["connectors"], db2)).motion
     # Measured 1e-6 (same panels); the brief's tolerance is 2% of each peak.
     _compare_motions(db1, rao1, db2, rao2, 0.02)
+
+
+def test_connector_on_a_hull_of_a_hinged_group_is_refused(coarse_pair):
+    """A connector attaches to the rigid six; on a hull that the hinge moves it would be wrong."""
+    db1 = coarse_pair[1]
+    case = _one_body(connectors=[{"name": "line", "type": "spring", "body": "fore", "point": [40.0, 0.0, 0.0],
+                                  "stiffness": [1e5, 1e5, 0.0, 0.0, 0.0, 0.0]}])
+    with pytest.raises(CaseError, match="hinge modes"):
+        build_connectors(case.stages["connectors"], db1)

@@ -238,6 +238,11 @@ def _resolve_body(name: str, db: Any, spec: ConnectorSpec) -> str:
         return name
     for b in bodies:
         if name in tuple(getattr(b, "hulls", ()) or ()):
+            if getattr(b, "modes", ()):
+                raise CaseError(spec.file, spec.key, f"connector {spec.name!r} names hull {name!r} of the "
+                                f"group {b.name!r}, which has hinge modes {list(b.modes)}: connectors attach "
+                                "to a body's six rigid DOFs and would not follow the hinge; model the hulls "
+                                "as bodies tied by a hinge connector instead")
             return b.name
     raise CaseError(spec.file, spec.key, f"connector {spec.name!r} names body {name!r}, which is "
                     f"not in this configuration; bodies: {[b.name for b in bodies]}")
