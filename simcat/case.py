@@ -280,11 +280,17 @@ class GapLidSpec:
 
 @dataclass(frozen=True)
 class WaveProbe:
-    """A ``[[wave_probes]]`` entry: a point of the still free surface [m], global frame."""
+    """A ``[[wave_probes]]`` entry: a point of the still free surface [m], global frame.
+
+    ``relative_body`` and ``relative_point`` (``relative_to = {body, point}``): the elevation
+    is also given relative to the vertical motion of that point of that body (a body or a hull
+    of a rigid group; the point [m] in the global frame at rest), for the air gap."""
 
     name: str
     x: float
     y: float
+    relative_body: str | None = None
+    relative_point: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -448,7 +454,7 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
                             "extra dofs); simcat's own BEM solves the six rigid DOFs",
                             [m.name for m in b.modes])
 
-    probes = _read_probes(top.tables("wave_probes", []))
+    probes = _read_probes(top.tables("wave_probes", []), names + [g.name for g in groups])
 
     case = Case(path=path, name=name, text=text, raw=raw, environment=environment,
                 bodies=bodies, groups=groups, configurations=configurations, mesh=mesh,
@@ -530,14 +536,21 @@ def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
     return spec
 
 
-def _read_probes(tables: list[Table]) -> tuple[WaveProbe, ...]:
+def _read_probes(tables: list[Table], bodies: list[str]) -> tuple[WaveProbe, ...]:
     out = []
     for i, t in enumerate(tables):
         pos = t.array("position", shape=(2,))
         name = t.str("name", f"probe{i + 1}")
         if name in [p.name for p in out]:
             raise t.error("name", "is used by another probe", name)
-        out.append(WaveProbe(name=name, x=float(pos[0]), y=float(pos[1])))
+        body, point = None, None
+        rel = t.table("relative_to", None)
+        if rel is not None:
+            body = rel.str("body", choices=bodies)
+            point = tuple(float(v) for v in rel.vector3("point"))
+            rel.finish()
+        out.append(WaveProbe(name=name, x=float(pos[0]), y=float(pos[1]), relative_body=body,
+                             relative_point=point))
         t.finish()
     return tuple(out)
 

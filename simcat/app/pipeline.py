@@ -406,7 +406,8 @@ class Pipeline:
             db = self.database(name)
             conn = self.connectors(name)
             databases[name] = db
-            raos[name] = solve_rao(db, conn, extra_damping=extra_damping(case, db, conn))
+            raos[name] = solve_rao(db, conn, extra_damping=extra_damping(case, db, conn),
+                                   relative_to=case.wave_probes)
             log.info("RAOs of configuration %r: %d DOFs, %d frequencies, %d headings",
                      name, db.n_dof, len(db.omega), len(db.heading))
         db_main = databases[main]
@@ -414,11 +415,13 @@ class Pipeline:
         for variant in case.stages.get("variants", ()):
             conn = self.connectors(main, variant)
             variants[variant.name] = solve_rao(db_main, conn,
-                                               extra_damping=extra_damping(variant.case, db_main, conn))
+                                               extra_damping=extra_damping(variant.case, db_main, conn),
+                                               relative_to=case.wave_probes)
             log.info("RAOs of variant %r", variant.name)
         free = None
         if self.connectors(main) is not None:
-            free = solve_rao(db_main, None, extra_damping=extra_damping(case, db_main))
+            free = solve_rao(db_main, None, extra_damping=extra_damping(case, db_main),
+                             relative_to=case.wave_probes)
         with update(self.path, case_text=case.text) as f:
             write_rao(f, raos[main])
             for name in spec.configurations[1:]:
@@ -438,7 +441,8 @@ class Pipeline:
         name = spec.configuration
         return store.artefact_key("simulation", format=SIMULATION_FORMAT,
                                   radiation=self.fit_key(name), system=self.system_key(name),
-                                  spec=spec, elements=self.case.stages.get("nonlinear_forces", ()))
+                                  spec=spec, elements=self.case.stages.get("nonlinear_forces", ()),
+                                  **({"probes": self.case.wave_probes} if spec.wave_probes else {}))
 
     def simulate(self, only: str | None = None, *,
                  progress: Callable[[str], Callable[[int, int], None] | None] | None = None,
@@ -464,6 +468,11 @@ class Pipeline:
                 raise CaseError(str(case.path), "simulations",
                                 f"simulation {spec.name!r} asks for the linear path but the case has "
                                 "[[nonlinear_forces]]: set integrator = \"general\"")
+            if spec.wave_probes and element_specs:
+                raise CaseError(str(case.path), "simulations",
+                                f"simulation {spec.name!r}: wave_probes = true synthesises the probe "
+                                "records from the linear system's probe RAOs, which a run with "
+                                "[[nonlinear_forces]] does not follow; leave wave_probes out there")
             key = self.simulation_key(spec)
             group = f"simulations/{spec.name}"
             if not force and _complete(self.path, group) and store.current(
@@ -477,7 +486,8 @@ class Pipeline:
             t0 = time.perf_counter()
             stats = run_simulation(system, spec, self.path, nonlinear_force=elements,
                                    progress=progress(spec.name) if progress else None,
-                                   case_text=case.text, input_key=key)
+                                   case_text=case.text, input_key=key,
+                                   relative_to=case.wave_probes)
             wall = time.perf_counter() - t0
             log.info("simulation %s: %.0f s simulated in %.2f s", spec.name, spec.duration, wall)
             out.append(SimulationOutcome(spec.name, False, stats, wall))

@@ -13,6 +13,11 @@ Layout written for a simulation ``<name>`` (units in each dataset's ``units`` at
     simulations/<name>/connector_force    (nt, m)   N, N m        (connector_force_names)
     simulations/<name>/node_motion        (nt, k)   m, rad        (node_names)
     simulations/<name>/wave_elevation     (nt,)     m, at the origin
+    simulations/<name>/probe_elevation    (nt, p)   m, at the wave probes (wave_probes = true;
+                                                    probe_names, probe_positions)
+    simulations/<name>/relative_elevation (nt, q)   m, eta - vertical motion of the body point
+                                                    (probes with relative_to; relative_probe_names,
+                                                    relative_body_names, relative_points)
     simulations/<name>/element_force      (nt, e)   N             (element_names; general path
                                                                  with [[nonlinear_forces]])
     simulations/<name>/statistics/...     std, significant_amplitude, maximum,
@@ -57,7 +62,8 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
                    nonlinear_force: Callable[..., Any] | None = None,
                    chunk_steps: int = 36000,
                    progress: Callable[[int, int], None] | None = None,
-                   case_text: str | None = None, input_key: str | None = None) -> dict[str, Any]:
+                   case_text: str | None = None, input_key: str | None = None,
+                   relative_to: Any = ()) -> dict[str, Any]:
     """Integrate one ``[[simulations]]`` entry and write it to the results file.
 
     Parameters
@@ -77,6 +83,8 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
     input_key : str, optional
         The run's input key (:meth:`simcat.app.pipeline.Pipeline.simulation_key`), stored as
         the group's ``input_hash`` when the run completes.
+    relative_to : sequence of WaveProbe, optional
+        The case's ``[[wave_probes]]`` (their ``relative_to``), for ``spec.wave_probes``.
 
     Returns
     -------
@@ -100,6 +108,7 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
     attrs = dict(spec.sea.attributes(), dt=dt, duration=spec.duration, ramp=spec.ramp,
                  integrator=spec.integrator, interpolation=spec.interpolation,
                  hold_compensation=True)
+    probes = _probe_writer(system, spec, waves, t, relative_to)
     done = 0
     state = None
     with h5py.File(partial, "w") as f:
@@ -134,12 +143,39 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
             log.warning("simulation %s interrupted after %.1f s of %.1f s; keeping what finished",
                         spec.name, t[max(done - 1, 0)], spec.duration)
             _move_in(f, results_path, spec.name, names, done, complete=False, ramp=spec.ramp,
-                     case_text=case_text, elements=nonlinear_force, input_key=None)
+                     case_text=case_text, elements=nonlinear_force, input_key=None, probes=probes)
             raise
         stats = _move_in(f, results_path, spec.name, names, done, complete=True, ramp=spec.ramp,
-                         case_text=case_text, elements=nonlinear_force, input_key=input_key)
+                         case_text=case_text, elements=nonlinear_force, input_key=input_key,
+                         probes=probes)
     partial.unlink()
     return stats
+
+
+def _probe_writer(system: Any, spec: Any, waves: Any, t: np.ndarray, relative_to: Any
+                  ) -> Callable[[h5py.Group, np.ndarray], None] | None:
+    """What writes the probe records of a run with ``wave_probes = true`` (None otherwise)."""
+    if not getattr(spec, "wave_probes", False):
+        return None
+
+    def write(g: h5py.Group, motion: np.ndarray) -> None:
+        n = len(motion)
+        rec = system.probe_records(waves, t[:n], motion, ramp_duration=spec.ramp,
+                                   method=spec.interpolation, relative_to=relative_to)
+        ds = write_dataset(g, "probe_elevation", rec.elevation, "m (by probe)")
+        ds.attrs["method"] = ("the FD probe RAO of the same linear system (incident + diffracted + "
+                              "radiated by the steady-state motions) applied to the wave "
+                              "components, ramp included")
+        write_dataset(g, "probe_names", list(rec.names), "")
+        write_dataset(g, "probe_positions", rec.positions, "m")
+        if rec.relative is not None:
+            ds = write_dataset(g, "relative_elevation", rec.relative, "m (by relative probe)")
+            ds.attrs["sign"] = ("probe_elevation minus the simulated vertical motion of the body "
+                                "point: positive when the water rises towards it")
+            write_dataset(g, "relative_probe_names", list(rec.relative_names), "")
+            write_dataset(g, "relative_body_names", list(rec.relative_bodies), "")
+            write_dataset(g, "relative_points", rec.relative_points, "m")
+    return write
 
 
 def _prepare_partial(f: h5py.File, system: Any, t: np.ndarray, attrs: dict[str, Any]
@@ -166,7 +202,8 @@ def _prepare_partial(f: h5py.File, system: Any, t: np.ndarray, attrs: dict[str, 
 
 def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple[str, ...]],
              done: int, *, complete: bool, ramp: float, case_text: str | None,
-             elements: Any = None, input_key: str | None = None) -> dict[str, Any]:
+             elements: Any = None, input_key: str | None = None,
+             probes: Callable[[h5py.Group, np.ndarray], None] | None = None) -> dict[str, Any]:
     t = f["time"][:done]
     data = {key: f[key][:done] for key in SERIES}
     eta = f["wave_elevation"][:done]
@@ -187,6 +224,8 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
         write_dataset(g, "dof_names", list(names["motion"]) or [""], "")
         write_dataset(g, "connector_force_names", list(names["connector_force"]) or [""], "")
         write_dataset(g, "node_names", list(names["node_motion"]) or [""], "")
+        if probes is not None:
+            probes(g, data["motion"])
         if elements is not None and hasattr(elements, "element_force"):
             write_dataset(g, "element_force",
                           elements.element_force(data["motion"], data["velocity"]),

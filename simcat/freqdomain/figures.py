@@ -13,7 +13,10 @@ What a reader of the seed expects (Ch. 3-4):
   case and every variant (Fig. 16-17);
 - ``wave_elevation_<heading>deg.png``: |eta/a| at the wave probes against omega, for every
   configuration that has probes (each eps of a gap-lid sweep): the largest over the probes and
-  the probe nearest the gap's centre (:mod:`simcat.hydro.gaplid`).
+  the probe nearest the gap's centre (:mod:`simcat.hydro.gaplid`);
+- ``relative_elevation_<heading>deg.png``: for each probe with ``relative_to`` (air gap), the
+  relative elevation |r/a| = |eta - u_z|/a (solid) beside the elevation |eta/a| (dashed) and
+  the body point's vertical motion |u_z/a| (dotted), a line colour per configuration.
 
 Each eps of a gap-lid sweep is a configuration of its own (``twin_eps0p02``), so the
 coefficient and RAO figures draw one line per eps beside the other configurations.
@@ -279,6 +282,11 @@ def write_figures(case: Case, run: Any, folder: Path, *,
         for ib, beta in enumerate(db_main.heading):
             written.append(plot_wave_elevation(with_probes, ib,
                                                folder / f"wave_elevation_{_heading_label(beta)}deg.png"))
+    with_rel = {n: r for n, r in run.raos.items() if r.relative_elevation is not None}
+    if with_rel:
+        for ib, beta in enumerate(db_main.heading):
+            written.append(plot_relative_elevation(
+                with_rel, ib, folder / f"relative_elevation_{_heading_label(beta)}deg.png"))
     if spec is not None and spec.gap_resonance is not None:
         written += write_gap_resonance(case, run.databases, folder, body=spec.gap_resonance.body,
                                        modes=spec.gap_resonance.modes)
@@ -306,6 +314,35 @@ def plot_wave_elevation(results: dict[str, RAOResult], heading_index: int, path:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(f"wave elevation at the probes, heading {_heading_label(beta)} deg")
+    return _save(fig, path)
+
+
+def plot_relative_elevation(results: dict[str, RAOResult], heading_index: int, path: Path) -> Path:
+    """|r/a| (solid), |eta/a| (dashed) and |u_z/a| (dotted) against omega, a panel per probe
+    with ``relative_to``, a colour per configuration."""
+    names = list(dict.fromkeys(n for r in results.values() for n in r.relative_names))
+    fig = Figure(figsize=(6 * min(len(names), 3), 4.6 * ((len(names) + 2) // 3)))
+    axes = np.atleast_1d(fig.subplots((len(names) + 2) // 3, min(len(names), 3))).ravel()
+    beta = 0.0
+    for c, (config, r) in enumerate(results.items()):
+        beta = r.heading[heading_index]
+        colour = f"C{c % 10}"
+        for k, probe in enumerate(r.relative_names):
+            ax = axes[names.index(probe)]
+            eta = r.wave_elevation[heading_index, :, list(r.probe_names).index(probe)]
+            rel = r.relative_elevation[heading_index, :, k]
+            ax.plot(r.omega, np.abs(rel), "-", color=colour, label=f"{config}: |r/a|")
+            ax.plot(r.omega, np.abs(eta), "--", color=colour, lw=1, label=f"{config}: |eta/a|")
+            ax.plot(r.omega, np.abs(eta - rel), ":", color=colour, lw=1, label=f"{config}: |u_z/a|")
+            ax.set_title(f"{probe}, relative to {r.relative_bodies[k]}")
+    for ax in axes[:len(names)]:
+        ax.set_xlabel("omega [rad/s]")
+        ax.set_ylabel("[m/m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in axes[len(names):]:
+        ax.set_visible(False)
+    fig.suptitle(f"relative wave elevation (air gap), heading {_heading_label(beta)} deg")
     return _save(fig, path)
 
 

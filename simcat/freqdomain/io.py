@@ -11,6 +11,14 @@ Layout (every dataset has a ``units`` attribute)::
     rao/connector_force_names  (m,)
     rao/node_motion            (nb, nw, k)  complex, m/m and rad/m
     rao/node_names             (k,)
+    rao/wave_elevation         (nb, nw, p)  complex, m/m   (with wave probes)
+    rao/probe_positions        (p, 3)       m
+    rao/probe_names            (p,)
+    rao/relative_elevation     (nb, nw, q)  complex, m/m   (probes with relative_to:
+                                            eta - vertical motion of the body point)
+    rao/relative_probe_names   (q,)
+    rao/relative_body_names    (q,)
+    rao/relative_points        (q, 3)       m, global frame at rest
 
 The same group stands under ``configurations/<name>/`` for the case's other configurations and
 under ``variants/<name>/`` for its variants.
@@ -45,6 +53,13 @@ def write_rao(root: h5py.Group, result: RAOResult) -> h5py.Group:
                       "m/m (eta / wave amplitude; by heading, omega, probe)")
         write_dataset(g, "probe_positions", result.probe_positions, "m")
         _names(g, "probe_names", result.probe_names)
+    if result.relative_elevation is not None:
+        ds = write_dataset(g, "relative_elevation", result.relative_elevation,
+                           "m/m (eta - vertical motion of the body point; by heading, omega, probe)")
+        ds.attrs["sign"] = "positive when the water rises towards the point (the air gap shrinks)"
+        _names(g, "relative_probe_names", result.relative_names)
+        _names(g, "relative_body_names", result.relative_bodies)
+        write_dataset(g, "relative_points", result.relative_points, "m")
     return g
 
 
@@ -68,5 +83,13 @@ def read_rao(root: h5py.Group) -> RAOResult:
                      node_motion=g["node_motion"][()], node_names=tuple(read_strings(g["node_names"])),
                      wave_elevation=g["wave_elevation"][()] if "wave_elevation" in g else None,
                      probe_positions=g["probe_positions"][()] if "probe_positions" in g else None,
-                     probe_names=tuple(read_strings(g["probe_names"])) if "probe_names" in g else ())
+                     probe_names=tuple(read_strings(g["probe_names"])) if "probe_names" in g else (),
+                     relative_elevation=g["relative_elevation"][()] if "relative_elevation" in g else None,
+                     relative_names=_strings(g, "relative_probe_names"),
+                     relative_bodies=_strings(g, "relative_body_names"),
+                     relative_points=g["relative_points"][()] if "relative_points" in g else None)
+
+
+def _strings(g: h5py.Group, key: str) -> tuple[str, ...]:
+    return tuple(read_strings(g[key])) if key in g else ()
 

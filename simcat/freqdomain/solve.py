@@ -18,6 +18,7 @@ acceleration of DOF j (Capytaine's ``influenced_dof``, ``radiating_dof``).
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -60,6 +61,17 @@ class RAOResult:
     probe_positions : ndarray (n_probe, 3) or None
         [m], global frame.
     probe_names : tuple of str
+    relative_elevation : ndarray (nb, nw, n_rel) complex or None
+        For each probe with ``relative_to``: eta/a minus the vertical motion of the named body
+        point per unit wave amplitude, r = eta - (X_heave + X_roll (y_p - y_ref)
+        - X_pitch (x_p - x_ref)) [m/m]; r > 0 when the water rises towards the point (the air
+        gap shrinks by r). Rigid-body motions only.
+    relative_names : tuple of str (n_rel,)
+        The probes concerned.
+    relative_bodies : tuple of str (n_rel,)
+        The body or hull each is relative to.
+    relative_points : ndarray (n_rel, 3) or None
+        The body points [m], global frame at rest.
     """
 
     dof_names: tuple[str, ...]
@@ -74,6 +86,10 @@ class RAOResult:
     wave_elevation: np.ndarray | None = None
     probe_positions: np.ndarray | None = None
     probe_names: tuple[str, ...] = ()
+    relative_elevation: np.ndarray | None = None
+    relative_names: tuple[str, ...] = ()
+    relative_bodies: tuple[str, ...] = ()
+    relative_points: np.ndarray | None = None
 
     def dof_index(self, name: str) -> int:
         """Index of DOF ``name`` (``"barge1.heave"``)."""
@@ -140,7 +156,8 @@ def impedance_matrix(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray
 
 
 def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None = None,
-              extra_stiffness: np.ndarray | None = None) -> RAOResult:
+              extra_stiffness: np.ndarray | None = None,
+              relative_to: Sequence[Any] = ()) -> RAOResult:
     """RAOs of the bodies of ``db`` tied by the connectors ``conn`` (seed Eq. 16-18).
 
     One batched linear solve over all frequencies, with the headings as right-hand sides.
@@ -156,6 +173,9 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
         Extra linear damping B_v [kg/s, kg m/s, kg m^2/s] (see :func:`extra_damping`).
     extra_stiffness : ndarray (n, n), optional
         Any further linear stiffness (moorings) [N/m, N, N m/rad].
+    relative_to : sequence of WaveProbe, optional
+        The case's ``[[wave_probes]]``; those with ``relative_body`` give
+        ``relative_elevation`` (:func:`relative_elevation`).
 
     Returns
     -------
@@ -178,11 +198,14 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
     force = np.asarray(conn.forces(motion, -w**2 * motion, velocity=-1j * w * motion))
     nodes = np.asarray(conn.node_motion(motion))
     elevation = wave_elevation(db, motion)
+    rel = relative_elevation(db, elevation, motion, relative_to)
     return RAOResult(dof_names=tuple(db.dof_names), omega=np.asarray(db.omega, dtype=float),
                      heading=np.asarray(db.heading, dtype=float), motion=motion, extra_damping=b_v,
                      connector_force=force, connector_force_names=tuple(conn.force_names),
                      node_motion=nodes, node_names=tuple(conn.node_names), wave_elevation=elevation,
-                     probe_positions=db.probe_positions, probe_names=tuple(db.probe_names))
+                     probe_positions=db.probe_positions, probe_names=tuple(db.probe_names),
+                     relative_elevation=rel[0], relative_names=rel[1], relative_bodies=rel[2],
+                     relative_points=rel[3])
 
 
 def wave_elevation(db: HydroDB, motion: np.ndarray) -> np.ndarray | None:
@@ -192,6 +215,64 @@ def wave_elevation(db: HydroDB, motion: np.ndarray) -> np.ndarray | None:
     if db.probe_positions is None or db.diffraction_elevation is None:
         return None
     return db.diffraction_elevation + np.einsum("wdp,bwd->bwp", db.radiation_elevation, motion)
+
+
+def relative_points(db: HydroDB, probes: Sequence[Any]) -> list[tuple[int, str, np.ndarray, int, np.ndarray]]:
+    """The probes of ``probes`` with ``relative_body`` that ``db`` can serve: (index of the probe
+    in ``db.probe_names``, probe name, the body point [m], the first DOF of the body that
+    carries it, that body's reference point [m]). A probe whose body is not in the
+    configuration (a single hull's) or that ``db`` lacks is left out."""
+    out = []
+    names = list(db.probe_names)
+    for p in probes:
+        if getattr(p, "relative_body", None) is None or p.name not in names:
+            continue
+        for body in db.bodies:
+            if p.relative_body == body.name or p.relative_body in body.hulls:
+                first = db.body_slice(body.name).start
+                out.append((names.index(p.name), p.name, np.asarray(p.relative_point, dtype=float),
+                            first, np.asarray(body.reference_point, dtype=float)))
+                break
+    return out
+
+
+def point_vertical_motion(motion: np.ndarray, first: int, reference: np.ndarray,
+                          point: np.ndarray) -> np.ndarray:
+    """Vertical motion (...) of a body point from the motions (..., n) [m]: u_z = X_heave +
+    X_roll (y_p - y_ref) - X_pitch (x_p - x_ref) (small rotations, theta x r; seed Eq. 10)
+    with the body's six rigid DOFs from index ``first``."""
+    r = np.asarray(point, dtype=float) - np.asarray(reference, dtype=float)
+    m = np.asarray(motion)
+    return m[..., first + 2] + m[..., first + 3] * r[1] - m[..., first + 4] * r[0]
+
+
+def relative_elevation(db: HydroDB, elevation: np.ndarray | None, motion: np.ndarray,
+                       probes: Sequence[Any]) -> tuple[np.ndarray | None, tuple[str, ...],
+                                                       tuple[str, ...], np.ndarray | None]:
+    """Relative elevation r = eta - u_z(point) at the probes with ``relative_to``.
+
+    Parameters
+    ----------
+    db : HydroDB
+    elevation : ndarray (..., n_probe) or None
+        eta at the database's probes (RAO [m/m] or record [m]).
+    motion : ndarray (..., n)
+        The bodies' motions, same leading shape (RAO or record) [m, rad].
+    probes : sequence of WaveProbe
+
+    Returns
+    -------
+    (r (..., n_rel) or None, probe names, body names, points (n_rel, 3) or None)
+    """
+    if elevation is None:
+        return None, (), (), None
+    found = relative_points(db, probes)
+    if not found:
+        return None, (), (), None
+    rel = np.stack([elevation[..., k] - point_vertical_motion(motion, first, ref, point)
+                    for k, _, point, first, ref in found], axis=-1)
+    bodies = tuple(next(p.relative_body for p in probes if p.name == name) for _, name, *_ in found)
+    return (rel, tuple(f[1] for f in found), bodies, np.array([f[2] for f in found]))
 
 
 def move_motion(motion: np.ndarray, from_point: np.ndarray, to_point: np.ndarray) -> np.ndarray:

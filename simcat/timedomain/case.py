@@ -113,6 +113,7 @@ class SimulationSpec:
     configuration: str | None = None
     interpolation: str = "dephased"
     nonlinear: tuple[Any, ...] = ()
+    wave_probes: bool = False
 
 
 @dataclass(frozen=True)
@@ -222,10 +223,14 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
         integrator = t.str("integrator", "linear", choices=INTEGRATORS)
         interp = t.str("interpolation", "dephased", choices=METHODS)
         config = _configuration(t, case)
+        probes = t.bool("wave_probes", False)
+        if probes and not case.wave_probes and case.mesh.gap_lid is None:
+            raise t.error("wave_probes", "needs probes: [[wave_probes]] or [mesh] gap_lid (its "
+                          "default probes along the gap)", probes)
         t.finish()
         out.append(SimulationSpec(name=name, sea=sea, duration=duration, dt=dt, ramp=ramp,
                                   integrator=integrator, configuration=config,
-                                  interpolation=interp))
+                                  interpolation=interp, wave_probes=probes))
         if case.hydrodynamics.source is None:   # an imported database: checked once it is read
             simulation_coverage(out[-1], len(out) - 1, Coverage.of_case(case), file=t.file)
     return tuple(out)

@@ -75,6 +75,34 @@ class Simulation:
 
 
 @dataclass(frozen=True)
+class ProbeRecords:
+    """Free-surface elevation records at the database's wave probes.
+
+    Attributes
+    ----------
+    elevation : ndarray (nt, p)
+        eta at each probe [m], ramp included.
+    names : tuple of str (p,)
+    positions : ndarray (p, 3)
+        [m], global frame.
+    relative : ndarray (nt, q) or None
+        For the probes with ``relative_to``: eta minus the vertical motion of the body point
+        from the simulated motions [m] (> 0: the water rises towards the point).
+    relative_names, relative_bodies : tuple of str (q,)
+    relative_points : ndarray (q, 3) or None
+        [m], global frame at rest.
+    """
+
+    elevation: np.ndarray
+    names: tuple[str, ...]
+    positions: np.ndarray
+    relative: np.ndarray | None = None
+    relative_names: tuple[str, ...] = ()
+    relative_bodies: tuple[str, ...] = ()
+    relative_points: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
 class CoupledSystem:
     """Bodies, connectors and radiation model of one configuration.
 
@@ -200,6 +228,52 @@ class CoupledSystem:
 
         return solve_rao(self.interpolated_db(omega, heading, method=method, reciprocal=reciprocal),
                          self.connectors, extra_damping=self.extra_damping)
+
+    def probe_transfer(self, omega: np.ndarray, heading: np.ndarray, *,
+                       method: str = "dephased") -> np.ndarray:
+        """eta/a at the database's probes (nb, nw, p) complex [m/m] at any frequencies and
+        headings: the incident + diffracted part interpolated like the excitation (``method``,
+        dephased at each probe), the radiated part per unit motion interpolated linearly in
+        omega (both zero outside the database's range) times the motions of
+        :meth:`frequency_response` (the same bodies, connectors and damping as the model)."""
+        db = self.db
+        if db.probe_positions is None or db.diffraction_elevation is None:
+            raise ValueError("the database has no wave probes ([[wave_probes]] or [mesh] gap_lid)")
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        b = np.atleast_1d(np.asarray(heading, dtype=float))
+        diff = interpolate_transfer(db.omega, db.heading, db.diffraction_elevation, w, b,
+                                    points=np.asarray(db.probe_positions)[:, :2],
+                                    water_depth=db.water_depth, g=db.g, method=method)
+        i = np.clip(np.searchsorted(db.omega, w) - 1, 0, len(db.omega) - 2)
+        f = np.clip((w - db.omega[i]) / (db.omega[i + 1] - db.omega[i]), 0.0, 1.0)[:, None, None]
+        rad = db.radiation_elevation[i] * (1 - f) + db.radiation_elevation[i + 1] * f
+        inside = (w >= db.omega[0] * (1 - 1e-12)) & (w <= db.omega[-1] * (1 + 1e-12))
+        rad[~inside] = 0.0
+        motion = self.frequency_response(w, b, method=method).motion        # (nb, nw, n)
+        return diff + np.einsum("wdp,bwd->bwp", rad, motion)
+
+    def probe_records(self, waves: WaveComponents, timepts: np.ndarray, motion: np.ndarray, *,
+                      ramp_duration: float = 0.0, method: str = "dephased",
+                      relative_to: Any = ()) -> ProbeRecords:
+        """Elevation records at the probes for one run (exact for a linear model in steady state).
+
+        eta(t) = r(t) Re sum_{b, j} H_eta(omega_j, beta_b) a_{bj} exp(-i omega_j t), with
+        H_eta of :meth:`probe_transfer` (the FD probe RAO of the same linear system: the
+        radiated wave of the steady-state motions the integration converges to) and r the
+        excitation's ramp. The relative elevation subtracts the body point's vertical motion
+        taken from the simulated ``motion`` (nt, n) [m, rad].
+        """
+        from ..freqdomain.solve import relative_elevation
+        from ..waves import harmonic_sum, ramp
+
+        t = np.asarray(timepts, dtype=float)
+        h = self.probe_transfer(waves.omega, waves.heading, method=method)
+        coeff = np.einsum("bwp,bw->wp", h, waves.amplitude)
+        eta = harmonic_sum(waves.omega, coeff, t, d_omega=waves.d_omega) * ramp(t, ramp_duration)[:, None]
+        rel, names, bodies, points = relative_elevation(self.db, eta, motion, relative_to)
+        return ProbeRecords(elevation=eta, names=tuple(self.db.probe_names),
+                            positions=np.asarray(self.db.probe_positions), relative=rel,
+                            relative_names=names, relative_bodies=bodies, relative_points=points)
 
     def synthesise(self, waves: WaveComponents, timepts: np.ndarray, *,
                    method: str = "dephased", reciprocal: bool = False) -> dict[str, np.ndarray]:
