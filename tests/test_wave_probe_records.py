@@ -111,7 +111,7 @@ def test_relative_elevation_is_eta_minus_the_point_motion(pair):
     assert rel.shape == (2, 3, 3) and np.iscomplexobj(rel)
     assert names_one == ["far", "outside_b1"]
     refs = {"b1": (slice(0, 6), np.array([0.0, -1.3, 0.0])), "b2": (slice(6, 12), np.array([0.0, 1.3, 0.0]))}
-    for k, (name, body) in enumerate(zip(names, bodies)):
+    for k, (name, body) in enumerate(zip(names, bodies, strict=True)):
         sl, ref = refs[body]
         u = motion[..., sl] @ point_transform(points[k] - ref).T       # (nb, nw, 6) at the point
         np.testing.assert_allclose(rel[..., k], eta[..., probes.index(name)] - u[..., 2],
@@ -141,3 +141,165 @@ def test_relative_elevation_figure(pair):
 
     out = plot_relative_elevation(pair["run"].raos, 0, pair["tmp"] / "rel.png")
     assert out.stat().st_size > 10_000
+
+
+SINGLE = """
+name = "tiny_td"
+[environment]
+water_depth = "infinite"
+[mesh]
+panel_size = 0.5
+[hydrodynamics]
+omega = {start = 0.3, stop = 4.0, num = 38}
+headings = [90.0]
+[[bodies]]
+name = "box"
+hull = {type = "box", length = 4.0, beam = 2.0, draft = 1.0}
+position = [0.0, 0.0, 0.0]
+center_of_gravity = [0.0, 0.0, -0.3]
+radii_of_gyration = [0.7, 1.2, 1.2]
+extra_damping = {fraction_of_critical = [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]}
+[[connectors]]
+name = "mooring"
+type = "spring"
+body = "box"
+point = [0.0, 0.0, 0.0]
+stiffness = [2.0e3, 2.0e3, 0.0, 0.0, 0.0, 5.0e3]
+[[wave_probes]]
+name = "beside"
+position = [0.5, 1.2]
+relative_to = {body = "box", point = [1.5, 1.0, 0.4]}
+[[wave_probes]]
+name = "away"
+position = [6.0, -4.0]
+[[simulations]]
+name = "regular"
+waves = "regular"
+height = 2.0
+period = 3.141592653589793
+heading = 90.0
+duration = 300.0
+dt = 0.05
+ramp = 40.0
+wave_probes = true
+[[simulations]]
+name = "irregular"
+waves = "jonswap"
+hs = 1.0
+tp = 5.0
+heading = 90.0
+seed = 3
+duration = 1800.0
+dt = 0.1
+ramp = 40.0
+wave_probes = true
+[[simulations]]
+name = "without"
+waves = "regular"
+height = 2.0
+period = 3.141592653589793
+heading = 90.0
+duration = 20.0
+dt = 0.1
+ramp = 5.0
+"""
+
+
+@pytest.fixture(scope="module")
+def single(tmp_path_factory):
+    """A moored 4 m box (roll damped to 5% of critical: potential flow alone leaves its roll
+    resonance at 1.6 rad/s nearly undamped) with two probes, RAOs and the three runs."""
+    from simcat.app.pipeline import Pipeline
+
+    tmp = tmp_path_factory.mktemp("single")
+    case = load_case(_write(tmp, SINGLE))
+    path = tmp / "results.h5"
+    p = Pipeline(case, path)
+    p.raos()
+    p.simulate()
+    return dict(case=case, path=path, pipeline=p)
+
+
+def _harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
+    """Complex amplitude c of x(t) = Re{c exp(-i omega t)} by least squares, per column."""
+    a = np.column_stack([np.cos(omega * t), np.sin(omega * t)])
+    co = np.linalg.lstsq(a, x, rcond=None)[0]
+    return co[0] + 1j * co[1]
+
+
+def test_probe_records_in_a_regular_wave_are_the_raos(single):
+    """Regular beam wave, H = 2 m, omega = 2.0 rad/s (a BEM frequency), after the ramp and
+    transient (t >= 150 s): the probe records' amplitude and phase are the rao stage's
+    eta/a x a to 1% and 0.6 deg (measured: 7e-5, 0.007 deg; the radiated part uses the
+    reciprocal coefficients the fit follows, a 1e-4 change here); the relative record is eta
+    minus the simulated point motion, equal to the FD relative RAO of the same system (its
+    reciprocal coefficients, those the radiation fit follows) to 1% of the point's motion (the
+    time-domain model follows its FD twin to that, as simcat check measures; measured 0.24%),
+    and to the rao stage's (the BEM's raw coefficients, whose asymmetric B moves roll ~1% here)
+    to 2% (measured 1.07%; validation/wave_probe_records.py prints these)."""
+    with h5py.File(single["path"], "r") as f:
+        g = f["simulations/regular"]
+        t = g["time"][()]
+        eta, rel = g["probe_elevation"][()], g["relative_elevation"][()]
+        assert [n.decode() for n in g["probe_names"][()]] == ["beside", "away"]
+        assert [n.decode() for n in g["relative_probe_names"][()]] == ["beside"]
+        r = f["rao"]
+        i = int(np.argmin(np.abs(r["omega"][()] - 2.0)))
+        h, rr = r["wave_elevation"][0, i], r["relative_elevation"][0, i]
+        assert "probe_elevation" not in f["simulations/without"]
+    a = 1.0
+    tail = t >= 150.0
+    c = _harmonic(t[tail], eta[tail], 2.0)
+    np.testing.assert_allclose(np.abs(c / (a * h)), 1.0, atol=0.01)
+    np.testing.assert_allclose(np.angle(c / h, deg=True), 0.0, atol=0.6)
+    cr = _harmonic(t[tail], rel[tail], 2.0)[0]
+    u_z = h[0] - rr[0]
+    assert abs(cr - a * rr[0]) <= 0.02 * abs(a * u_z)
+    system = single["pipeline"].system()
+    w, beta = np.array([2.0]), np.array([np.pi / 2])
+    x = system.frequency_response(w, beta, reciprocal=True).motion[0, 0]
+    u_twin = (x @ point_transform(np.array([1.5, 1.0, 0.4])).T)[2]
+    r_twin = system.probe_transfer(w, beta)[0, 0, 0] - u_twin
+    assert abs(cr - a * r_twin) <= 0.01 * abs(a * u_twin)
+    # during the ramp the records are ramped like the excitation (half cosine over 40 s)
+    from simcat.waves import ramp
+
+    early = t < 5.0
+    assert np.all(np.abs(eta[early]) <= ramp(t[early], 40.0)[:, None] * np.abs(a * h) * (1 + 1e-9))
+
+
+def test_probe_record_variance_is_the_spectral_integral(single):
+    """JONSWAP Hs = 1 m, Tp = 5 s, 1800 s: the variance of each probe record after the ramp is
+    int S |eta/a|^2 d omega (trapezoid on the BEM grid) to 3% (measured 0.03-0.1%: the record is
+    one period of the sea's FFT grid, its variance sum a_j^2/2 |H_j|^2 up to the 40 s ramp,
+    against a trapezoid of |H|^2 at 0.1 rad/s steps). The relative record's difference from
+    the FD synthesis of eta - u_z (the same system's reciprocal RAOs) has an rms <= 3% of the
+    point motion's (measured 1.6%; validation/wave_probe_records.py)."""
+    from simcat.waves.spectra import jonswap
+
+    with h5py.File(single["path"], "r") as f:
+        g = f["simulations/irregular"]
+        t = g["time"][()]
+        eta, rel = g["probe_elevation"][()], g["relative_elevation"][()]
+        omega = f["rao/omega"][()]
+        h = f["rao/wave_elevation"][0]
+    tail = t >= 40.0
+    s = jonswap(omega, hs=1.0, tp=5.0)
+    expected = np.trapezoid(s[:, None] * np.abs(h) ** 2, omega, axis=0)
+    np.testing.assert_allclose(eta[tail].var(axis=0), expected, rtol=0.03)
+    system = single["pipeline"].system()
+    spec = next(s for s in single["case"].stages["simulations"] if s.name == "irregular")
+    waves = spec.sea.components(duration=spec.duration, dt=spec.dt)
+    motion = system.synthesise(waves, t, reciprocal=True)["motion"]
+    u_fd = motion[:, 2] + motion[:, 3] * 1.0 - motion[:, 4] * 1.5        # point (1.5, 1.0)
+    settled = t >= 200.0
+    err = rel[settled, 0] - (eta[settled, 0] - u_fd[settled])
+    assert np.sqrt(np.mean(err**2)) <= 0.03 * u_fd[settled].std()
+
+
+def test_wave_probes_true_needs_probes(tmp_path):
+    text = SINGLE.replace("[[wave_probes]]\nname = \"beside\"", "[[nope]]\nname = \"beside\"")
+    text = text.split("[[nope]]")[0] + text.split("position = [6.0, -4.0]\n")[1]
+    with pytest.raises(CaseError) as err:
+        load_case(_write(tmp_path, text))
+    assert "simulations[0].wave_probes" in str(err.value)

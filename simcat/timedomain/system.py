@@ -235,7 +235,8 @@ class CoupledSystem:
         headings: the incident + diffracted part interpolated like the excitation (``method``,
         dephased at each probe), the radiated part per unit motion interpolated linearly in
         omega (both zero outside the database's range) times the motions of
-        :meth:`frequency_response` (the same bodies, connectors and damping as the model)."""
+        :meth:`frequency_response` with ``reciprocal=True``: those of the coefficients the
+        radiation fit follows, hence the steady state of the time-domain model itself."""
         db = self.db
         if db.probe_positions is None or db.diffraction_elevation is None:
             raise ValueError("the database has no wave probes ([[wave_probes]] or [mesh] gap_lid)")
@@ -249,7 +250,7 @@ class CoupledSystem:
         rad = db.radiation_elevation[i] * (1 - f) + db.radiation_elevation[i + 1] * f
         inside = (w >= db.omega[0] * (1 - 1e-12)) & (w <= db.omega[-1] * (1 + 1e-12))
         rad[~inside] = 0.0
-        motion = self.frequency_response(w, b, method=method).motion        # (nb, nw, n)
+        motion = self.frequency_response(w, b, method=method, reciprocal=True).motion  # (nb, nw, n)
         return diff + np.einsum("wdp,bwd->bwp", rad, motion)
 
     def probe_records(self, waves: WaveComponents, timepts: np.ndarray, motion: np.ndarray, *,

@@ -1,0 +1,161 @@
+"""Probe records of the time domain against the frequency domain, on a moored 4 m box.
+
+The case is the one of tests/test_wave_probe_records.py (a 4 x 2 x 1 m box, roll damped to 5%
+of critical, a probe beside it with ``relative_to`` a point on its side, a probe 7 m away,
+a regular beam wave of 2 m at 2.0 rad/s and a JONSWAP sea Hs = 1 m, Tp = 5 s of 1800 s,
+both with ``wave_probes = true``). Prints:
+
+1. regular wave: amplitude ratio and phase of each probe record (after t = 150 s) against the
+   rao stage's eta/a; the relative record against the FD relative RAO of the same system
+   (reciprocal coefficients, those the fit follows) and against the rao stage's (the BEM's
+   raw coefficients), as |difference| / |point motion|;
+2. irregular sea: variance of each probe record after the ramp against int S |eta/a|^2 dw
+   (trapezoid on the BEM grid), and the rms of (relative record - FD synthesis of eta - u_z)
+   against the point motion's std.
+
+Usage::
+
+    python validation/wave_probe_records.py [folder]      # default: a temporary folder
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from simcat.app.loader import load_case  # noqa: E402
+from simcat.app.pipeline import Pipeline  # noqa: E402
+from simcat.conventions import point_transform  # noqa: E402
+from simcat.waves.spectra import jonswap  # noqa: E402
+
+CASE = """
+name = "tiny_td"
+[environment]
+water_depth = "infinite"
+[mesh]
+panel_size = 0.5
+[hydrodynamics]
+omega = {start = 0.3, stop = 4.0, num = 38}
+headings = [90.0]
+[[bodies]]
+name = "box"
+hull = {type = "box", length = 4.0, beam = 2.0, draft = 1.0}
+position = [0.0, 0.0, 0.0]
+center_of_gravity = [0.0, 0.0, -0.3]
+radii_of_gyration = [0.7, 1.2, 1.2]
+extra_damping = {fraction_of_critical = [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]}
+[[connectors]]
+name = "mooring"
+type = "spring"
+body = "box"
+point = [0.0, 0.0, 0.0]
+stiffness = [2.0e3, 2.0e3, 0.0, 0.0, 0.0, 5.0e3]
+[[wave_probes]]
+name = "beside"
+position = [0.5, 1.2]
+relative_to = {body = "box", point = [1.5, 1.0, 0.4]}
+[[wave_probes]]
+name = "away"
+position = [6.0, -4.0]
+[[simulations]]
+name = "regular"
+waves = "regular"
+height = 2.0
+period = 3.141592653589793
+heading = 90.0
+duration = 300.0
+dt = 0.05
+ramp = 40.0
+wave_probes = true
+[[simulations]]
+name = "irregular"
+waves = "jonswap"
+hs = 1.0
+tp = 5.0
+heading = 90.0
+seed = 3
+duration = 1800.0
+dt = 0.1
+ramp = 40.0
+wave_probes = true
+[[simulations]]
+name = "without"
+waves = "regular"
+height = 2.0
+period = 3.141592653589793
+heading = 90.0
+duration = 20.0
+dt = 0.1
+ramp = 5.0
+"""
+POINT = np.array([1.5, 1.0, 0.4])
+
+
+def harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
+    a = np.column_stack([np.cos(omega * t), np.sin(omega * t)])
+    co = np.linalg.lstsq(a, x, rcond=None)[0]
+    return co[0] + 1j * co[1]
+
+
+def main(folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "case.toml"
+    path.write_text(CASE)
+    case = load_case(path)
+    p = Pipeline(case, folder / "results.h5")
+    p.raos()
+    p.simulate(force=True)
+    system = p.system()
+    with h5py.File(folder / "results.h5", "r") as f:
+        r = f["rao"]
+        omega = r["omega"][()]
+        i = int(np.argmin(np.abs(omega - 2.0)))
+        h_all, rr_all = r["wave_elevation"][0], r["relative_elevation"][0]
+        g = f["simulations/regular"]
+        t, eta, rel = g["time"][()], g["probe_elevation"][()], g["relative_elevation"][()]
+        g = f["simulations/irregular"]
+        ti, etai, reli = g["time"][()], g["probe_elevation"][()], g["relative_elevation"][()]
+    h, rr = h_all[i], rr_all[i]
+    tail = t >= 150.0
+    c = harmonic(t[tail], eta[tail], 2.0)
+    print("1. regular beam wave, a = 1 m, omega = 2.0 rad/s")
+    for k, name in enumerate(("beside", "away")):
+        print(f"   probe {name}: |record| / |a eta/a| = {abs(c[k] / h[k]):.6f}, "
+              f"phase {np.angle(c[k] / h[k], deg=True):+.4f} deg")
+    cr = harmonic(t[tail], rel[tail], 2.0)[0]
+    w, beta = np.array([2.0]), np.array([np.pi / 2])
+    x = system.frequency_response(w, beta, reciprocal=True).motion[0, 0]
+    u_twin = (x @ point_transform(POINT).T)[2]
+    r_twin = system.probe_transfer(w, beta)[0, 0, 0] - u_twin
+    print(f"   relative (beside): |r_TD - r_FD,twin| / |u_z| = {abs(cr - r_twin) / abs(u_twin):.4f}, "
+          f"|r_TD - r_rao| / |u_z| = {abs(cr - rr[0]) / abs(h[0] - rr[0]):.4f}")
+    print("2. JONSWAP Hs = 1 m, Tp = 5 s, 1800 s")
+    after = ti >= 40.0
+    s = jonswap(omega, hs=1.0, tp=5.0)
+    expected = np.trapezoid(s[:, None] * np.abs(h_all) ** 2, omega, axis=0)
+    for k, name in enumerate(("beside", "away")):
+        print(f"   probe {name}: var(record) / int S |eta/a|^2 = {etai[after, k].var() / expected[k]:.4f}")
+    spec = next(s for s in case.stages["simulations"] if s.name == "irregular")
+    waves = spec.sea.components(duration=spec.duration, dt=spec.dt)
+    m = system.synthesise(waves, ti, reciprocal=True)["motion"]
+    u_fd = m[:, 2] + m[:, 3] * POINT[1] - m[:, 4] * POINT[0]
+    settled = ti >= 200.0
+    err = reli[settled, 0] - (etai[settled, 0] - u_fd[settled])
+    print(f"   relative (beside): rms(r_TD - r_FD synthesis) / std(u_z) = "
+          f"{np.sqrt(np.mean(err**2)) / u_fd[settled].std():.4f}; var(r_TD) / int S |r/a|^2 = "
+          f"{reli[after, 0].var() / np.trapezoid(s * np.abs(rr_all[:, 0]) ** 2, omega):.4f}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1:
+        main(Path(sys.argv[1]))
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            main(Path(tmp))
