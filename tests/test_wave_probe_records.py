@@ -303,3 +303,24 @@ def test_wave_probes_true_needs_probes(tmp_path):
     with pytest.raises(CaseError) as err:
         load_case(_write(tmp_path, text))
     assert "simulations[0].wave_probes" in str(err.value)
+
+
+def test_wave_probes_refused_with_nonlinear_forces(tmp_path):
+    """The records follow the linear system: a run with [[nonlinear_forces]] is refused before
+    any solve, naming the simulation."""
+    from simcat.app.pipeline import Pipeline
+
+    text = SINGLE.replace('integrator = "linear"', "") + """
+[[nonlinear_forces]]
+name = "line"
+type = "slack_line"
+body = "box"
+point = [2.0, 0.0, 0.0]
+point_b = [30.0, 0.0, -20.0]
+stiffness = 1.0e3
+length = 40.0
+"""
+    text = text.replace("wave_probes = true\n", 'wave_probes = true\nintegrator = "general"\n', 1)
+    case = load_case(_write(tmp_path, text))
+    with pytest.raises(CaseError, match="'regular': wave_probes = true"):
+        Pipeline(case, tmp_path / "results.h5").simulate(only="regular")
