@@ -270,12 +270,21 @@ class GapLidSpec:
         sides over their common length, found from the hulls of each configuration.
     panel_size : float or None
         The lid's panel size [m]; default ``[mesh] panel_size``.
+    damping_ratio : float or None
+        A target damping ratio of the first gap mode (the piston mode): each configuration with
+        a gap is solved at the eps that gives it, found from ``epsilon`` taken as the
+        calibration sweep (:meth:`simcat.app.pipeline.Pipeline.database`).
+    mode_frequency : float or None
+        Where to look for the piston mode [rad/s] (default: the largest elevation at the gap's
+        centre in beam sea without the lid).
     """
 
     epsilon: tuple[float, ...]
     taper: float = 0.0
     extent: tuple[tuple[float, float, float, float], ...] = ()
     panel_size: float | None = None
+    damping_ratio: float | None = None
+    mode_frequency: float | None = None
 
 
 @dataclass(frozen=True)
@@ -338,13 +347,16 @@ class Configuration:
 
     ``gap_lid_epsilon`` is the eps of the gap lid this configuration's BEM uses (None: no
     lid); ``base`` names the configuration of the case file an eps sweep derived it from
-    (``None`` for the file's own), see :func:`simcat.app.loader.expand_gap_lid`.
+    (``None`` for the file's own), see :func:`simcat.app.loader.expand_gap_lid`;
+    ``gap_lid_target`` the damping ratio of the first gap mode its eps is chosen for (its eps
+    is NaN until the pipeline has calibrated it on the sweep ``<name>_eps<value>``).
     """
 
     name: str
     members: tuple[str, ...]
     gap_lid_epsilon: float | None = None
     base: str | None = None
+    gap_lid_target: float | None = None
 
 
 @dataclass(frozen=True)
@@ -511,16 +523,27 @@ def _read_mesh(t: Table | None, file: str) -> MeshSpec:
     return spec
 
 
+CALIBRATION_EPSILON = (0.0, 0.02, 0.05)
+"""The calibration sweep of ``gap_lid = {damping_ratio = ...}`` without ``epsilon``."""
+_REQUIRED = object()
+
+
 def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
     if t is None:
         return None
-    raw = t.raw("epsilon")
+    target = t.float("damping_ratio", None, positive=True, max=0.5)
+    raw = t.raw("epsilon", list(CALIBRATION_EPSILON) if target is not None else _REQUIRED)
+    if raw is _REQUIRED:
+        raw = t.raw("epsilon")
     values = raw if isinstance(raw, list) else [raw]
     if not values:
         raise t.error("epsilon", "must be a value >= 0 or a list of them", raw)
     eps = tuple(check_float(v, file=t.file, key=t.path("epsilon"), min=0.0, max=1.0) for v in values)
     if len(set(eps)) != len(eps):
         raise t.error("epsilon", "lists a value twice", raw)
+    if target is not None and len(eps) < 2:
+        raise t.error("epsilon", "with damping_ratio is the calibration sweep: give at least two "
+                      "values (default [0.0, 0.02, 0.05])", raw)
     extent_raw = t.raw("extent", [])
     if not isinstance(extent_raw, list):
         raise t.error("extent", "must be a list of rectangles [x0, x1, y0, y1] [m]", extent_raw)
@@ -531,7 +554,9 @@ def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
             raise t.error(f"extent[{i}]", "must be [x0, x1, y0, y1] with x1 > x0 and y1 > y0", r)
         extent.append(tuple(float(v) for v in a))
     spec = GapLidSpec(epsilon=eps, taper=t.float("taper", 0.0, min=0.0, max=0.5),
-                      extent=tuple(extent), panel_size=t.float("panel_size", None, positive=True))
+                      extent=tuple(extent), panel_size=t.float("panel_size", None, positive=True),
+                      damping_ratio=target,
+                      mode_frequency=t.float("mode_frequency", None, positive=True))
     t.finish()
     return spec
 

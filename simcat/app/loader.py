@@ -146,7 +146,9 @@ def expand_gap_lid(case: Case) -> Case:
     (or every one, with an explicit ``extent``) takes the first eps under its own name, and
     each further eps gives a configuration ``<name>_eps<value>`` (``.`` written ``p``) right
     after it, solved together with it (:func:`simcat.hydro.bem.solve_sweep`) and analysed
-    like any configuration. Configurations without a gap keep no lid."""
+    like any configuration. Configurations without a gap keep no lid. With ``damping_ratio``
+    every eps is a derived configuration (the calibration sweep) and the configuration keeps
+    its name with ``gap_lid_target`` set and its eps chosen later."""
     from ..hydro.gaplid import configuration_lid
 
     spec = case.mesh.gap_lid
@@ -158,8 +160,16 @@ def expand_gap_lid(case: Case) -> Case:
         if configuration_lid(case, c.name) is None:
             out.append(c)
             continue
-        out.append(dataclasses.replace(c, gap_lid_epsilon=spec.epsilon[0]))
-        for eps in spec.epsilon[1:]:
+        if spec.damping_ratio is not None:
+            # the configuration itself at the eps for the target, chosen once the calibration
+            # sweep <name>_eps<value> is solved (simcat.app.pipeline.Pipeline.database)
+            out.append(dataclasses.replace(c, gap_lid_epsilon=float("nan"),
+                                           gap_lid_target=spec.damping_ratio))
+            calibration = spec.epsilon
+        else:
+            out.append(dataclasses.replace(c, gap_lid_epsilon=spec.epsilon[0]))
+            calibration = spec.epsilon[1:]
+        for eps in calibration:
             name = sweep_name(c.name, eps)
             if name in names:
                 raise CaseError(str(case.path), "mesh.gap_lid.epsilon", f"derives configuration "

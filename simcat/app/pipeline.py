@@ -29,6 +29,7 @@ Layout of the artefacts (``<c>`` is the configuration's group: the root for the 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import time
@@ -145,6 +146,9 @@ class Pipeline:
         self._fit: dict[str, Any] = {}
         self._system: dict[str, CoupledSystem] = {}
         self._checked: set[str] = set()
+        self.calibrations: dict[str, Any] = {}
+        """Configuration name -> the :class:`~simcat.freqdomain.gap.LidCalibration` that chose
+        its gap lid's eps (``[mesh] gap_lid = {damping_ratio}``)."""
         self.fresh_fits: dict[str, Any] = {}
         """Configuration name -> the :class:`~simcat.radiation.fit.RadiationFit` computed by this
         pipeline (absent when the stored fit was reused)."""
@@ -160,6 +164,7 @@ class Pipeline:
 
     def database_key(self, configuration: str | None = None) -> str:
         """The key of a configuration's database (the BEM's inputs, or the imported file)."""
+        self._resolve_target(configuration)
         if self.case.hydrodynamics.source is not None:
             return store.artefact_key("imported", source=Path(self.case.hydrodynamics.source),
                                       format=self.case.hydrodynamics.source_format)
@@ -215,6 +220,7 @@ class Pipeline:
         name = self._name(configuration)
         if name in self._db:
             return self._db[name]
+        self._resolve_target(name)
         case, group = self.case, configuration_group(self.case, name)
         if case.hydrodynamics.source is not None:
             db = read_database(case.hydrodynamics.source, case.hydrodynamics.source_format, case=case)
@@ -256,6 +262,38 @@ class Pipeline:
             db = solved[name]
         self._db[name] = db
         return db
+
+    def _resolve_target(self, configuration: str | None) -> None:
+        """Choose the gap lid's eps of a configuration with ``[mesh] gap_lid = {damping_ratio}``:
+        solve (or read) its calibration sweep ``<name>_eps<value>``, measure the piston
+        mode's damping ratio at each eps (:func:`simcat.freqdomain.gap.calibrate_epsilon`) and
+        put the eps for the target into the case (``self.case``), before its key or database
+        is asked for. Logged, and kept in :attr:`calibrations`."""
+        c = self.case.configuration(configuration)
+        if c.gap_lid_target is None or np.isfinite(c.gap_lid_epsilon):
+            return
+        from ..freqdomain.gap import calibrate_epsilon
+        from ..hydro.gaplid import configuration_lid
+
+        spec = self.case.mesh.gap_lid
+        sweep = [o.name for o in self.case.configurations
+                 if o.base == c.name and o.gap_lid_target is None and o.gap_lid_epsilon is not None]
+        lid = configuration_lid(self.case, c.name)
+        centre = lid.mesh.centers[:, :2].mean(axis=0)
+        try:
+            cal = calibrate_epsilon([self.database(n) for n in sweep], (float(centre[0]), float(centre[1])),
+                                    c.gap_lid_target, near=spec.mode_frequency)
+        except ValueError as exc:
+            raise CaseError(str(self.case.path), "mesh.gap_lid.damping_ratio",
+                            f"cannot be calibrated for configuration {c.name!r}: {exc}",
+                            c.gap_lid_target) from None
+        log.info("configuration %r: gap lid eps %.4f for a piston-mode damping ratio %.3f "
+                 "(measured at probe %s: eps %s -> zeta %s)", c.name, cal.epsilon, cal.target,
+                 cal.probe, list(cal.epsilons), [round(z, 4) for z in cal.zetas])
+        self.calibrations[c.name] = cal
+        self.case = dataclasses.replace(self.case, configurations=tuple(
+            dataclasses.replace(o, gap_lid_epsilon=cal.epsilon) if o.name == c.name else o
+            for o in self.case.configurations))
 
     def _unsolved_siblings(self, name: str) -> list[str]:
         """``name`` and the configurations of its eps sweep that are neither in memory nor

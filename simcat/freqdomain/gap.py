@@ -422,3 +422,85 @@ def epsilon_for_damping(epsilon: np.ndarray, zeta: np.ndarray, target: float) ->
         raise ValueError(f"target damping ratio {target:g} is below the mode's own radiation damping "
                          f"{zeta0:.4g} without a lid: no eps >= 0 gives it")
     return float((target - zeta0) / slope)
+
+
+@dataclass(frozen=True)
+class LidCalibration:
+    """The eps chosen for a target damping ratio of the piston mode, and what it came from.
+
+    Attributes
+    ----------
+    epsilon : float
+        The chosen eps [-].
+    target : float
+        The damping ratio asked for [-].
+    epsilons, zetas : tuple of float
+        The calibration sweep's eps and the piston mode's measured damping ratio at each.
+    omega_n : tuple of float
+        The mode's natural frequency at each eps [rad/s].
+    probe : str
+        The probe whose elevation was fitted (nearest the gap's centre).
+    heading : float
+        The heading used [rad] (nearest beam sea).
+    """
+
+    epsilon: float
+    target: float
+    epsilons: tuple[float, ...]
+    zetas: tuple[float, ...]
+    omega_n: tuple[float, ...]
+    probe: str
+    heading: float
+
+
+def calibrate_epsilon(dbs: list[HydroDB], centre: tuple[float, float], target: float, *,
+                      near: float | None = None, window: float = 0.15) -> LidCalibration:
+    """The lid's eps for a target damping ratio of the first gap mode (the piston mode).
+
+    On each database of a calibration sweep (the same configuration at several eps, with
+    probes), the piston mode's damping ratio is fitted (:func:`mode_damping`, +-``window``
+    of ``near``) to the incident + diffracted elevation (bodies held fixed,
+    ``diffraction_elevation``) at the probe nearest ``centre`` in the heading nearest beam
+    sea, and :func:`epsilon_for_damping` draws the line zeta = zeta_0 + s eps through them.
+
+    Parameters
+    ----------
+    dbs : list of HydroDB
+        The sweep (>= 2 eps), each with ``gap_lid_epsilon`` and probes.
+    centre : (float, float)
+        The gap's centre (x, y) [m].
+    target : float
+        Damping ratio [-].
+    near : float, optional
+        Where the mode is [rad/s]; default the largest |eta| at that probe without the lid
+        (the sweep's smallest eps).
+    window : float
+        Half-width of the fitted band, a fraction of ``near``.
+
+    Raises
+    ------
+    ValueError
+        No probes, no heading within 30 deg of beam sea, too few frequencies near the mode,
+        or a target the sweep cannot reach (see :func:`epsilon_for_damping`).
+    """
+    dbs = sorted(dbs, key=lambda d: float(d.gap_lid_epsilon))
+    db0 = dbs[0]
+    if db0.probe_positions is None or db0.diffraction_elevation is None:
+        raise ValueError("the calibration databases have no wave probes")
+    off_beam = np.abs(np.angle(np.exp(1j * (np.asarray(db0.heading) - np.pi / 2))))
+    off_beam = np.minimum(off_beam, np.abs(np.angle(np.exp(1j * (np.asarray(db0.heading) + np.pi / 2)))))
+    kb = int(np.argmin(off_beam))
+    if off_beam[kb] > np.deg2rad(30.0):
+        raise ValueError("no heading within 30 deg of beam sea, where the piston mode is excited")
+    pos = np.asarray(db0.probe_positions)[:, :2]
+    kp = int(np.argmin(np.linalg.norm(pos - np.asarray(centre, dtype=float), axis=1)))
+    if near is None:
+        near = float(db0.omega[int(np.argmax(np.abs(db0.diffraction_elevation[kb, :, kp])))])
+    modes = [mode_damping(d.omega, d.diffraction_elevation[kb, :, kp], near=near, window=window)
+             for d in dbs]
+    eps = [float(d.gap_lid_epsilon) for d in dbs]
+    zetas = [m.zeta for m in modes]
+    chosen = epsilon_for_damping(np.array(eps), np.array(zetas), target)
+    return LidCalibration(epsilon=chosen, target=float(target), epsilons=tuple(eps),
+                          zetas=tuple(zetas), omega_n=tuple(m.omega_n for m in modes),
+                          probe=db0.probe_names[kp], heading=float(db0.heading[kb]))

@@ -209,11 +209,12 @@ def sweep_siblings(case: Case, configuration: str | None = None) -> list[str]:
     that an eps sweep of ``[mesh] gap_lid`` derived from the same configuration of the file
     (the configuration alone without a lid)."""
     c = case.configuration(configuration)
-    if c.gap_lid_epsilon is None:
-        return [c.name]
+    if c.gap_lid_epsilon is None or c.gap_lid_target is not None:
+        return [c.name]      # a configuration calibrated to a target is solved once its eps is known
     base = c.base or c.name
     return [o.name for o in case.configurations
-            if (o.base or o.name) == base and o.gap_lid_epsilon is not None]
+            if (o.base or o.name) == base and o.gap_lid_epsilon is not None
+            and o.gap_lid_target is None]
 
 
 def solve_sweep(case: Case, configurations: list[str], *, symmetry: bool | None = None,
@@ -261,6 +262,9 @@ def solve_sweep(case: Case, configurations: list[str], *, symmetry: bool | None 
     dm = direct_model(model.body, hull, lid, planes)
     probes = probe_points(case, lid)
     eps = np.array([c.gap_lid_epsilon or 0.0 for c in configs])
+    if not np.all(np.isfinite(eps)):
+        raise ValueError(f"configurations {[c.name for c in configs]}: a gap lid eps is not chosen yet "
+                         "(damping_ratio: the pipeline calibrates it first)")
     omega = np.asarray(spec.omega, dtype=float)
     heading = heading_to_rad(spec.heading)
     if np.isfinite(env.water_depth) and omega.min() <= 0.02:
