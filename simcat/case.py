@@ -329,6 +329,9 @@ class HydroSpec:
         Wave headings [deg] as the case gives them.
     infinite_frequency : bool
         Solve at omega = inf for the infinite-frequency added mass.
+    mean_drift : bool
+        Also build the near-field mean drift operator and the Kochin functions from the same
+        problems (:mod:`simcat.hydro.drift`).
     source : Path or None
         An imported hydrodynamic database to use instead of running the BEM.
     source_format : str or None
@@ -337,6 +340,7 @@ class HydroSpec:
     omega: np.ndarray
     heading: np.ndarray
     infinite_frequency: bool = True
+    mean_drift: bool = False
     source: Path | None = None
     source_format: str | None = None
 
@@ -817,7 +821,8 @@ def _read_hydrodynamics(t: Table, folder: Path) -> HydroSpec:
     if bad.size:
         raise t.error("headings", "must lie in [-360, 360] deg", float(bad[0]))
     spec = HydroSpec(omega=omega, heading=heading,
-                     infinite_frequency=t.bool("infinite_frequency", True))
+                     infinite_frequency=t.bool("infinite_frequency", True),
+                     mean_drift=t.bool("mean_drift", False))
     t.finish()
     return spec
 

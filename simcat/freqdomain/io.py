@@ -19,6 +19,8 @@ Layout (every dataset has a ``units`` attribute)::
     rao/relative_probe_names   (q,)
     rao/relative_body_names    (q,)
     rao/relative_points        (q, 3)       m, global frame at rest
+    rao/mean_drift             (nb, nw, n)  N/m^2 and N m/m^2 (near field, each body; optional)
+    rao/mean_drift_far_field   (nb, nw, 3)  N/m^2 and N m/m^2 (far field, all bodies; optional)
 
 The same group stands under ``configurations/<name>/`` for the case's other configurations and
 under ``variants/<name>/`` for its variants.
@@ -60,6 +62,12 @@ def write_rao(root: h5py.Group, result: RAOResult) -> h5py.Group:
         _names(g, "relative_probe_names", result.relative_names)
         _names(g, "relative_body_names", result.relative_bodies)
         write_dataset(g, "relative_points", result.relative_points, "m")
+    if result.mean_drift is not None:
+        write_dataset(g, "mean_drift", result.mean_drift,
+                      "N/m^2, N m/m^2 per unit wave amplitude squared (by DOF; near field)")
+    if result.mean_drift_far_field is not None:
+        write_dataset(g, "mean_drift_far_field", result.mean_drift_far_field,
+                      "N/m^2, N/m^2, N m/m^2 (surge, sway, yaw about global z; far field, all bodies)")
     return g
 
 
@@ -87,7 +95,9 @@ def read_rao(root: h5py.Group) -> RAOResult:
                      relative_elevation=g["relative_elevation"][()] if "relative_elevation" in g else None,
                      relative_names=_strings(g, "relative_probe_names"),
                      relative_bodies=_strings(g, "relative_body_names"),
-                     relative_points=g["relative_points"][()] if "relative_points" in g else None)
+                     relative_points=g["relative_points"][()] if "relative_points" in g else None,
+                     mean_drift=g["mean_drift"][()] if "mean_drift" in g else None,
+                     mean_drift_far_field=g["mean_drift_far_field"][()] if "mean_drift_far_field" in g else None)
 
 
 def _strings(g: h5py.Group, key: str) -> tuple[str, ...]:

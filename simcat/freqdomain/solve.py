@@ -28,6 +28,7 @@ from scipy.optimize import brentq
 from ..conventions import RIGID_DOFS, point_transform
 from ..errors import CaseError
 from ..hydro.database import HydroDB
+from ..hydro.drift import far_field_drift, mean_drift
 
 log = logging.getLogger(__name__)
 
@@ -72,6 +73,14 @@ class RAOResult:
         The body or hull each is relative to.
     relative_points : ndarray (n_rel, 3) or None
         The body points [m], global frame at rest.
+    mean_drift : ndarray (nb, nw, n) or None
+        Mean drift on every DOF per unit wave amplitude squared [N/m^2, N m/m^2] by near-field
+        pressure integration on each body (forces along the global axes, moments about each
+        body's reference point at its mean position), when the database has the drift
+        operator (:func:`simcat.hydro.drift.mean_drift`).
+    mean_drift_far_field : ndarray (nb, nw, 3) or None
+        The far-field (momentum) mean drift of all bodies together: surge, sway [N/m^2] and yaw
+        about the global z axis [N m/m^2] (:func:`simcat.hydro.drift.far_field_drift`).
     """
 
     dof_names: tuple[str, ...]
@@ -90,6 +99,8 @@ class RAOResult:
     relative_names: tuple[str, ...] = ()
     relative_bodies: tuple[str, ...] = ()
     relative_points: np.ndarray | None = None
+    mean_drift: np.ndarray | None = None
+    mean_drift_far_field: np.ndarray | None = None
 
     def dof_index(self, name: str) -> int:
         """Index of DOF ``name`` (``"barge1.heave"``)."""
@@ -199,13 +210,18 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
     nodes = np.asarray(conn.node_motion(motion))
     elevation = wave_elevation(db, motion)
     rel = relative_elevation(db, elevation, motion, relative_to)
+    drift = far = None
+    if db.drift is not None:
+        drift = mean_drift(db.drift, motion)
+        far = far_field_drift(db.drift, motion, omega=db.omega, heading=db.heading,
+                              water_depth=db.water_depth, rho=db.rho, g=db.g)
     return RAOResult(dof_names=tuple(db.dof_names), omega=np.asarray(db.omega, dtype=float),
                      heading=np.asarray(db.heading, dtype=float), motion=motion, extra_damping=b_v,
                      connector_force=force, connector_force_names=tuple(conn.force_names),
                      node_motion=nodes, node_names=tuple(conn.node_names), wave_elevation=elevation,
                      probe_positions=db.probe_positions, probe_names=tuple(db.probe_names),
                      relative_elevation=rel[0], relative_names=rel[1], relative_bodies=rel[2],
-                     relative_points=rel[3])
+                     relative_points=rel[3], mean_drift=drift, mean_drift_far_field=far)
 
 
 def wave_elevation(db: HydroDB, motion: np.ndarray) -> np.ndarray | None:

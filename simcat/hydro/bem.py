@@ -171,6 +171,10 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     import capytaine as cpt
 
     if uses_direct_solver(case, configuration):
+        if case.hydrodynamics.mean_drift:
+            raise BEMError(f"{case.path}: hydrodynamics.mean_drift = true: the mean drift needs the "
+                           "indirect method's source strengths, and a configuration with a gap lid "
+                           "or wave probes is solved by the direct method; drop one of them")
         name = case.configuration(configuration).name
         return solve_sweep(case, [name], symmetry=symmetry, progress=progress)[name]
     env, spec = case.environment, case.hydrodynamics
@@ -195,7 +199,16 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
         results = solver.solve_all(problems, n_jobs=n_jobs, progress_bar=progress)
     finally:
         checks.removeFilter(_FILTER)
-    return _assemble(case, bodies, model, results, omega, heading)
+    db = _assemble(case, bodies, model, results, omega, heading)
+    if spec.mean_drift:
+        from .drift import drift_operator
+
+        log.info("mean drift: panel fields of %d problems", len(results))
+        drift = drift_operator(solver, results, omega=omega, heading=heading,
+                               reference_points=np.array([b.reference_point for b in bodies]),
+                               rho=env.rho, g=env.g)
+        db = db.replace(drift=drift)
+    return db
 
 
 def uses_direct_solver(case: Case, configuration: str | None = None) -> bool:
@@ -408,6 +421,7 @@ def bem_input_hash(case: Case, configuration: str | None = None) -> str:
         "omega": np.asarray(case.hydrodynamics.omega).tolist(),
         "heading": np.asarray(case.hydrodynamics.heading).tolist(),
         "inf": case.hydrodynamics.infinite_frequency,
+        "drift": case.hydrodynamics.mean_drift,
         "env": [case.environment.water_depth, case.environment.rho, case.environment.g],
     }
     if uses_direct_solver(case, configuration):

@@ -19,6 +19,7 @@ import numpy as np
 from ..conventions import heading_to_deg, heading_to_rad
 from ..errors import ResultsError
 from ..h5io import read_strings, replace_group, write_dataset
+from .drift import DriftOperator, read_drift_operator, write_drift_operator
 
 
 @dataclass(frozen=True)
@@ -105,6 +106,9 @@ class HydroDB:
         Free-surface elevation at each probe per unit motion amplitude of each DOF [m/m, m/rad].
     diffraction_elevation : ndarray (nb, nw, n_probe) complex or None
         Incident + diffracted elevation at each probe per unit wave amplitude [m/m].
+    drift : DriftOperator or None
+        The mean drift operator and Kochin functions (:mod:`simcat.hydro.drift`), when the
+        BEM built them (``[hydrodynamics] mean_drift = true``).
     """
 
     dof_names: tuple[str, ...]
@@ -127,6 +131,7 @@ class HydroDB:
     probe_names: tuple[str, ...] = ()
     radiation_elevation: np.ndarray | None = None
     diffraction_elevation: np.ndarray | None = None
+    drift: DriftOperator | None = None
 
     def __post_init__(self) -> None:
         n, nw, nb = len(self.dof_names), len(self.omega), len(self.heading)
@@ -235,6 +240,8 @@ def write_hydrodb(root: h5py.Group, db: HydroDB, *, key: str | None = None) -> N
                       "m/m, m/rad (per unit motion amplitude of each DOF)")
         write_dataset(hydro, "diffraction_elevation", db.diffraction_elevation,
                       "m/m (incident + diffracted, per unit wave amplitude)")
+    if db.drift is not None:
+        write_drift_operator(hydro, db.drift)
     bodies = replace_group(root, "bodies")
     for i, b in enumerate(db.bodies):
         g = bodies.create_group(b.name)
@@ -295,4 +302,5 @@ def read_hydrodb(source: h5py.Group | str | Path, *, group: str = "/") -> HydroD
         gap_lid_epsilon=float(h.attrs["gap_lid_epsilon"]) if "gap_lid_epsilon" in h.attrs else None,
         probe_positions=opt("probe_positions"),
         probe_names=tuple(read_strings(h["probe_names"])) if "probe_names" in h else (),
-        radiation_elevation=opt("radiation_elevation"), diffraction_elevation=opt("diffraction_elevation"))
+        radiation_elevation=opt("radiation_elevation"), diffraction_elevation=opt("diffraction_elevation"),
+        drift=read_drift_operator(h))

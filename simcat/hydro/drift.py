@@ -1,0 +1,380 @@
+"""Mean (second-order) wave drift: near-field pressure integration on each body, far field.
+
+Depends on: :mod:`simcat.conventions`; Capytaine (its solved problems' source strengths, Green
+function, Airy waves, Kochin functions, far-field drift).
+
+The mean drift is quadratic in the first-order solution, and the first-order solution of N
+coupled bodies is linear in the vector of unknowns ``x = [1, X_1, ..., X_n]`` (the unit
+incident wave and the n rigid-body motion amplitudes, per unit wave amplitude): the total
+potential is ``phi = phi_I + phi_D + sum_j X_j phi_j`` with ``phi_j`` Capytaine's (3.0)
+radiation potential per unit motion amplitude of DOF j (its boundary condition is
+-i omega dof . n). So for every heading, frequency and DOF i the
+mean drift is a Hermitian form
+
+    F_i(omega, beta) = x^H Q_i(omega, beta) x        [N/m^2, N m/m^2]
+
+and :func:`drift_operator` builds ``Q`` once, right after the BEM, from the panel fields of the
+same problems (no problem is solved twice); the frequency-domain stage then gets the drift of
+any RAO (with connectors, moorings, variants) by :func:`mean_drift`, with no BEM work.
+
+``Q`` sums Pinkster's (1980) near-field terms on each body b (time averages of products of
+complex amplitudes a, b: Re(a conj(b)) / 2; N = (n, r x n) the generalised normal of the six
+DOFs, n out of the hull into the fluid, r from the body's reference point at its mean position):
+
+I    waterline:  -(rho g / 4) sum_wl |zeta_r|^2 N dl,  zeta_r = (i omega / g) phi - xi_z
+II   velocity:   +(rho / 4) sum_S |grad phi|^2 N dS
+III  motion x pressure gradient:  +(rho / 2) Re sum_S (xi . conj(-i omega grad phi)) N dS
+IV   rotation x first-order force:  Re(alpha x conj(F1)) / 2 for the force,
+     Re(alpha x conj(M1) + X x conj(F1)) / 2 for the moment (about the fixed mean reference
+     point: the last part is the lever of the first-order translation),
+
+with xi = X + alpha x r the displacement of a hull point and F1, M1 the first-order *fluid*
+force and moment on the body (dynamic and hydrostatic pressure, -i omega rho phi... integrated
+on the same panels). For a free body F1 is Pinkster's inertia force M x''_G; with connectors it
+is not (the connector forces are not fluid forces), hence the fluid force here. The static
+second-order terms (second-order rotation of buoyancy and weight) are left out: they have no
+surge, sway or yaw part; heave, roll and pitch lack them.
+
+Panel evaluation. Velocities at the panel centres from the gradient of the source
+distribution (Capytaine's Green function, ``early_dot_product=False``) plus the jump term
+sigma n / 2 of the panel's own source; the incident wave's own potential and velocity
+analytically. The waterline term takes the potential at the midpoint of each hull panel edge
+lying on z = 0 (the source distribution's single layer is continuous there), times that
+edge's length, with the panel's normal. Both converge as the panel size h goes to zero;
+``validation/drift_convergence.py`` prints the sum rule against the far field at two meshes.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import h5py
+import numpy as np
+
+from ..h5io import replace_group, write_dataset
+
+log = logging.getLogger(__name__)
+
+THETA_STEP_DEG = 2.0
+"""Angular step of the Kochin functions [deg] (0 and 360 deg are grid points)."""
+
+_CHUNK = 256
+"""Target panels per block of the velocity matrix (memory: 3 x 16 x chunk x n_panels bytes)."""
+
+_LEVI = np.zeros((3, 3, 3))
+_LEVI[0, 1, 2] = _LEVI[1, 2, 0] = _LEVI[2, 0, 1] = 1.0
+_LEVI[0, 2, 1] = _LEVI[2, 1, 0] = _LEVI[1, 0, 2] = -1.0
+
+
+@dataclass(frozen=True)
+class DriftOperator:
+    """The mean drift as Hermitian forms in ``x = [1, X]``, and the Kochin functions.
+
+    Attributes
+    ----------
+    quadratic : ndarray (nb, nw, n, n + 1, n + 1) complex
+        Q_i(omega, beta), Hermitian in its last two axes: the mean drift on DOF i is
+        ``Re(x^H Q_i x)`` [N/m^2, N m/m^2] with x per unit wave amplitude (X in m/m, rad/m).
+    theta : ndarray (nt,)
+        Directions of the Kochin functions [rad], a uniform grid wider than [0, 2 pi].
+    kochin_diffraction : ndarray (nb, nw, nt) complex
+        Capytaine's Kochin function of the diffraction problems.
+    kochin_radiation : ndarray (nw, n, nt) complex
+        Capytaine's Kochin function of the radiation problems (per unit motion).
+    wavenumber : ndarray (nw,)
+        [rad/m].
+    """
+
+    quadratic: np.ndarray
+    theta: np.ndarray
+    kochin_diffraction: np.ndarray
+    kochin_radiation: np.ndarray
+    wavenumber: np.ndarray
+
+
+def kochin_theta(step_deg: float = THETA_STEP_DEG) -> np.ndarray:
+    """Uniform directions from -90 to 450 deg [rad], 0 and 360 deg on the grid."""
+    n = int(round(360.0 / step_deg))
+    k = np.arange(-n // 4, n + n // 4 + 1)
+    return np.deg2rad(k * step_deg)
+
+
+def _owner_and_reference(body) -> tuple[np.ndarray, list[str]]:
+    """Index of the simcat body of each hull panel, from the face-wise surge fields."""
+    surge = [d for d in body.dofs if d.endswith("__Surge")]
+    owner = np.full(body.mesh.nb_faces, -1)
+    for i, d in enumerate(surge):
+        owner[np.abs(np.asarray(body.dofs[d])[:, 0]) > 0.5] = i
+    return owner, [d.removesuffix("__Surge") for d in surge]
+
+
+def _waterline(mesh, *, tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Edges of hull panels on z = 0: panel index, edge midpoint (m, 3), edge length (m,)."""
+    plain = mesh.merged() if hasattr(mesh, "merged") else mesh
+    verts, faces = np.asarray(plain.vertices), np.asarray(plain.faces)
+    index, mids, lengths = [], [], []
+    for f, face in enumerate(faces):
+        ring = list(dict.fromkeys(int(v) for v in face))  # a triangle repeats a vertex
+        for a, b in zip(ring, ring[1:] + ring[:1], strict=True):
+            pa, pb = verts[a], verts[b]
+            if abs(pa[2]) < tol and abs(pb[2]) < tol:
+                index.append(f)
+                mids.append(0.5 * (pa + pb))
+                lengths.append(float(np.linalg.norm(pb - pa)))
+    return np.array(index, dtype=int), np.array(mids).reshape(-1, 3), np.array(lengths)
+
+
+def _fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: int):
+    """Potential and velocity at the hull panel centres, potential at the waterline points, of
+    the problems ``results`` (all at one frequency, same body): arrays (p, r), (p, 3, r), (w, r)."""
+    body = results[0].body
+    pb = results[0]
+    gf = dict(free_surface=pb.free_surface, water_depth=pb.water_depth, wavenumber=pb.encounter_wavenumber)
+    mesh = body.mesh_including_lid
+    sigma = np.stack([np.asarray(r.sources) for r in results], axis=-1)        # (faces + lid, r)
+    centres = np.asarray(points_mesh.faces_centers)[:n_hull]
+    normals = np.asarray(points_mesh.faces_normals)[:n_hull]
+    potential = np.stack([np.asarray(r.potential)[:n_hull] for r in results], axis=-1)
+    velocity = np.empty((n_hull, 3, sigma.shape[1]), dtype=complex)
+    green = solver.engine.green_function
+    merged = mesh.merged() if hasattr(mesh, "merged") else mesh
+    for start in range(0, n_hull, _CHUNK):
+        stop = min(start + _CHUNK, n_hull)
+        _, grad = green.evaluate(centres[start:stop], merged, early_dot_product=False,
+                                 diagonal_term_in_double_layer=False, **gf)
+        grad = np.asarray(grad)                                                 # (3, c, faces)
+        velocity[start:stop] = np.einsum("kpf,fr->pkr", grad, sigma)
+    # the jump of the normal derivative across a panel's own source: + sigma / 2 on the fluid side
+    velocity += 0.5 * normals[:, :, None] * sigma[:n_hull, None, :]
+    wl = solver.engine.build_S_matrix(wl_points, mesh, **gf) @ sigma if len(wl_points) else \
+        np.zeros((0, sigma.shape[1]), dtype=complex)
+    return potential, velocity, np.asarray(wl)
+
+
+def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
+                   reference_points: np.ndarray, rho: float, g: float) -> DriftOperator:
+    """Build the :class:`DriftOperator` from solved Capytaine problems (with their sources).
+
+    Parameters
+    ----------
+    solver : capytaine.BEMSolver
+        The solver that solved ``results`` (its Green function evaluates the panel fields).
+    results : list
+        Radiation problems of every DOF and diffraction problems of every heading at every
+        frequency of ``omega`` (others, e.g. omega = inf, are ignored), solved with the
+        indirect method and ``keep_details=True``, all on the same body.
+    omega : ndarray (nw,)
+        [rad/s].
+    heading : ndarray (nb,)
+        [rad].
+    reference_points : ndarray (N, 3)
+        Each body's reference point, global frame [m], in the body order of the DOFs.
+    rho, g : float
+        [kg/m^3], [m/s^2].
+
+    Returns
+    -------
+    DriftOperator
+    """
+    from capytaine.bem.airy_waves import airy_waves_potential, airy_waves_velocity
+    from capytaine.post_pro.kochin import compute_kochin
+
+    body = results[0].body
+    cpt_dofs = list(body.dofs)
+    n, nw, nb = len(cpt_dofs), len(omega), len(heading)
+    owner, _ = _owner_and_reference(body)
+    mesh = body.mesh
+    n_hull = int(mesh.nb_faces)
+    plain = mesh.merged() if hasattr(mesh, "merged") else mesh
+    centres = np.asarray(plain.faces_centers)
+    if not np.allclose(centres, np.asarray(mesh.faces_centers)):
+        raise RuntimeError("the merged mesh does not keep the face order")
+    normals, areas = np.asarray(plain.faces_normals), np.asarray(plain.faces_areas)
+    wl_face, wl_mid, wl_len = _waterline(mesh)
+    theta = kochin_theta()
+    w_index = {float(w): i for i, w in enumerate(omega)}
+    b_index = {float(b): i for i, b in enumerate(heading)}
+    by_omega: dict[int, dict] = {}
+    for res in results:
+        w = float(res.omega)
+        if w not in w_index:
+            continue
+        slot = by_omega.setdefault(w_index[w], {"rad": {}, "dif": {}})
+        if hasattr(res, "radiating_dof"):
+            slot["rad"][res.radiating_dof] = res
+        else:
+            slot["dif"][b_index[float(res.wave_direction)]] = res
+    Q = np.zeros((nb, nw, n, n + 1, n + 1), dtype=complex)
+    H_dif = np.zeros((nb, nw, theta.size), dtype=complex)
+    H_rad = np.zeros((nw, n, theta.size), dtype=complex)
+    # geometry of the rigid-body displacement xi = X + alpha x r on each panel / waterline point
+    refs = np.asarray(reference_points, dtype=float)
+    arm = centres - refs[np.clip(owner, 0, None)]
+    wl_arm = wl_mid - refs[np.clip(owner[wl_face], 0, None)]
+    gen_normal = np.concatenate([normals, np.cross(arm, normals)], axis=1)         # (p, 6)
+    wl_normal = np.concatenate([normals[wl_face], np.cross(wl_arm, normals[wl_face])], axis=1)
+    xi = _displacement(owner, arm, n)                                                # (p, 3, n+1)
+    xi_wl = _displacement(owner[wl_face], wl_arm, n)
+    for k in range(nw):
+        slot = by_omega.get(k)
+        if slot is None or len(slot["rad"]) != n or len(slot["dif"]) != nb:
+            raise RuntimeError(f"drift: missing problems at omega = {omega[k]} rad/s")
+        w = float(omega[k])
+        rad = [slot["rad"][d] for d in cpt_dofs]
+        dif = [slot["dif"][m] for m in range(nb)]
+        phi, vel, phi_wl = _fields(solver, rad + dif, mesh, wl_mid, n_hull)
+        for j, r in enumerate(rad):
+            H_rad[k, j] = compute_kochin(r, theta)
+        for m, r in enumerate(dif):
+            H_dif[m, k] = compute_kochin(r, theta)
+            inc_phi = airy_waves_potential(centres, r)
+            inc_vel = airy_waves_velocity(centres, r)
+            inc_wl = airy_waves_potential(wl_mid, r) if len(wl_mid) else np.zeros(0, complex)
+            # columns: the wave (incident + diffracted), then phi_j per unit motion X_j
+            P = np.concatenate([(phi[:, n + m] + inc_phi)[:, None], phi[:, :n]], axis=1)
+            V = np.concatenate([(vel[:, :, n + m] + inc_vel)[:, :, None], vel[:, :, :n]], axis=2)
+            W = np.concatenate([(phi_wl[:, n + m] + inc_wl)[:, None], phi_wl[:, :n]], axis=1)
+            Q[m, k] = _pinkster(P, V, W, xi, xi_wl, owner, owner[wl_face], gen_normal, wl_normal,
+                                normals, areas, wl_len, omega=w, rho=rho, g=g)
+    from ..conventions import wavenumber as dispersion
+
+    return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
+                         wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)))
+
+
+def body_depth(result) -> float:
+    """Water depth of a Capytaine problem [m] (inf for deep water)."""
+    return float(result.water_depth)
+
+
+def _displacement(owner: np.ndarray, arm: np.ndarray, n: int) -> np.ndarray:
+    """xi (p, 3, n + 1): displacement of points per unit motion of each DOF (column 0: none)."""
+    p = len(owner)
+    xi = np.zeros((p, 3, n + 1))
+    for q in range(p):
+        b = owner[q]
+        if b < 0:
+            continue
+        for k in range(3):
+            xi[q, k, 1 + 6 * b + k] = 1.0
+            e = np.eye(3)[k]
+            xi[q, :, 1 + 6 * b + 3 + k] = np.cross(e, arm[q])
+    return xi
+
+
+def _pinkster(P, V, W, xi, xi_wl, owner, wl_owner, gen_normal, wl_normal, normals, areas, wl_len,
+              *, omega: float, rho: float, g: float) -> np.ndarray:
+    """Q (n, n+1, n+1) of one heading and frequency; see the module docstring for the terms."""
+    n = P.shape[1] - 1
+    Q = np.zeros((n, n + 1, n + 1), dtype=complex)
+    zeta_r = (1j * omega / g) * W - xi_wl[:, 2, :]                       # (w, n+1)
+    pressure = 1j * omega * rho * P - rho * g * xi[:, 2, :]             # first-order p, (p, n+1)
+    accel_grad = -1j * omega * V                                        # grad(dphi/dt), (p, 3, n+1)
+    for b in range(n // 6):
+        on, wl = owner == b, wl_owner == b
+        s = slice(6 * b, 6 * b + 6)
+        # I: waterline
+        zr = zeta_r[wl]
+        Q[s] += -(rho * g / 4) * np.einsum("w,wi,wa,wc->iac", wl_len[wl], wl_normal[wl], zr.conj(), zr)
+        # II: squared velocity
+        v = V[on]
+        Q[s] += (rho / 4) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on], v.conj(), v)
+        # III: motion times pressure gradient
+        Q[s] += (rho / 2) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on],
+                                      accel_grad[on].conj(), xi[on])
+        # IV: rotation of the first-order fluid force and moment, lever of the translation
+        force = -np.einsum("p,pk,pa->ka", areas[on], normals[on], pressure[on])        # (3, n+1)
+        moment = -np.einsum("p,pk,pa->ka", areas[on], gen_normal[on, 3:], pressure[on])
+        alpha = np.zeros((3, n + 1))
+        trans = np.zeros((3, n + 1))
+        for k in range(3):
+            trans[k, 1 + 6 * b + k] = 1.0
+            alpha[k, 1 + 6 * b + 3 + k] = 1.0
+        # Re(a x conj(F))_i = Re sum eps_ijk a_j conj(F_k) -> x^H [conj(F_k) (x) a_j] x
+        Q[6 * b:6 * b + 3] += 0.5 * np.einsum("ijk,ka,jc->iac", _LEVI, force.conj(), alpha)
+        Q[6 * b + 3:6 * b + 6] += 0.5 * (np.einsum("ijk,ka,jc->iac", _LEVI, moment.conj(), alpha)
+                                         + np.einsum("ijk,ka,jc->iac", _LEVI, force.conj(), trans))
+    return 0.5 * (Q + np.conj(np.swapaxes(Q, 1, 2)))
+
+
+def mean_drift(operator: DriftOperator, motion: np.ndarray) -> np.ndarray:
+    """Mean drift force on every DOF for the RAOs ``motion``.
+
+    Parameters
+    ----------
+    operator : DriftOperator
+    motion : ndarray (nb, nw, n) complex
+        RAOs [m/m, rad/m] about each body's reference point.
+
+    Returns
+    -------
+    ndarray (nb, nw, n)
+        Mean drift per unit wave amplitude squared [N/m^2, N m/m^2]: forces along the global
+        axes, moments about each body's reference point at its mean position.
+    """
+    nb, nw, _ = motion.shape
+    x = np.concatenate([np.ones((nb, nw, 1), dtype=complex), motion], axis=2)
+    return np.einsum("bwa,bwiac,bwc->bwi", x.conj(), operator.quadratic, x).real
+
+
+def far_field_drift(operator: DriftOperator, motion: np.ndarray, *, omega: np.ndarray,
+                    heading: np.ndarray, water_depth: float, rho: float, g: float) -> np.ndarray:
+    """Capytaine's far-field (momentum) mean drift of all bodies together.
+
+    Parameters
+    ----------
+    operator : DriftOperator
+    motion : ndarray (nb, nw, n) complex
+        RAOs [m/m, rad/m].
+    omega : ndarray (nw,)
+    heading : ndarray (nb,)
+        [rad].
+    water_depth, rho, g : float
+
+    Returns
+    -------
+    ndarray (nb, nw, 3)
+        Surge and sway force [N/m^2] and yaw moment about the global z axis [N m/m^2].
+    """
+    import xarray as xr
+    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
+
+    nb, nw, n = motion.shape
+    beta = np.mod(np.asarray(heading, dtype=float), 2 * np.pi)
+    dofs = [f"d{j}" for j in range(n)]
+    X = xr.DataArray(np.transpose(motion, (1, 0, 2)), dims=("omega", "wave_direction", "radiating_dof"),
+                     coords={"omega": omega, "wave_direction": beta, "radiating_dof": dofs})
+    ds = xr.Dataset(
+        {"kochin_diffraction": (("omega", "wave_direction", "theta"),
+                                np.transpose(operator.kochin_diffraction, (1, 0, 2))),
+         "kochin_radiation": (("omega", "radiating_dof", "theta"), operator.kochin_radiation)},
+        coords={"omega": omega, "wave_direction": beta, "radiating_dof": dofs, "theta": operator.theta,
+                "wavenumber": ("omega", operator.wavenumber), "water_depth": water_depth,
+                "rho": rho, "g": g})
+    out = far_field_mean_drift_force(X, ds)
+    result = np.zeros((nb, nw, 3))
+    for c, key in enumerate(("drift_force_surge", "drift_force_sway", "drift_force_yaw")):
+        values = out[key].values                              # (omega, k, l)
+        result[:, :, c] = np.real(np.diagonal(values, axis1=1, axis2=2)).T
+    return result
+
+
+def write_drift_operator(group: h5py.Group, operator: DriftOperator) -> None:
+    """Write ``operator`` as ``group/drift/`` (replacing it)."""
+    g = replace_group(group, "drift")
+    write_dataset(g, "quadratic", operator.quadratic, "N/m^2, N m/m^2 per (1, X)^2")
+    write_dataset(g, "theta", operator.theta, "rad")
+    write_dataset(g, "kochin_diffraction", operator.kochin_diffraction, "m (Capytaine's Kochin function)")
+    write_dataset(g, "kochin_radiation", operator.kochin_radiation, "m^2/s per m (Capytaine's)")
+    write_dataset(g, "wavenumber", operator.wavenumber, "rad/m")
+
+
+def read_drift_operator(group: h5py.Group) -> DriftOperator | None:
+    """The operator stored under ``group/drift/``, or None."""
+    if "drift" not in group:
+        return None
+    g = group["drift"]
+    return DriftOperator(quadratic=g["quadratic"][()], theta=g["theta"][()],
+                         kochin_diffraction=g["kochin_diffraction"][()],
+                         kochin_radiation=g["kochin_radiation"][()], wavenumber=g["wavenumber"][()])
