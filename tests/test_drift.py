@@ -1,0 +1,217 @@
+"""Mean drift: near-field pressure integration on each body against independent results.
+
+References: the closed form on MacCamy-Fuchs' field for a fixed bottom-mounted cylinder
+(:mod:`simcat.hydro.drift_reference`), its short-wave limit (specular reflection), Capytaine's
+far-field (momentum) drift of the same problems, the mirror symmetry of a symmetric pair.
+Coarse meshes; the measured errors are quoted at each tolerance.
+"""
+
+from __future__ import annotations
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import shipped_case
+from simcat.conventions import omega_from_wavenumber
+from simcat.hydro.drift import _fields, drift_operator, far_field_drift, mean_drift
+from simcat.hydro.drift_reference import fixed_cylinder_mean_drift
+
+RHO, G = 1025.0, 9.81
+
+
+def _bottom_mounted_cylinder(panel_size: float, omega: np.ndarray, *, radius: float = 5.0, depth: float = 10.0):
+    """Capytaine problems of a vertical cylinder standing on the sea floor (no bottom panels)."""
+    import capytaine as cpt
+
+    from simcat.hydro.meshing import PanelMesh, cylinder_mesh
+
+    full = cylinder_mesh(radius=radius, draft=depth, panel_size=panel_size)
+    side = PanelMesh(full.vertices, full.faces[np.abs(full.centers[:, 2] + depth) > 1e-6])
+    mesh = side.to_capytaine(name="cylinder")
+    centres = np.asarray(mesh.faces_centers)
+    names = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
+    dofs = {f"c__{names[k]}": (np.broadcast_to(np.eye(3)[k], centres.shape).copy() if k < 3
+                               else np.cross(np.eye(3)[k - 3], centres)) for k in range(6)}
+    body = cpt.FloatingBody(mesh=mesh, dofs=dofs, name="c")
+    problems = [cpt.RadiationProblem(body=body, radiating_dof=d, omega=w, water_depth=depth)
+                for w in omega for d in dofs]
+    problems += [cpt.DiffractionProblem(body=body, wave_direction=0.0, omega=w, water_depth=depth) for w in omega]
+    solver = cpt.BEMSolver()
+    return solver, solver.solve_all(problems), mesh
+
+
+@pytest.fixture(scope="module")
+def bottom_cylinder():
+    omega = np.array([0.6, 1.0, 1.4])
+    solver, results, mesh = _bottom_mounted_cylinder(1.0, omega)
+    op = drift_operator(solver, results, omega=omega, heading=np.array([0.0]),
+                        reference_points=np.zeros((1, 3)), rho=RHO, g=G)
+    return omega, op, solver, results, mesh
+
+
+def test_closed_form_tends_to_specular_reflection_in_short_waves():
+    # (2/3) rho g A^2 R for kR -> inf (a wall reflecting each ray); measured 0.665 at kR = 1,
+    # 0.644 at kR = 5, 0.659 at kR = 30 (the approach oscillates)
+    radius, depth = 1.0, 60.0
+    omega = omega_from_wavenumber(np.array([30.0]) / radius, depth)
+    value = fixed_cylinder_mean_drift(omega, radius=radius, water_depth=depth)[0] / (RHO * G * radius)
+    assert value == pytest.approx(2 / 3, rel=0.03)
+    # and long waves are hardly reflected: the drift falls as (kR)^4 or faster
+    low = fixed_cylinder_mean_drift(omega_from_wavenumber(np.array([0.05]), depth), radius=radius,
+                                    water_depth=depth)[0]
+    assert 0 < low / (RHO * G * radius) < 1e-3
+
+
+def test_panel_velocity_meets_the_boundary_condition(bottom_cylinder):
+    """The velocity on the panels (source gradient + sigma n / 2) has the prescribed normal
+    component: the jump term's sign and the panel order are right."""
+    from capytaine.bem.airy_waves import airy_waves_velocity
+
+    omega, _, solver, results, mesh = bottom_cylinder
+    at = [r for r in results if float(r.omega) == omega[1]]
+    _, velocity, _ = _fields(solver, at, mesh, np.zeros((0, 3)), mesh.nb_faces)
+    normals, centres = np.asarray(mesh.faces_normals), np.asarray(mesh.faces_centers)
+    for j, res in enumerate(at):
+        v = velocity[:, :, j]
+        if not hasattr(res, "radiating_dof"):
+            v = v + airy_waves_velocity(centres, res)     # the total field: no flux through the hull
+        vn = np.sum(v * normals, axis=1)
+        expected = np.asarray(res.boundary_condition)[: mesh.nb_faces] if hasattr(res, "radiating_dof") else 0.0
+        assert np.abs(vn - expected).max() <= 1e-8 * max(np.abs(v).max(), 1.0)
+
+
+def test_fixed_bottom_mounted_cylinder_matches_maccamy_fuchs(bottom_cylinder):
+    omega, op, *_ = bottom_cylinder
+    reference = fixed_cylinder_mean_drift(omega, radius=5.0, water_depth=10.0)
+    near = mean_drift(op, np.zeros((1, omega.size, 6)))[0, :, 0]
+    # measured +3.7 %, +3.4 %, +0.4 % on 1 m panels (+2.4, +2.2, 0.0 % on 0.6 m panels)
+    np.testing.assert_allclose(near, reference, rtol=0.05)
+    # Capytaine's far field agrees where kh is not small (kh = 2.0 at 1.4 rad/s: -1.0 %); in
+    # shallower water it falls short (-17 % at kh = 1.0, -50 % at kh = 0.45): see docs
+    far = far_field_drift(op, np.zeros((1, omega.size, 6)), omega=omega, heading=np.array([0.0]),
+                          water_depth=10.0, rho=RHO, g=G)[0, :, 0]
+    assert far[2] == pytest.approx(reference[2], rel=0.02)
+
+
+def _cylinders_case(panel_size: float, omega: list[float], positions: list[float], headings: list[float],
+                    reference_point=None):
+    bodies = []
+    for i, y in enumerate(positions):
+        b = {"name": f"c{i + 1}", "hull": {"type": "cylinder", "radius": 4.0, "draft": 3.0},
+             "position": [0.0, y, 0.0], "center_of_gravity": [0.0, 0.0, -1.0],
+             "radii_of_gyration": [2.5, 2.5, 3.0]}
+        if reference_point is not None:
+            b["reference_point"] = reference_point
+        bodies.append(b)
+    return shipped_case("catamaran_tow", {}, environment={"water_depth": "infinite"},
+                        mesh={"panel_size": panel_size, "symmetry": True},
+                        hydrodynamics={"omega": omega, "headings": headings, "mean_drift": True,
+                                       "infinite_frequency": False},
+                        bodies=bodies, groups=[], configurations=[{"name": "all", "members": [b["name"] for b in bodies]}])
+
+
+def _solve(case):
+    from simcat.freqdomain.solve import solve_rao
+    from simcat.hydro.bem import solve_case
+
+    db = solve_case(case)
+    return db, solve_rao(db)
+
+
+def _total_about_origin(db, drift: np.ndarray) -> np.ndarray:
+    """Sum over bodies of surge, sway and yaw (about the global z axis)."""
+    total = np.zeros(drift.shape[:2] + (3,))
+    for i, b in enumerate(db.bodies):
+        f = drift[:, :, 6 * i:6 * i + 6]
+        x, y = b.reference_point[:2]
+        total[..., 0] += f[..., 0]
+        total[..., 1] += f[..., 1]
+        total[..., 2] += f[..., 5] + x * f[..., 1] - y * f[..., 0]
+    return total
+
+
+def test_single_floating_cylinder_near_field_equals_far_field():
+    db, rao = _solve(_cylinders_case(1.5, [1.2, 1.6], [0.0], [180.0, 135.0]))
+    near, far = rao.mean_drift, rao.mean_drift_far_field
+    assert near.shape == (2, 2, 6)
+    scale = np.abs(far[..., :2]).max()
+    # free floating (heave resonance near 1.4 rad/s: the motion terms matter); measured <= 3.1 %
+    np.testing.assert_allclose(near[..., :2], far[..., :2], atol=0.05 * scale)
+    # and fixed: the wave terms alone, measured <= 2.5 %
+    fixed = np.zeros_like(rao.motion)
+    np.testing.assert_allclose(mean_drift(db.drift, fixed)[..., :2],
+                               far_field_drift(db.drift, fixed, omega=db.omega, heading=db.heading,
+                                               water_depth=db.water_depth, rho=RHO, g=G)[..., :2],
+                               atol=0.05 * scale)
+    # the waves push the body along their direction of travel (180 deg: towards -x)
+    assert np.all(near[0, :, 0] < 0)
+
+
+@pytest.fixture(scope="module")
+def two_cylinders():
+    return {ps: _solve(_cylinders_case(ps, [1.1, 1.7, 2.2], [-7.0, 7.0], [180.0, 135.0, 90.0]))
+            for ps in (1.5, 0.9)}
+
+
+def test_sum_over_bodies_equals_far_field(two_cylinders):
+    """The sum rule: surge, sway and yaw of the two bodies together equal the momentum flux.
+
+    Measured max |near - far| / max |far| per heading (yaw scaled by the 7 m half spacing):
+    6.0 %, 9.1 %, 4.2 % (1.5 m panels), 7.8 %, 5.5 %, 6.8 % (0.9 m)."""
+    for ps, (db, rao) in two_cylinders.items():
+        total = _total_about_origin(db, rao.mean_drift)
+        far = rao.mean_drift_far_field
+        for m in range(len(db.heading)):
+            scale = np.abs(far[m, :, :2]).max()
+            err = np.abs(total[m] - far[m]) / (scale * np.array([1.0, 1.0, 7.0]))
+            assert err.max() < 0.10, (ps, m, err)
+
+
+def test_mirror_pair_splits_the_drift_symmetrically(two_cylinders):
+    """Two equal cylinders at y = -7 and +7 m in head seas: equal surge, opposite sway and yaw;
+    in beam seas the weather body (y = -7 m) is pushed harder than the lee one.
+
+    The mesh and the RAOs are mirror images to round-off; the panel fields are not quite (the
+    Green function's panel integrals of mirrored panels differ in their last digits, measured
+    1.4e-4 of the fixed-body drift): tolerance 1e-3 of the wave terms' drift."""
+    db, rao = two_cylinders[1.5]
+    d = rao.mean_drift
+    head = 0
+    scale = np.abs(mean_drift(db.drift, np.zeros_like(rao.motion))[head]).max()
+    np.testing.assert_allclose(d[head, :, 0], d[head, :, 6], atol=1e-3 * scale)
+    np.testing.assert_allclose(d[head, :, 1], -d[head, :, 7], atol=1e-3 * scale)
+    np.testing.assert_allclose(d[head, :, 5], -d[head, :, 11], atol=1e-3 * scale * 4.0)
+    beam = 2
+    assert np.all(d[beam, 1:, 1] > d[beam, 1:, 7])
+
+
+def test_drift_force_does_not_depend_on_the_reference_point():
+    """The same physical body with its DOFs about another point: the RAOs change, the force
+    does not, the moment moves by r x F."""
+    a_db, a = _solve(_cylinders_case(2.0, [1.3], [0.0], [150.0]))
+    b_db, b = _solve(_cylinders_case(2.0, [1.3], [0.0], [150.0], reference_point=[1.5, -2.0, 0.5]))
+    fa, fb = a.mean_drift[0, 0], b.mean_drift[0, 0]
+    scale = np.abs(fa[:3]).max()
+    np.testing.assert_allclose(fb[:3], fa[:3], atol=1e-6 * scale)
+    r = b_db.bodies[0].reference_point - a_db.bodies[0].reference_point
+    # M_b = M_a - r x F (moments about the new point)
+    np.testing.assert_allclose(fb[3:], fa[3:] - np.cross(r, fa[:3]), atol=1e-6 * scale * 10)
+
+
+def test_operator_is_hermitian_and_survives_the_results_file(tmp_path, two_cylinders):
+    from simcat.freqdomain.io import read_rao, write_rao
+    from simcat.hydro.database import read_hydrodb, write_hydrodb
+
+    db, rao = two_cylinders[1.5]
+    q = db.drift.quadratic
+    np.testing.assert_allclose(q, np.conj(np.swapaxes(q, -1, -2)), atol=1e-12 * np.abs(q).max())
+    path = tmp_path / "r.h5"
+    with h5py.File(path, "w") as f:
+        write_hydrodb(f, db)
+        write_rao(f, rao)
+    with h5py.File(path, "r") as f:
+        back, back_rao = read_hydrodb(f), read_rao(f)
+    np.testing.assert_array_equal(back.drift.quadratic, q)
+    np.testing.assert_array_equal(back_rao.mean_drift, rao.mean_drift)
+    np.testing.assert_array_equal(back_rao.mean_drift_far_field, rao.mean_drift_far_field)
