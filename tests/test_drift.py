@@ -11,8 +11,8 @@ from __future__ import annotations
 import h5py
 import numpy as np
 import pytest
-
 from conftest import shipped_case
+
 from simcat.conventions import omega_from_wavenumber
 from simcat.hydro.drift import _fields, drift_operator, far_field_drift, mean_drift
 from simcat.hydro.drift_reference import fixed_cylinder_mean_drift
@@ -108,7 +108,8 @@ def _cylinders_case(panel_size: float, omega: list[float], positions: list[float
                         mesh={"panel_size": panel_size, "symmetry": True},
                         hydrodynamics={"omega": omega, "headings": headings, "mean_drift": True,
                                        "infinite_frequency": False},
-                        bodies=bodies, groups=[], configurations=[{"name": "all", "members": [b["name"] for b in bodies]}])
+                        bodies=bodies, groups=[],
+                        configurations=[{"name": "all", "members": [b["name"] for b in bodies]}])
 
 
 def _solve(case):

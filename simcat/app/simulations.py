@@ -18,9 +18,14 @@ Layout written for a simulation ``<name>`` (units in each dataset's ``units`` at
     simulations/<name>/relative_elevation (nt, q)   m, eta - vertical motion of the body point
                                                     (probes with relative_to; relative_probe_names,
                                                     relative_body_names, relative_points)
+    simulations/<name>/drift_force        (nt, n)   N, N m        (with drift_force = "newman":
+                                                                 Newman's slow drift, ramp
+                                                                 included; the model felt
+                                                                 excitation_force + drift_force)
+    simulations/<name>/mean_drift_force   (n,)      N, N m        (its mean after the ramp)
     simulations/<name>/element_force      (nt, e)   N             (element_names; general path
                                                                  with [[nonlinear_forces]])
-    simulations/<name>/statistics/...     std, significant_amplitude, maximum,
+    simulations/<name>/statistics/...     mean, std, significant_amplitude, maximum,
                                           most_probable_maximum, zero_crossing_period (names)
     simulations/<name>/spectra/...        omega, motion (nf, n), connector_force (nf, m)
 
@@ -98,6 +103,8 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
     waves = spec.sea.components(duration=spec.duration, dt=dt)
     force = excitation_force(system.db, waves, t, ramp_duration=spec.ramp,
                              method=spec.interpolation)
+    drift_model = getattr(spec, "drift_force", "none")
+    drift = system.drift_force(waves, t, model=drift_model, ramp_duration=spec.ramp)
     if spec.integrator == "linear" and nonlinear_force is not None:
         raise ValueError(f"simulation {spec.name!r}: a nonlinear force needs integrator = "
                          "'general'")
@@ -107,21 +114,24 @@ def run_simulation(system: Any, spec: Any, results_path: str | Path, *,
     partial.parent.mkdir(parents=True, exist_ok=True)
     attrs = dict(spec.sea.attributes(), dt=dt, duration=spec.duration, ramp=spec.ramp,
                  integrator=spec.integrator, interpolation=spec.interpolation,
-                 hold_compensation=True)
+                 hold_compensation=True, drift_force=drift_model)
     probes = _probe_writer(system, spec, waves, t, relative_to)
     done = 0
     state = None
     with h5py.File(partial, "w") as f:
         names = _prepare_partial(f, system, t, attrs)
         f["wave_elevation"][:] = 0.0
+        if drift is not None:
+            f.create_dataset("drift_force", data=drift)
         try:
             for start in range(0, nt - 1, chunk_steps):
                 stop = min(start + chunk_steps, nt - 1)
                 tc, fc = t[start:stop + 1], force[start:stop + 1]
+                total = fc if drift is None else fc + drift[start:stop + 1]
                 if spec.integrator == "linear":
-                    r = simulate_linear(system.model, tc, fc, discretisation=disc, state0=state)
+                    r = simulate_linear(system.model, tc, total, discretisation=disc, state0=state)
                 else:
-                    r = simulate_general(system.model, tc, fc, nonlinear_force=nonlinear_force,
+                    r = simulate_general(system.model, tc, total, nonlinear_force=nonlinear_force,
                                          discretisation=disc, state0=state)
                 state = r.final_state
                 sim = system.outputs(r, fc, waves, ramp_duration=spec.ramp,
@@ -221,6 +231,11 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
         for key, units in SERIES.items():
             write_dataset(g, key, data[key], units)
         write_dataset(g, "wave_elevation", eta, "m")
+        if "drift_force" in f:
+            drift = f["drift_force"][:done]
+            write_dataset(g, "drift_force", drift, "N, N m (by DOF; Newman's slow drift)")
+            write_dataset(g, "mean_drift_force", drift[tail].mean(axis=0) if tail.any()
+                          else np.zeros(drift.shape[1]), "N, N m (by DOF; after the ramp)")
         write_dataset(g, "dof_names", list(names["motion"]) or [""], "")
         write_dataset(g, "connector_force_names", list(names["connector_force"]) or [""], "")
         write_dataset(g, "node_names", list(names["node_motion"]) or [""], "")
@@ -238,6 +253,8 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
             sg = g.create_group("statistics")
             write_dataset(sg, "names", list(labels), "")
             n_dof = len(names["motion"])
+            write_dataset(sg, "mean", series.mean(axis=0),
+                          f"m, rad (first {n_dof}: DOFs, the offsets), then N, N m (connector forces)")
             for key in ("std", "significant_amplitude", "maximum", "most_probable_maximum"):
                 write_dataset(sg, key, getattr(st, key),
                               f"m, rad (first {n_dof}: DOFs), then N, N m (connector forces)")

@@ -29,6 +29,7 @@ from ..waves import (
     tabulated_spectrum,
 )
 from ..waves.transfer import METHODS, headings_outside
+from .drift import DRIFT_MODELS
 
 WAVE_KINDS = ("regular", "jonswap", "pierson_moskowitz", "spectrum_table", "elevation_record")
 INTEGRATORS = ("linear", "general")
@@ -114,6 +115,7 @@ class SimulationSpec:
     interpolation: str = "dephased"
     nonlinear: tuple[Any, ...] = ()
     wave_probes: bool = False
+    drift_force: str = "none"
 
 
 @dataclass(frozen=True)
@@ -222,6 +224,10 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
                           "would never reach its full size)", ramp)
         integrator = t.str("integrator", "linear", choices=INTEGRATORS)
         interp = t.str("interpolation", "dephased", choices=METHODS)
+        drift = t.str("drift_force", "none", choices=DRIFT_MODELS)
+        if drift != "none" and not case.hydrodynamics.mean_drift and case.hydrodynamics.source is None:
+            raise t.error("drift_force", "needs the mean drift: set [hydrodynamics] mean_drift = true",
+                          drift)
         config = _configuration(t, case)
         probes = t.bool("wave_probes", False)
         if probes and not case.wave_probes and case.mesh.gap_lid is None:
@@ -230,7 +236,7 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
         t.finish()
         out.append(SimulationSpec(name=name, sea=sea, duration=duration, dt=dt, ramp=ramp,
                                   integrator=integrator, configuration=config,
-                                  interpolation=interp, wave_probes=probes))
+                                  interpolation=interp, wave_probes=probes, drift_force=drift))
         if case.hydrodynamics.source is None:   # an imported database: checked once it is read
             simulation_coverage(out[-1], len(out) - 1, Coverage.of_case(case), file=t.file)
     return tuple(out)

@@ -55,6 +55,9 @@ class Simulation:
     ramp_duration : float
         [s].
     integrator : str
+    drift_force : ndarray (nt, n) or None
+        Newman's slowly varying wave drift force [N, N m] (ramp included), when the run had
+        one (:mod:`simcat.timedomain.drift`); the model felt excitation + drift force.
     """
 
     response: TimeResponse
@@ -67,6 +70,7 @@ class Simulation:
     waves: WaveComponents
     ramp_duration: float
     integrator: str
+    drift_force: np.ndarray | None = None
 
     @property
     def timepts(self) -> np.ndarray:
@@ -131,7 +135,8 @@ class CoupledSystem:
     def simulate(self, waves: WaveComponents, timepts: np.ndarray, *, integrator: str = "linear",
                  ramp_duration: float = 0.0, nonlinear_force: Callable[..., Any] | None = None,
                  method: str = "dephased", hold_compensation: bool = True,
-                 progress: Callable[[int, int], None] | None = None) -> Simulation:
+                 progress: Callable[[int, int], None] | None = None,
+                 drift_force: str = "none") -> Simulation:
         """One run from rest under a sea state.
 
         Parameters
@@ -150,24 +155,60 @@ class CoupledSystem:
             See :mod:`simcat.timedomain.excitation`.
         progress : callable, optional
             ``progress(done, total)`` (general path).
+        drift_force : str
+            ``"none"`` or ``"newman"``: add Newman's slowly varying drift force from the mean
+            drift of these bodies and connectors (:meth:`mean_drift`).
         """
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS} (got {integrator!r})")
         t = np.asarray(timepts, dtype=float)
         force = excitation_force(self.db, waves, t, ramp_duration=ramp_duration, method=method,
                                  hold_compensation=hold_compensation)
+        drift = self.drift_force(waves, t, model=drift_force, ramp_duration=ramp_duration)
+        total = force if drift is None else force + drift
         if integrator == "linear":
             if nonlinear_force is not None:
                 raise ValueError("the linear fast path cannot take a nonlinear force; "
                                  "use integrator = 'general'")
-            r = simulate_linear(self.model, t, force)
+            r = simulate_linear(self.model, t, total)
         else:
-            r = simulate_general(self.model, t, force, nonlinear_force=nonlinear_force,
+            r = simulate_general(self.model, t, total, nonlinear_force=nonlinear_force,
                                  progress=progress)
-        return self.outputs(r, force, waves, ramp_duration=ramp_duration, integrator=integrator)
+        return self.outputs(r, force, waves, ramp_duration=ramp_duration, integrator=integrator,
+                            drift_force=drift)
+
+    def mean_drift(self) -> np.ndarray:
+        """Mean drift T_ii (nb, nw, n) [N/m^2, N m/m^2] on the database's grid, from these
+        bodies' RAOs with these connectors and extra damping (:func:`simcat.hydro.drift.
+        mean_drift`).
+
+        Raises
+        ------
+        ValueError
+            When the database has no drift operator.
+        """
+        if self.db.drift is None:
+            raise ValueError("the database has no mean drift operator: set [hydrodynamics] "
+                             "mean_drift = true and rerun the BEM")
+        from ..freqdomain import solve_rao
+
+        return solve_rao(self.db, self.connectors, extra_damping=self.extra_damping).mean_drift
+
+    def drift_force(self, waves: WaveComponents, timepts: np.ndarray, *, model: str = "newman",
+                    ramp_duration: float = 0.0) -> np.ndarray | None:
+        """Newman's slowly varying drift force (nt, n) [N, N m], or None for ``model = "none"``."""
+        from .drift import DRIFT_MODELS, drift_at_components, slow_drift_force
+
+        if model not in DRIFT_MODELS:
+            raise ValueError(f"drift_force must be one of {DRIFT_MODELS} (got {model!r})")
+        if model == "none":
+            return None
+        transfer = drift_at_components(self.mean_drift(), self.db.omega, self.db.heading, waves)
+        return slow_drift_force(transfer, waves, timepts, ramp_duration=ramp_duration)
 
     def outputs(self, r: TimeResponse, force: np.ndarray, waves: WaveComponents, *,
-                ramp_duration: float, integrator: str) -> Simulation:
+                ramp_duration: float, integrator: str,
+                drift_force: np.ndarray | None = None) -> Simulation:
         """Connector forces, node motions and the wave elevation of a response."""
         conn = self.connectors
         if conn is None:
@@ -183,7 +224,7 @@ class CoupledSystem:
         return Simulation(response=r, excitation_force=force, connector_force=cf,
                           connector_force_names=fnames, node_motion=nodes, node_names=nnames,
                           wave_elevation=eta, waves=waves, ramp_duration=ramp_duration,
-                          integrator=integrator)
+                          integrator=integrator, drift_force=drift_force)
 
     def discretisation(self, dt: float) -> Any:
         """The exact discretisation of the model at ``dt`` [s] (reusable across sea states)."""
@@ -217,7 +258,7 @@ class CoupledSystem:
         return db.replace(omega=w, heading=np.atleast_1d(np.asarray(heading, dtype=float)),
                           added_mass=a, radiation_damping=b, excitation_force=exc,
                           froude_krylov_force=None, diffraction_force=None, probe_positions=None,
-                          probe_names=(), radiation_elevation=None, diffraction_elevation=None)
+                          probe_names=(), radiation_elevation=None, diffraction_elevation=None, drift=None)
 
     def frequency_response(self, omega: np.ndarray, heading: np.ndarray, *,
                            method: str = "dephased", reciprocal: bool = False) -> Any:
