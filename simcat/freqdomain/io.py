@@ -21,6 +21,7 @@ Layout (every dataset has a ``units`` attribute)::
     rao/relative_points        (q, 3)       m, global frame at rest
     rao/mean_drift             (nb, nw, n)  N/m^2 and N m/m^2 (near field, each body; optional)
     rao/mean_drift_far_field   (nb, nw, 3)  N/m^2 and N m/m^2 (far field, all bodies; optional)
+    rao/mean_drift_control_surface (nb, nw, n) N/m^2 and N m/m^2 (control surface, each body; optional)
 
 The same group stands under ``configurations/<name>/`` for the case's other configurations and
 under ``variants/<name>/`` for its variants.
@@ -65,6 +66,9 @@ def write_rao(root: h5py.Group, result: RAOResult) -> h5py.Group:
     if result.mean_drift is not None:
         write_dataset(g, "mean_drift", result.mean_drift,
                       "N/m^2, N m/m^2 per unit wave amplitude squared (by DOF; near field)")
+    if result.mean_drift_control_surface is not None:
+        write_dataset(g, "mean_drift_control_surface", result.mean_drift_control_surface,
+                      "N/m^2, N m/m^2 per unit wave amplitude squared (by DOF; control surface)")
     if result.mean_drift_far_field is not None:
         write_dataset(g, "mean_drift_far_field", result.mean_drift_far_field,
                       "N/m^2, N/m^2, N m/m^2 (surge, sway, yaw about global z; far field, all bodies)")
@@ -97,7 +101,9 @@ def read_rao(root: h5py.Group) -> RAOResult:
                      relative_bodies=_strings(g, "relative_body_names"),
                      relative_points=g["relative_points"][()] if "relative_points" in g else None,
                      mean_drift=g["mean_drift"][()] if "mean_drift" in g else None,
-                     mean_drift_far_field=g["mean_drift_far_field"][()] if "mean_drift_far_field" in g else None)
+                     mean_drift_far_field=g["mean_drift_far_field"][()] if "mean_drift_far_field" in g else None,
+                     mean_drift_control_surface=(g["mean_drift_control_surface"][()]
+                                                 if "mean_drift_control_surface" in g else None))
 
 
 def _strings(g: h5py.Group, key: str) -> tuple[str, ...]:

@@ -78,6 +78,9 @@ class RAOResult:
         pressure integration on each body (forces along the global axes, moments about each
         body's reference point at its mean position), when the database has the drift
         operator (:func:`simcat.hydro.drift.mean_drift`).
+    mean_drift_control_surface : ndarray (nb, nw, n) or None
+        The same by momentum flux through a control surface around each body (NaN for a body
+        without one; :mod:`simcat.hydro.drift_control`).
     mean_drift_far_field : ndarray (nb, nw, 3) or None
         The far-field (momentum) mean drift of all bodies together: surge, sway [N/m^2] and yaw
         about the global z axis [N m/m^2] (:func:`simcat.hydro.drift.far_field_drift`).
@@ -101,6 +104,7 @@ class RAOResult:
     relative_points: np.ndarray | None = None
     mean_drift: np.ndarray | None = None
     mean_drift_far_field: np.ndarray | None = None
+    mean_drift_control_surface: np.ndarray | None = None
 
     def dof_index(self, name: str) -> int:
         """Index of DOF ``name`` (``"barge1.heave"``)."""
@@ -210,9 +214,11 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
     nodes = np.asarray(conn.node_motion(motion))
     elevation = wave_elevation(db, motion)
     rel = relative_elevation(db, elevation, motion, relative_to)
-    drift = far = None
+    drift = far = surface = None
     if db.drift is not None:
         drift = mean_drift(db.drift, motion)
+        if db.drift.control_surface is not None:
+            surface = mean_drift(db.drift, motion, method="control_surface")
         far = far_field_drift(db.drift, motion, omega=db.omega, heading=db.heading,
                               water_depth=db.water_depth, rho=db.rho, g=db.g)
     return RAOResult(dof_names=tuple(db.dof_names), omega=np.asarray(db.omega, dtype=float),
@@ -221,7 +227,8 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
                      node_motion=nodes, node_names=tuple(conn.node_names), wave_elevation=elevation,
                      probe_positions=db.probe_positions, probe_names=tuple(db.probe_names),
                      relative_elevation=rel[0], relative_names=rel[1], relative_bodies=rel[2],
-                     relative_points=rel[3], mean_drift=drift, mean_drift_far_field=far)
+                     relative_points=rel[3], mean_drift=drift, mean_drift_far_field=far,
+                     mean_drift_control_surface=surface)
 
 
 def wave_elevation(db: HydroDB, motion: np.ndarray) -> np.ndarray | None:

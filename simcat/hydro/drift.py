@@ -53,6 +53,7 @@ import h5py
 import numpy as np
 
 from ..h5io import replace_group, write_dataset
+from .drift_control import control_surface_quadratic, control_surfaces
 
 log = logging.getLogger(__name__)
 
@@ -84,6 +85,9 @@ class DriftOperator:
         Capytaine's Kochin function of the radiation problems (per unit motion).
     wavenumber : ndarray (nw,)
         [rad/m].
+    control_surface : ndarray (nb, nw, n, n + 1, n + 1) complex or None
+        The same forms by momentum flux through a control surface around each body
+        (:mod:`simcat.hydro.drift_control`); NaN for a body that has none.
     """
 
     quadratic: np.ndarray
@@ -91,6 +95,7 @@ class DriftOperator:
     kochin_diffraction: np.ndarray
     kochin_radiation: np.ndarray
     wavenumber: np.ndarray
+    control_surface: np.ndarray | None = None
 
 
 def kochin_theta(step_deg: float = THETA_STEP_DEG) -> np.ndarray:
@@ -150,6 +155,26 @@ def _fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: i
     wl = solver.engine.build_S_matrix(wl_points, mesh, **gf) @ sigma if len(wl_points) else \
         np.zeros((0, sigma.shape[1]), dtype=complex)
     return potential, velocity, np.asarray(wl)
+
+
+def _fields_at_points(solver, results: list, points: np.ndarray):
+    """Potential (p, r) and velocity (p, 3, r) at points in the fluid, off the hull."""
+    body = results[0].body
+    pb = results[0]
+    gf = dict(free_surface=pb.free_surface, water_depth=pb.water_depth, wavenumber=pb.encounter_wavenumber)
+    mesh = body.mesh_including_lid
+    merged = mesh.merged() if hasattr(mesh, "merged") else mesh
+    sigma = np.stack([np.asarray(r.sources) for r in results], axis=-1)
+    potential = np.empty((len(points), sigma.shape[1]), dtype=complex)
+    velocity = np.empty((len(points), 3, sigma.shape[1]), dtype=complex)
+    green = solver.engine.green_function
+    for start in range(0, len(points), _CHUNK):
+        stop = min(start + _CHUNK, len(points))
+        S, grad = green.evaluate(points[start:stop], merged, early_dot_product=False,
+                                 diagonal_term_in_double_layer=False, **gf)
+        potential[start:stop] = np.asarray(S) @ sigma
+        velocity[start:stop] = np.einsum("kpf,fr->pkr", np.asarray(grad), sigma)
+    return potential, velocity
 
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
@@ -216,6 +241,15 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     wl_normal = np.concatenate([normals[wl_face], np.cross(wl_arm, normals[wl_face])], axis=1)
     xi = _displacement(owner, arm, n)                                                # (p, 3, n+1)
     xi_wl = _displacement(owner[wl_face], wl_arm, n)
+    # control surfaces around each body, panelled like the hull
+    n_bodies = n // 6
+    verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
+    panel = float(np.sqrt(np.median(areas)))
+    surfaces = control_surfaces(verts, owner, n_bodies, panel_size=panel,
+                                water_depth=body_depth(results[0]))
+    cs_points = [np.concatenate([c.centres, c.wl_points]) for c in surfaces if c is not None]
+    cs_all = np.concatenate(cs_points) if cs_points else np.zeros((0, 3))
+    Q_cs = np.full((nb, nw, n, n + 1, n + 1), np.nan, dtype=complex)
     for k in range(nw):
         slot = by_omega.get(k)
         if slot is None or len(slot["rad"]) != n or len(slot["dif"]) != nb:
@@ -224,6 +258,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
         phi, vel, phi_wl = _fields(solver, rad + dif, mesh, wl_mid, n_hull)
+        cs_phi, cs_vel = _fields_at_points(solver, rad + dif, cs_all) if len(cs_all) else (None, None)
         for j, r in enumerate(rad):
             H_rad[k, j] = compute_kochin(r, theta)
         for m, r in enumerate(dif):
@@ -237,10 +272,26 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
             W = np.concatenate([(phi_wl[:, n + m] + inc_wl)[:, None], phi_wl[:, :n]], axis=1)
             Q[m, k] = _pinkster(P, V, W, xi, xi_wl, owner, owner[wl_face], gen_normal, wl_normal,
                                 normals, areas, wl_len, omega=w, rho=rho, g=g)
+            start = 0
+            for c in surfaces:
+                if c is None:
+                    continue
+                npts = len(c.centres) + len(c.wl_points)
+                pts = cs_all[start:start + npts]
+                ph, ve = cs_phi[start:start + npts], cs_vel[start:start + npts]
+                start += npts
+                inc_p = airy_waves_potential(pts, r)
+                inc_v = airy_waves_velocity(pts, r)
+                PP = np.concatenate([(ph[:, n + m] + inc_p)[:, None], ph[:, :n]], axis=1)
+                VV = np.concatenate([(ve[:, :, n + m] + inc_v)[:, :, None], ve[:, :, :n]], axis=2)
+                nc = len(c.centres)
+                Q_cs[m, k, 6 * c.body:6 * c.body + 6] = control_surface_quadratic(
+                    c, PP[nc:], VV[:nc], refs[c.body], omega=w, rho=rho, g=g)
     from ..conventions import wavenumber as dispersion
 
     return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
-                         wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)))
+                         wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)),
+                         control_surface=Q_cs)
 
 
 def body_depth(result) -> float:
@@ -298,7 +349,7 @@ def _pinkster(P, V, W, xi, xi_wl, owner, wl_owner, gen_normal, wl_normal, normal
     return 0.5 * (Q + np.conj(np.swapaxes(Q, 1, 2)))
 
 
-def mean_drift(operator: DriftOperator, motion: np.ndarray) -> np.ndarray:
+def mean_drift(operator: DriftOperator, motion: np.ndarray, *, method: str = "pressure") -> np.ndarray:
     """Mean drift force on every DOF for the RAOs ``motion``.
 
     Parameters
@@ -306,6 +357,9 @@ def mean_drift(operator: DriftOperator, motion: np.ndarray) -> np.ndarray:
     operator : DriftOperator
     motion : ndarray (nb, nw, n) complex
         RAOs [m/m, rad/m] about each body's reference point.
+    method : str
+        ``"pressure"`` (near-field pressure integration on the hull) or ``"control_surface"``
+        (momentum flux through a surface around each body; NaN where there is none).
 
     Returns
     -------
@@ -313,9 +367,14 @@ def mean_drift(operator: DriftOperator, motion: np.ndarray) -> np.ndarray:
         Mean drift per unit wave amplitude squared [N/m^2, N m/m^2]: forces along the global
         axes, moments about each body's reference point at its mean position.
     """
+    if method not in ("pressure", "control_surface"):
+        raise ValueError(f"method must be 'pressure' or 'control_surface' (got {method!r})")
+    q = operator.quadratic if method == "pressure" else operator.control_surface
+    if q is None:
+        raise ValueError("this drift operator has no control-surface forms")
     nb, nw, _ = motion.shape
     x = np.concatenate([np.ones((nb, nw, 1), dtype=complex), motion], axis=2)
-    return np.einsum("bwa,bwiac,bwc->bwi", x.conj(), operator.quadratic, x).real
+    return np.einsum("bwa,bwiac,bwc->bwi", x.conj(), q, x).real
 
 
 def far_field_drift(operator: DriftOperator, motion: np.ndarray, *, omega: np.ndarray,
@@ -368,6 +427,8 @@ def write_drift_operator(group: h5py.Group, operator: DriftOperator) -> None:
     write_dataset(g, "kochin_diffraction", operator.kochin_diffraction, "m (Capytaine's Kochin function)")
     write_dataset(g, "kochin_radiation", operator.kochin_radiation, "m^2/s per m (Capytaine's)")
     write_dataset(g, "wavenumber", operator.wavenumber, "rad/m")
+    if operator.control_surface is not None:
+        write_dataset(g, "control_surface", operator.control_surface, "N/m^2, N m/m^2 per (1, X)^2")
 
 
 def read_drift_operator(group: h5py.Group) -> DriftOperator | None:
@@ -377,4 +438,5 @@ def read_drift_operator(group: h5py.Group) -> DriftOperator | None:
     g = group["drift"]
     return DriftOperator(quadratic=g["quadratic"][()], theta=g["theta"][()],
                          kochin_diffraction=g["kochin_diffraction"][()],
-                         kochin_radiation=g["kochin_radiation"][()], wavenumber=g["wavenumber"][()])
+                         kochin_radiation=g["kochin_radiation"][()], wavenumber=g["wavenumber"][()],
+                         control_surface=g["control_surface"][()] if "control_surface" in g else None)

@@ -1,0 +1,127 @@
+"""Mean drift: near field on each body against the far field and the closed form, two meshes.
+
+Prints
+1. the fixed bottom-mounted cylinder (R = 5 m, h = 10 m): MacCamy-Fuchs closed form, the
+   near field on 1.0 m and 0.6 m panels, Capytaine's far field;
+2. the twin barges of cases/catamaran_tow.toml (free floating, configuration "twin") in head,
+   quartering and beam seas on 6 m and 3 m panels: surge, sway and yaw drift of each barge, their
+   sum (yaw about the global z axis) and the far-field total, with the error relative to the
+   largest far-field force of the heading, by pressure integration and by control surface;
+3. the cost of the drift post-processing beside the BEM alone (3 m panels).
+
+Run: PYTHONPATH=. python validation/drift_near_far.py   (about 7 minutes on two shared cores)
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from conftest import shipped_case  # noqa: E402
+from test_drift import _bottom_mounted_cylinder  # noqa: E402
+
+from simcat.freqdomain.solve import solve_rao  # noqa: E402
+from simcat.hydro.bem import solve_case  # noqa: E402
+from simcat.hydro.drift import drift_operator, far_field_drift, mean_drift  # noqa: E402
+from simcat.hydro.drift_reference import fixed_cylinder_mean_drift  # noqa: E402
+
+RHO, G = 1025.0, 9.81
+
+
+def cylinder() -> None:
+    omega = np.array([0.6, 1.0, 1.4, 2.0])
+    ref = fixed_cylinder_mean_drift(omega, radius=5.0, water_depth=10.0)
+    print("1. fixed bottom-mounted cylinder R = 5 m, h = 10 m: F_x / A^2 [kN/m^2]")
+    rows = {}
+    for ps in (1.0, 0.6):
+        solver, results, mesh = _bottom_mounted_cylinder(ps, omega)
+        op = drift_operator(solver, results, omega=omega, heading=np.array([0.0]),
+                            reference_points=np.zeros((1, 3)), rho=RHO, g=G)
+        zero = np.zeros((1, omega.size, 6))
+        rows[ps] = (mesh.nb_faces, mean_drift(op, zero)[0, :, 0],
+                    far_field_drift(op, zero, omega=omega, heading=np.array([0.0]), water_depth=10.0,
+                                    rho=RHO, g=G)[0, :, 0])
+    from simcat.conventions import wavenumber
+
+    print(f"{'omega':>6} {'kh':>5} {'closed':>8} " + " ".join(
+        f"{'near ' + str(ps):>14} {'far ' + str(ps):>14}" for ps in rows))
+    for i, w in enumerate(omega):
+        kh = float(wavenumber(w, 10.0)) * 10.0
+        cells = []
+        for _, near, far in rows.values():
+            cells.append(f"{near[i] / 1e3:7.2f} ({100 * (near[i] / ref[i] - 1):+5.1f}%)")
+            cells.append(f"{far[i] / 1e3:7.2f} ({100 * (far[i] / ref[i] - 1):+5.1f}%)")
+        print(f"{w:6.2f} {kh:5.2f} {ref[i] / 1e3:8.2f} " + " ".join(f"{c:>14}" for c in cells))
+    print("   panels:", {ps: r[0] for ps, r in rows.items()})
+
+
+def twin_barges() -> None:
+    omega = [0.3, 0.5, 0.7, 0.9, 1.1]
+    print("\n2. twin barges (catamaran_tow, twin, free floating): drift per unit amplitude^2")
+    print("   surge, sway [kN/m^2], yaw [MN m/m^2]; sum = both barges (yaw about global z); "
+          "err = (sum - far) / max|far force| of the heading")
+    for ps in (6.0, 3.0):
+        case = shipped_case("catamaran_tow", {}, mesh={"panel_size": ps, "symmetry": True},
+                            hydrodynamics={"omega": omega, "headings": [180.0, 135.0, 90.0],
+                                           "mean_drift": True, "infinite_frequency": False})
+        db = solve_case(case, "twin")
+        rao = solve_rao(db)
+        far = rao.mean_drift_far_field
+        for label, near in (("pressure integration", rao.mean_drift),
+                            ("control surface", rao.mean_drift_control_surface)):
+            _table(db, omega, ps, label, near, far)
+
+
+def _table(db, omega, ps, label, near, far) -> None:
+    """One table: each barge, their sum and the far field, per heading."""
+    total = np.zeros_like(far)
+    for i, b in enumerate(db.bodies):
+        f = near[:, :, 6 * i:6 * i + 6]
+        x, y = b.reference_point[:2]
+        total[..., 0] += f[..., 0]
+        total[..., 1] += f[..., 1]
+        total[..., 2] += f[..., 5] + x * f[..., 1] - y * f[..., 0]
+    print(f"\n   panel size {ps} m, {label}")
+    for m, beta in enumerate(np.rad2deg(db.heading)):
+        scale = np.abs(far[m, :, :2]).max()
+        print(f"   heading {beta:.0f} deg")
+        print(f"   {'omega':>5} | {'barge1 x':>9} {'y':>9} {'yaw':>8} | {'barge2 x':>9} {'y':>9} {'yaw':>8} |"
+              f" {'sum x':>9} {'far x':>9} {'sum y':>9} {'far y':>9} {'sum yaw':>8} {'far yaw':>8} | err x, y")
+        for k, w in enumerate(omega):
+            b1, b2 = near[m, k, :6], near[m, k, 6:]
+            ex = (total[m, k, 0] - far[m, k, 0]) / scale
+            ey = (total[m, k, 1] - far[m, k, 1]) / scale
+            print(f"   {w:5.2f} | {b1[0] / 1e3:9.1f} {b1[1] / 1e3:9.1f} {b1[5] / 1e6:8.2f} |"
+                  f" {b2[0] / 1e3:9.1f} {b2[1] / 1e3:9.1f} {b2[5] / 1e6:8.2f} |"
+                  f" {total[m, k, 0] / 1e3:9.1f} {far[m, k, 0] / 1e3:9.1f} {total[m, k, 1] / 1e3:9.1f}"
+                  f" {far[m, k, 1] / 1e3:9.1f} {total[m, k, 2] / 1e6:8.2f} {far[m, k, 2] / 1e6:8.2f} |"
+                  f" {100 * ex:+6.1f}% {100 * ey:+6.1f}%")
+        err = np.abs(total[m, :, :2] - far[m, :, :2]).max() / scale
+        err_yaw = np.abs(total[m, :, 2] - far[m, :, 2]).max() / max(np.abs(far[m, :, 2]).max(), 1e-30)
+        print(f"   max |sum - far| / max |far| (surge, sway): {100 * err:.1f} %; yaw (/ 50 m max|far|): "
+                  f"{100 * err_yaw:.1f} %")
+
+
+def cost() -> None:
+    omega = [0.5, 0.9]
+    timings = {}
+    for drift in (False, True):
+        case = shipped_case("catamaran_tow", {}, mesh={"panel_size": 3.0, "symmetry": True},
+                            hydrodynamics={"omega": omega, "headings": [180.0, 135.0, 90.0],
+                                           "mean_drift": drift, "infinite_frequency": False})
+        t0 = time.perf_counter()
+        solve_case(case, "twin")
+        timings[drift] = time.perf_counter() - t0
+    print(f"\n3. cost, twin barges on 3 m panels, 2 frequencies x (12 DOFs + 3 headings): BEM alone "
+          f"{timings[False]:.1f} s, BEM + drift {timings[True]:.1f} s (ratio {timings[True] / timings[False]:.2f})")
+
+
+if __name__ == "__main__":
+    cylinder()
+    twin_barges()
+    cost()
