@@ -46,7 +46,7 @@ def bottom_cylinder():
     omega = np.array([0.6, 1.0, 1.4])
     solver, results, mesh = _bottom_mounted_cylinder(1.0, omega)
     op = drift_operator(solver, results, omega=omega, heading=np.array([0.0]),
-                        reference_points=np.zeros((1, 3)), rho=RHO, g=G)
+                        reference_points=np.zeros((1, 3)), rho=RHO, g=G, control_surface=False)
     return omega, op, solver, results, mesh
 
 
@@ -169,6 +169,39 @@ def test_sum_over_bodies_equals_far_field(two_cylinders):
             assert err.max() < 0.10, (ps, m, err)
 
 
+def test_control_surface_sum_equals_far_field(two_cylinders):
+    """The control surfaces around each cylinder: their sum meets the far field closer than
+    the hull pressure integration, and closer on the finer mesh. Measured max error per heading
+    (surge, sway; yaw scaled by 7 m): 2.9, 2.8, 1.9 % on 1.5 m panels, 1.7, 1.5, 1.1 % on
+    0.9 m (pressure integration: 5.9, 9.1, 4.2 % and 7.8, 5.5, 6.8 %)."""
+    worst = {}
+    for ps, (db, rao) in two_cylinders.items():
+        total = _total_about_origin(db, rao.mean_drift_control_surface)
+        far = rao.mean_drift_far_field
+        worst[ps] = 0.0
+        for m in range(len(db.heading)):
+            scale = np.abs(far[m, :, :2]).max()
+            err = np.abs(total[m] - far[m]) / (scale * np.array([1.0, 1.0, 7.0]))
+            assert err.max() < 0.04, (ps, m, err)
+            worst[ps] = max(worst[ps], err.max())
+    assert worst[0.9] < worst[1.5]
+
+
+def test_control_surface_holds_for_any_motion():
+    """Momentum flux holds for any prescribed motion, not only the RAO: heave alone, sway and
+    heave, all six against the far field of the same motion (measured <= 3.6 % of the
+    largest). The hull pressure integration is much worse with heave (-29 %, -50 % heave
+    alone; +386 % all six at 1 rad/s, where the drift is small)."""
+    db, rao = _solve(_cylinders_case(2.0, [1.0, 1.2], [0.0], [90.0]))
+    for keep in ([2], [1, 2], [0, 1, 2, 3, 4, 5]):
+        x = np.zeros_like(rao.motion)
+        x[..., keep] = rao.motion[..., keep]
+        cs = mean_drift(db.drift, x, method="control_surface")[0, :, 1]
+        far = far_field_drift(db.drift, x, omega=db.omega, heading=db.heading, water_depth=np.inf,
+                              rho=RHO, g=G)[0, :, 1]
+        np.testing.assert_allclose(cs, far, atol=0.04 * np.abs(far).max())
+
+
 def test_mirror_pair_splits_the_drift_symmetrically(two_cylinders):
     """Two equal cylinders at y = -7 and +7 m in head seas: equal surge, opposite sway and yaw;
     in beam seas the weather body (y = -7 m) is pushed harder than the lee one.
@@ -216,3 +249,39 @@ def test_operator_is_hermitian_and_survives_the_results_file(tmp_path, two_cylin
     np.testing.assert_array_equal(back.drift.quadratic, q)
     np.testing.assert_array_equal(back_rao.mean_drift, rao.mean_drift)
     np.testing.assert_array_equal(back_rao.mean_drift_far_field, rao.mean_drift_far_field)
+
+
+def test_drift_files_round_trip(tmp_path, two_cylinders):
+    """WAMIT .7/.8/.9 and BEMIO mean_drift datasets written by `simcat export` read back."""
+    from simcat.freqdomain.io import write_rao
+    from simcat.hydro.database import write_hydrodb
+    from simcat.hydro.formats import export_results
+    from simcat.hydro.io_drift import read_bemio_drift, read_wamit_drift
+
+    db, rao = two_cylinders[1.5]
+    db = db.replace(added_mass_inf=db.added_mass[-1])     # BEMIO needs one; its value is not tested
+    results = tmp_path / "case" / "results.h5"
+    results.parent.mkdir()
+    with h5py.File(results, "w") as f:
+        write_hydrodb(f, db)
+        write_rao(f, rao)
+    files = export_results(results, "wamit", tmp_path / "wamit")
+    names = {p.name for p in files}
+    assert {"case.7", "case.8", "case.9"} <= names
+    omega, heading, modes, drift = read_wamit_drift(tmp_path / "wamit" / "case.9", rho=db.rho, g=db.g)
+    np.testing.assert_allclose(omega, db.omega, rtol=1e-6)
+    np.testing.assert_allclose(np.mod(heading, 2 * np.pi), np.mod(db.heading, 2 * np.pi), atol=1e-6)
+    np.testing.assert_array_equal(modes, np.arange(1, 13))
+    # 7 significant digits in the file
+    np.testing.assert_allclose(drift, rao.mean_drift, rtol=1e-6, atol=1e-6 * np.abs(rao.mean_drift).max())
+    _, _, modes8, far = read_wamit_drift(tmp_path / "wamit" / "case.8", rho=db.rho, g=db.g)
+    np.testing.assert_array_equal(modes8, [1, 2, 6])
+    np.testing.assert_allclose(far, rao.mean_drift_far_field, rtol=1e-6,
+                               atol=1e-6 * np.abs(rao.mean_drift_far_field).max())
+    [h5] = export_results(results, "bemio", tmp_path / "bemio")
+    with h5py.File(h5, "r") as f:
+        assert f["body1/hydro_coeffs/mean_drift/pressure_integration/val"].shape == (6, 3, 3)
+        assert "momentum_conservation" not in f["body1/hydro_coeffs/mean_drift"]   # two bodies
+    back = read_bemio_drift(h5)
+    np.testing.assert_allclose(back["pressure"], rao.mean_drift, rtol=1e-12)
+    np.testing.assert_allclose(back["control_surface"], rao.mean_drift_control_surface, rtol=1e-12)

@@ -2,7 +2,8 @@
 
 Prints
 1. the fixed bottom-mounted cylinder (R = 5 m, h = 10 m): MacCamy-Fuchs closed form, the
-   near field on 1.0 m and 0.6 m panels, Capytaine's far field;
+   near field (pressure integration), Capytaine's far field and the control surface on 1.0 m
+   and 0.6 m panels;
 2. the twin barges of cases/catamaran_tow.toml (free floating, configuration "twin") in head,
    quartering and beam seas on 6 m and 3 m panels: surge, sway and yaw drift of each barge, their
    sum (yaw about the global z axis) and the far-field total, with the error relative to the
@@ -45,17 +46,18 @@ def cylinder() -> None:
         zero = np.zeros((1, omega.size, 6))
         rows[ps] = (mesh.nb_faces, mean_drift(op, zero)[0, :, 0],
                     far_field_drift(op, zero, omega=omega, heading=np.array([0.0]), water_depth=10.0,
-                                    rho=RHO, g=G)[0, :, 0])
+                                    rho=RHO, g=G)[0, :, 0],
+                    mean_drift(op, zero, method="control_surface")[0, :, 0])
     from simcat.conventions import wavenumber
 
     print(f"{'omega':>6} {'kh':>5} {'closed':>8} " + " ".join(
-        f"{'near ' + str(ps):>14} {'far ' + str(ps):>14}" for ps in rows))
+        f"{'near ' + str(ps):>14} {'far ' + str(ps):>14} {'surface ' + str(ps):>14}" for ps in rows))
     for i, w in enumerate(omega):
         kh = float(wavenumber(w, 10.0)) * 10.0
         cells = []
-        for _, near, far in rows.values():
-            cells.append(f"{near[i] / 1e3:7.2f} ({100 * (near[i] / ref[i] - 1):+5.1f}%)")
-            cells.append(f"{far[i] / 1e3:7.2f} ({100 * (far[i] / ref[i] - 1):+5.1f}%)")
+        for _, near, far, surface in rows.values():
+            for value in (near, far, surface):
+                cells.append(f"{value[i] / 1e3:7.2f} ({100 * (value[i] / ref[i] - 1):+5.1f}%)")
         print(f"{w:6.2f} {kh:5.2f} {ref[i] / 1e3:8.2f} " + " ".join(f"{c:>14}" for c in cells))
     print("   panels:", {ps: r[0] for ps, r in rows.items()})
 

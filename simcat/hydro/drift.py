@@ -178,7 +178,8 @@ def _fields_at_points(solver, results: list, points: np.ndarray):
 
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
-                   reference_points: np.ndarray, rho: float, g: float) -> DriftOperator:
+                   reference_points: np.ndarray, rho: float, g: float,
+                   control_surface: bool = True) -> DriftOperator:
     """Build the :class:`DriftOperator` from solved Capytaine problems (with their sources).
 
     Parameters
@@ -197,6 +198,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         Each body's reference point, global frame [m], in the body order of the DOFs.
     rho, g : float
         [kg/m^3], [m/s^2].
+    control_surface : bool
+        Also build the control-surface forms (:mod:`simcat.hydro.drift_control`).
 
     Returns
     -------
@@ -244,9 +247,13 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     # control surfaces around each body, panelled like the hull
     n_bodies = n // 6
     verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
-    panel = float(np.sqrt(np.median(areas)))
+    from ..conventions import wavenumber as dispersion
+
+    # the surfaces' integrands oscillate with the waves: at most 1/12 of the shortest wave
+    k_max = float(np.max(dispersion(omega, body_depth(results[0]), g=g)))
+    panel = min(float(np.sqrt(np.median(areas))), 2 * np.pi / k_max / 12)
     surfaces = control_surfaces(verts, owner, n_bodies, panel_size=panel,
-                                water_depth=body_depth(results[0]))
+                                water_depth=body_depth(results[0])) if control_surface else []
     cs_points = [np.concatenate([c.centres, c.wl_points]) for c in surfaces if c is not None]
     cs_all = np.concatenate(cs_points) if cs_points else np.zeros((0, 3))
     Q_cs = np.full((nb, nw, n, n + 1, n + 1), np.nan, dtype=complex)
@@ -287,11 +294,9 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
                 nc = len(c.centres)
                 Q_cs[m, k, 6 * c.body:6 * c.body + 6] = control_surface_quadratic(
                     c, PP[nc:], VV[:nc], refs[c.body], omega=w, rho=rho, g=g)
-    from ..conventions import wavenumber as dispersion
-
     return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
                          wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)),
-                         control_surface=Q_cs)
+                         control_surface=Q_cs if control_surface else None)
 
 
 def body_depth(result) -> float:

@@ -15,7 +15,8 @@ encloses one body and no other gives that body's drift, in smooth fluid away fro
 edges, where the panel method's fields converge fast. simcat puts around each body an
 axis-aligned box (its hull's extent plus a margin: the larger of twice the panel size and the
 draft, at most 45 % of the clear horizontal distance to the nearest other body) closed below
-the keel by the same margin (above the sea floor). A body whose box would overlap another's
+the keel by the same margin (above the sea floor), panelled at the hull's median panel size or
+1/12 of the shortest wave, whichever is smaller. A body whose box would overlap another's
 bounding box gets no control surface (NaN).
 """
 

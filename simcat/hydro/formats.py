@@ -180,6 +180,9 @@ def load_for_export(results: str | Path) -> tuple[HydroDB, np.ndarray | None, np
                                "(solve the BEM again: simcat bem)")
     a0 = irf_time = irf = None
     with h5py.File(results, "r") as f:
+        from .io_drift import drift_of_results
+
+        drift = drift_of_results(f)   # the RAO stage's mean drift, when it computed one
         if "added_mass_zero" in f["hydro"]:
             a0 = f["hydro/added_mass_zero"][()]
         if "radiation" in f and "irf" in f["radiation"] and "irf_time" in f["radiation"]:
@@ -207,11 +210,17 @@ def export_results(results: str | Path, format: str, out: str | Path) -> list[Pa
     out = Path(out)
     stem = export_stem(results)
     if format == "wamit":
+        from .io_drift import write_wamit_drift
         from .io_wamit import write_wamit
-        return write_wamit(db, out, stem=stem, added_mass_zero=a0)
+        return write_wamit(db, out, stem=stem, added_mass_zero=a0) + write_wamit_drift(
+            out, stem, omega=db.omega, heading=db.heading, drift=drift, rho=db.rho, g=db.g)
     if format == "bemio":
         from .io_bemio import write_bemio
-        return [write_bemio(db, out / f"{stem}.h5", irf_time=irf_time, irf=irf, added_mass_zero=a0)]
+        from .io_drift import write_bemio_drift
+        path = write_bemio(db, out / f"{stem}.h5", irf_time=irf_time, irf=irf, added_mass_zero=a0)
+        if drift:
+            write_bemio_drift(path, drift, rho=db.rho, g=db.g)
+        return [path]
     if format == "capytaine":
         from .io_capytaine import write_capytaine
         return [write_capytaine(db, out / f"{stem}.nc", added_mass_zero=a0)]

@@ -180,7 +180,8 @@ class CoupledSystem:
     def mean_drift(self) -> np.ndarray:
         """Mean drift T_ii (nb, nw, n) [N/m^2, N m/m^2] on the database's grid, from these
         bodies' RAOs with these connectors and extra damping (:func:`simcat.hydro.drift.
-        mean_drift`).
+        mean_drift`): by control surface for the bodies that have one (the accurate one,
+        ``rao/mean_drift_control_surface``), by hull pressure integration for the others.
 
         Raises
         ------
@@ -192,7 +193,11 @@ class CoupledSystem:
                              "mean_drift = true and rerun the BEM")
         from ..freqdomain import solve_rao
 
-        return solve_rao(self.db, self.connectors, extra_damping=self.extra_damping).mean_drift
+        rao = solve_rao(self.db, self.connectors, extra_damping=self.extra_damping)
+        if rao.mean_drift_control_surface is None:
+            return rao.mean_drift
+        return np.where(np.isfinite(rao.mean_drift_control_surface), rao.mean_drift_control_surface,
+                        rao.mean_drift)
 
     def drift_force(self, waves: WaveComponents, timepts: np.ndarray, *, model: str = "newman",
                     ramp_duration: float = 0.0) -> np.ndarray | None:

@@ -1,0 +1,195 @@
+"""Mean drift in and out: WAMIT ``.7``/``.8``/``.9`` and BEMIO ``mean_drift`` datasets.
+
+Depends on: :mod:`simcat.hydro.io_common`, :mod:`simcat.conventions`, h5py.
+
+WAMIT (ULEN = 1 here, IPEROUT = 1): one line per period, heading pair and mode,
+``PER BETA1 BETA2 I Mod Pha Re Im`` with the drift per unit amplitude squared made
+nondimensional as Fbar = F / (rho g L^m), m = 1 for forces and 2 for moments (the mean drift is
+real: Pha 0 or 180 deg, Im 0, the time convention does not touch it); BETA1 = BETA2 (one
+heading). ``.9`` is pressure integration (all 6N modes), ``.7`` control surface (6N modes),
+``.8`` momentum conservation: modes 1, 2, 6 of all bodies together (simcat's far field, yaw
+about the global z axis).
+
+BEMIO (WEC-Sim's ``readBEMIOH5``): ``bodyK/hydro_coeffs/mean_drift/<method>/val`` per body, h5py
+shape (6, nb, nw) (MATLAB's (nw, nb, 6) reversed on disk, as ``excitation/re``), normalised by
+rho g like the excitation (WEC-Sim's ``normalizeBEM``), ``<method>`` one of
+``pressure_integration``, ``control_surface``, ``momentum_conservation`` (the last for a single
+body only: its rows surge, sway, yaw; heave, roll, pitch zero).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..conventions import heading_to_deg, heading_to_rad
+from .io_common import FormatError
+
+WAMIT_EXTENSIONS = {"control_surface": ".7", "far_field": ".8", "pressure": ".9"}
+BEMIO_METHODS = {"pressure": "pressure_integration", "control_surface": "control_surface",
+                 "far_field": "momentum_conservation"}
+
+
+def _exponent(modes: np.ndarray) -> np.ndarray:
+    """m of rho g L^m for 1-based WAMIT mode numbers."""
+    return np.where((modes - 1) % 6 < 3, 1, 2)
+
+
+def write_wamit_drift(folder: str | Path, stem: str, *, omega: np.ndarray, heading: np.ndarray,
+                      drift: dict[str, np.ndarray], rho: float, g: float) -> list[Path]:
+    """Write mean drift as WAMIT ``.7``/``.8``/``.9`` files.
+
+    Parameters
+    ----------
+    folder : path
+    stem : str
+        File stem (``stem.9``).
+    omega : ndarray (nw,)
+        [rad/s].
+    heading : ndarray (nb,)
+        [rad].
+    drift : dict
+        ``"pressure"`` and ``"control_surface"``: (nb, nw, n) [N/m^2, N m/m^2];
+        ``"far_field"``: (nb, nw, 3) surge, sway, yaw of all bodies. Missing keys are skipped;
+        NaN entries (a body without a control surface) are left out of the file.
+    rho, g : float
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    per = 2 * np.pi / np.asarray(omega, dtype=float)
+    beta = heading_to_deg(np.asarray(heading, dtype=float))
+    out = []
+    for kind, ext in WAMIT_EXTENSIONS.items():
+        values = drift.get(kind)
+        if values is None:
+            continue
+        values = np.asarray(values, dtype=float)
+        modes = np.array([1, 2, 6]) if kind == "far_field" else np.arange(1, values.shape[2] + 1)
+        scale = rho * g * 1.0 ** _exponent(modes)
+        lines = []
+        for w in np.argsort(per):
+            for b in range(len(beta)):
+                for c, mode in enumerate(modes):
+                    f = values[b, w, c]
+                    if not np.isfinite(f):
+                        continue
+                    fbar = f / scale[c]
+                    lines.append(f"{per[w]:14.6E}{beta[b]:14.6E}{beta[b]:14.6E}{mode:6d}"
+                                 f"{abs(fbar):14.6E}{0.0 if fbar >= 0 else 180.0:14.6E}"
+                                 f"{fbar:14.6E}{0.0:14.6E}")
+        path = folder / f"{stem}{ext}"
+        path.write_text("\n".join(lines) + "\n")
+        out.append(path)
+    return out
+
+
+def read_wamit_drift(path: str | Path, *, rho: float, g: float, ulen: float = 1.0
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Read a WAMIT ``.7``/``.8``/``.9`` file (unidirectional lines, BETA1 = BETA2).
+
+    Returns
+    -------
+    omega : ndarray (nw,)
+        [rad/s], increasing.
+    heading : ndarray (nb,)
+        [rad].
+    modes : ndarray (m,)
+        1-based WAMIT mode numbers present.
+    drift : ndarray (nb, nw, m)
+        [N/m^2, N m/m^2]; 0 where a mode is absent for a (period, heading) (WAMIT lists only
+        non-negligible entries).
+    """
+    path = Path(path)
+    rows = []
+    for k, line in enumerate(path.read_text().splitlines()):
+        parts = line.split()
+        if not parts:
+            continue
+        try:
+            vals = [float(p) for p in parts]
+        except ValueError:
+            continue  # a header line
+        if len(vals) != 8:
+            raise FormatError(str(path), f"line {k + 1}", "expected PER BETA1 BETA2 I Mod Pha Re Im",
+                              line.strip())
+        rows.append(vals)
+    if not rows:
+        raise FormatError(str(path), "", "holds no drift lines")
+    data = np.array(rows)
+    if np.any(np.abs(data[:, 1] - data[:, 2]) > 1e-6):
+        raise FormatError(str(path), "BETA2", "bidirectional drift (BETA1 != BETA2) is not read",
+                          float(data[np.argmax(np.abs(data[:, 1] - data[:, 2])), 2]))
+    # headings in the file's order (the run's), periods and modes sorted
+    per, modes = np.unique(data[:, 0]), np.unique(data[:, 3]).astype(int)
+    beta = np.array(list(dict.fromkeys(np.round(data[:, 1], 6).tolist())))
+    if np.any(per <= 0):
+        raise FormatError(str(path), "PER", "must be positive periods (IPEROUT = 1)", float(per.min()))
+    omega = np.sort(2 * np.pi / per)
+    out = np.zeros((len(beta), len(omega), len(modes)))
+    for p, b1, _, mode, _, _, re, _ in data:
+        w = int(np.argmin(np.abs(omega - 2 * np.pi / p)))
+        b = int(np.argmin(np.abs(beta - b1)))
+        c = int(np.searchsorted(modes, int(mode)))
+        out[b, w, c] = re * rho * g * ulen ** _exponent(np.array([int(mode)]))[0]
+    return omega, heading_to_rad(beta), modes, out
+
+
+def write_bemio_drift(path: str | Path, drift: dict[str, np.ndarray], *, rho: float, g: float) -> None:
+    """Add ``mean_drift`` datasets to an existing BEMIO file (written by :func:`simcat.hydro.
+    io_bemio.write_bemio` for the same database: same bodies, frequencies, headings)."""
+    with h5py.File(path, "a") as f:
+        nbody = sum(1 for k in f if k.startswith("body"))
+        for kind, method in BEMIO_METHODS.items():
+            values = drift.get(kind)
+            if values is None:
+                continue
+            values = np.asarray(values, dtype=float)
+            if kind == "far_field":
+                if nbody != 1:
+                    continue    # BEMIO's momentum conservation is per body: one body only
+                full = np.zeros(values.shape[:2] + (6,))
+                full[..., [0, 1, 5]] = values
+                values = full
+            for i in range(nbody):
+                key = f"body{i + 1}/hydro_coeffs/mean_drift/{method}/val"
+                if key in f:
+                    del f[key]
+                block = np.transpose(values[:, :, 6 * i:6 * i + 6], (2, 0, 1)) / (rho * g)
+                ds = f.create_dataset(key, data=block)
+                ds.attrs["description"] = f"Mean drift force ({method.replace('_', ' ')}), normalized by rho*g"
+                ds.attrs["units"] = "m, m^2 (per unit wave amplitude squared, / rho g)"
+
+
+def read_bemio_drift(path: str | Path) -> dict[str, np.ndarray]:
+    """The ``mean_drift`` datasets of a BEMIO file: method -> (nb, nw, 6N) [N/m^2, N m/m^2]
+    (keys ``"pressure"``, ``"control_surface"``, ``"far_field"``; absent ones left out)."""
+    out: dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+        rho = float(np.ravel(f["simulation_parameters/rho"][()])[0])
+        g = float(np.ravel(f["simulation_parameters/g"][()])[0])
+        bodies = sorted((k for k in f if k.startswith("body")), key=lambda k: int(k[4:]))
+        for kind, method in BEMIO_METHODS.items():
+            blocks = []
+            for b in bodies:
+                key = f"{b}/hydro_coeffs/mean_drift/{method}/val"
+                if key not in f:
+                    break
+                blocks.append(np.transpose(f[key][()], (1, 2, 0)) * rho * g)
+            if blocks and len(blocks) == len(bodies):
+                out[kind] = np.concatenate(blocks, axis=2)
+    return out
+
+
+def drift_of_results(results: h5py.Group) -> dict[str, np.ndarray]:
+    """The mean drift datasets of a results file's ``rao/`` group, by kind (empty without)."""
+    out: dict[str, np.ndarray] = {}
+    if "rao" not in results:
+        return out
+    g = results["rao"]
+    for kind, key in (("pressure", "mean_drift"), ("control_surface", "mean_drift_control_surface"),
+                      ("far_field", "mean_drift_far_field")):
+        if key in g:
+            out[kind] = g[key][()]
+    return out
