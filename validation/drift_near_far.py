@@ -104,9 +104,11 @@ def _table(db, omega, ps, label, near, far) -> None:
                   f" {far[m, k, 1] / 1e3:9.1f} {total[m, k, 2] / 1e6:8.2f} {far[m, k, 2] / 1e6:8.2f} |"
                   f" {100 * ex:+6.1f}% {100 * ey:+6.1f}%")
         err = np.abs(total[m, :, :2] - far[m, :, :2]).max() / scale
-        err_yaw = np.abs(total[m, :, 2] - far[m, :, 2]).max() / max(np.abs(far[m, :, 2]).max(), 1e-30)
+        # yaw against the force scale times a lever of 50 m (half the barge length): the yaw
+        # drift is zero by symmetry in head and beam seas
+        err_yaw = np.abs(total[m, :, 2] - far[m, :, 2]).max() / (50.0 * scale)
         print(f"   max |sum - far| / max |far| (surge, sway): {100 * err:.1f} %; yaw (/ 50 m max|far|): "
-                  f"{100 * err_yaw:.1f} %")
+              f"{100 * err_yaw:.1f} %")
 
 
 def cost() -> None:
