@@ -211,7 +211,9 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     body = results[0].body
     cpt_dofs = list(body.dofs)
     n, nw, nb = len(cpt_dofs), len(omega), len(heading)
-    owner, _ = _owner_and_reference(body)
+    owner, names = _owner_and_reference(body)
+    if n != 6 * len(names):
+        raise ValueError(f"mean drift needs six rigid DOFs per body (got {n} DOFs for {len(names)} bodies)")
     mesh = body.mesh
     n_hull = int(mesh.nb_faces)
     plain = mesh.merged() if hasattr(mesh, "merged") else mesh

@@ -180,9 +180,6 @@ def load_for_export(results: str | Path) -> tuple[HydroDB, np.ndarray | None, np
                                "(solve the BEM again: simcat bem)")
     a0 = irf_time = irf = None
     with h5py.File(results, "r") as f:
-        from .io_drift import drift_of_results
-
-        drift = drift_of_results(f)   # the RAO stage's mean drift, when it computed one
         if "added_mass_zero" in f["hydro"]:
             a0 = f["hydro/added_mass_zero"][()]
         if "radiation" in f and "irf" in f["radiation"] and "irf_time" in f["radiation"]:
@@ -207,6 +204,10 @@ def export_results(results: str | Path, format: str, out: str | Path) -> list[Pa
     """Write the database of a results file as WAMIT, BEMIO or Capytaine files into ``out``."""
     results = Path(results)
     db, a0, irf_time, irf = load_for_export(results)
+    from .io_drift import drift_of_results
+
+    with h5py.File(results, "r") as f:
+        drift = drift_of_results(f)   # the RAO stage's mean drift, when it computed one
     out = Path(out)
     stem = export_stem(results)
     if format == "wamit":

@@ -60,7 +60,8 @@ def radiating_subset(db: HydroDB, system: tuple[np.ndarray, ...] | None = None
                      mass_matrix=db.mass_matrix[ix],
                      added_mass_inf=None if db.added_mass_inf is None else db.added_mass_inf[ix],
                      froude_krylov_force=None, diffraction_force=None, probe_positions=None,
-                     probe_names=(), radiation_elevation=None, diffraction_elevation=None)
+                     probe_names=(), radiation_elevation=None, diffraction_elevation=None,
+                     drift=None)
     return keep, sub, None if system is None else tuple(np.asarray(m)[ix] for m in system)
 
 
