@@ -29,8 +29,8 @@ IV   rotation x first-order force:  Re(alpha x conj(F1)) / 2 for the force,
      point: the last part is the lever of the first-order translation),
 
 with xi = X + alpha x r the displacement of a hull point and F1, M1 the first-order *fluid*
-force and moment on the body (dynamic and hydrostatic pressure, -i omega rho phi... integrated
-on the same panels). For a free body F1 is Pinkster's inertia force M x''_G; with connectors it
+force and moment on the body (the first-order pressure p1 = i omega rho phi - rho g xi_z
+integrated on the same panels). For a free body F1 is Pinkster's inertia force M x''_G; with connectors it
 is not (the connector forces are not fluid forces), hence the fluid force here. The static
 second-order terms (second-order rotation of buoyancy and weight) are left out: they have no
 surge, sway or yaw part; heave, roll and pitch lack them.
@@ -40,8 +40,11 @@ distribution (Capytaine's Green function, ``early_dot_product=False``) plus the 
 sigma n / 2 of the panel's own source; the incident wave's own potential and velocity
 analytically. The waterline term takes the potential at the midpoint of each hull panel edge
 lying on z = 0 (the source distribution's single layer is continuous there), times that
-edge's length, with the panel's normal. Both converge as the panel size h goes to zero;
-``validation/drift_convergence.py`` prints the sum rule against the far field at two meshes.
+edge's length, with the panel's normal. Both converge as the panel size h goes to zero, but
+slowly where the body heaves, rolls or pitches (small differences of large numbers near the
+waterline and the bilge); the control-surface forms (:mod:`simcat.hydro.drift_control`), built
+in the same pass, converge fast. ``validation/drift_near_far.py`` prints both against the far
+field at two meshes.
 """
 
 from __future__ import annotations
