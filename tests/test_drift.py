@@ -285,3 +285,20 @@ def test_drift_files_round_trip(tmp_path, two_cylinders):
     back = read_bemio_drift(h5)
     np.testing.assert_allclose(back["pressure"], rao.mean_drift, rtol=1e-12)
     np.testing.assert_allclose(back["control_surface"], rao.mean_drift_control_surface, rtol=1e-12)
+
+
+def test_drift_with_wave_probes_is_refused():
+    """Wave probes (or a gap lid) send the BEM to the direct method, which keeps no sources."""
+    from simcat.errors import BEMError
+    from simcat.hydro.bem import solve_case
+
+    probed = shipped_case("catamaran_tow", {}, environment={"water_depth": "infinite"},
+                             mesh={"panel_size": 2.0}, hydrodynamics={"omega": [1.0], "mean_drift": True},
+                             bodies=[{"name": "c1", "hull": {"type": "cylinder", "radius": 4.0, "draft": 3.0},
+                                      "center_of_gravity": [0.0, 0.0, -1.0],
+                                      "radii_of_gyration": [2.5, 2.5, 3.0]}],
+                             groups=[], configurations=[{"name": "all", "members": ["c1"]}],
+                             wave_probes=[{"position": [10.0, 0.0]}])
+    assert probed.hydrodynamics.mean_drift and probed.wave_probes
+    with pytest.raises(BEMError, match="mean_drift"):
+        solve_case(probed)
