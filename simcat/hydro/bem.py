@@ -179,6 +179,10 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
         return solve_sweep(case, [name], symmetry=symmetry, progress=progress)[name]
     env, spec = case.environment, case.hydrodynamics
     bodies = configuration_bodies(case, configuration)
+    if spec.mean_drift and any(b.modes for b in bodies):
+        raise BEMError(f"{case.path}: hydrodynamics.mean_drift = true: the mean drift is built for "
+                       "rigid bodies (six DOFs each); configuration "
+                       f"{case.configuration(configuration).name!r} has hinge modes")
     model = build_bem_model(case, bodies, symmetry=symmetry)
     depth = env.water_depth
     omega = np.asarray(spec.omega, dtype=float)
