@@ -102,6 +102,18 @@ def test_no_gap_anywhere_is_refused(tmp_path):
         load_case(path)
 
 
+def test_a_mistyped_panel_size_is_refused_before_meshing(tmp_path):
+    """The lid's extent comes from the hull meshes: a panel size that would need billions of
+    panels is a case error naming mesh.panel_size, not a memory error (found by the fuzz test)."""
+    text = CASE.format(mesh="gap_lid = {epsilon = 0.02}", extra="").replace(
+        "panel_size = 0.5", "panel_size = 5e-07")
+    path = tmp_path / "c.toml"
+    path.write_text(text)
+    with pytest.raises(CaseError, match="would have") as err:
+        load_case(path)
+    assert "mesh.panel_size" in str(err.value) and "5e-07" in str(err.value)
+
+
 def test_input_hash_follows_the_lid_and_the_probes(tmp_path):
     plain = load_case(write(tmp_path, "", name="a.toml"))
     sweep = load_case(write(tmp_path, "gap_lid = {epsilon = [0.0, 0.05]}", name="b.toml"))

@@ -114,6 +114,11 @@ def make_gap_lid(rectangles: list[tuple[float, float, float, float]], *, panel_s
     return GapLid(mesh=mesh, weight=np.concatenate(weights), rectangles=tuple(rectangles))
 
 
+EXTENT_PANEL_LIMIT = 2_000_000
+"""Panels of one hull above which :func:`configuration_lid` refuses to mesh it for the lid's
+extent (a hundred times the BEM's cost limit: a mistyped panel size, not a fine mesh)."""
+
+
 def waterline_boxes(meshes: list[PanelMesh]) -> list[tuple[float, float, float, float]]:
     """Axis-aligned bounding box (x0, x1, y0, y1) [m] of each hull's wetted mesh."""
     out = []
@@ -506,6 +511,15 @@ def configuration_lid(case, configuration: str | None = None) -> GapLid | None:
     config = case.configuration(configuration)
     hulls = [case.body(h) for m in config.members
              for h in next((g.members for g in case.groups if g.name == m), (m,))]
+    from .cost import hull_panel_count
+
+    for h in hulls:        # the extent comes from the hull meshes: refuse one too fine to mesh
+        count = hull_panel_count(h, panel_size=case.mesh.panel_size)
+        if count > EXTENT_PANEL_LIMIT:
+            raise CaseError(str(case.path), "mesh.panel_size",
+                            f"hull {h.name!r} would have {count:,} panels (the gap lid's extent is "
+                            f"found from the hull meshes; above {EXTENT_PANEL_LIMIT:,} they are "
+                            "not built): use a coarser mesh", case.mesh.panel_size)
     boxes = waterline_boxes([hull_mesh(h, panel_size=case.mesh.panel_size) for h in hulls])
     if spec.extent:
         for i, r in enumerate(spec.extent):
