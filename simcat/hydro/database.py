@@ -109,6 +109,17 @@ class HydroDB:
     drift : DriftOperator or None
         The mean drift operator and Kochin functions (:mod:`simcat.hydro.drift`), when the
         BEM built them (``[hydrodynamics] mean_drift = true``).
+    imported_mean_drift : ndarray (nb, nw, n) or None
+        A mean drift table read with an imported database (WAMIT ``.7``/``.9``/``.8``) [N/m^2,
+        N m/m^2]: fixed numbers of the other code's own motions (:mod:`simcat.hydro.io_qtf`).
+    qtf_omega : ndarray (nq,) or None
+        Frequencies of :attr:`qtf` [rad/s], increasing.
+    qtf_heading : ndarray (nh,) or None
+        Headings of :attr:`qtf` [rad].
+    qtf : ndarray (nh, nq, nq, n) complex or None
+        Difference-frequency QTF T(omega_i, omega_j) per unit amplitude squared [N/m^2, N m/m^2]
+        (imported WAMIT ``.12d``), simcat's time convention, Hermitian in (i, j); NaN outside
+        the strip the file gives.
     """
 
     dof_names: tuple[str, ...]
@@ -132,13 +143,22 @@ class HydroDB:
     radiation_elevation: np.ndarray | None = None
     diffraction_elevation: np.ndarray | None = None
     drift: DriftOperator | None = None
+    imported_mean_drift: np.ndarray | None = None
+    qtf_omega: np.ndarray | None = None
+    qtf_heading: np.ndarray | None = None
+    qtf: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n, nw, nb = len(self.dof_names), len(self.omega), len(self.heading)
         shapes = {"added_mass": (nw, n, n), "radiation_damping": (nw, n, n),
                   "excitation_force": (nb, nw, n), "hydrostatic_stiffness": (n, n),
                   "mass_matrix": (n, n), "added_mass_inf": (n, n),
-                  "froude_krylov_force": (nb, nw, n), "diffraction_force": (nb, nw, n)}
+                  "froude_krylov_force": (nb, nw, n), "diffraction_force": (nb, nw, n),
+                  "imported_mean_drift": (nb, nw, n)}
+        if self.qtf is not None:
+            if self.qtf_omega is None or self.qtf_heading is None:
+                raise ValueError("HydroDB.qtf needs qtf_omega and qtf_heading")
+            shapes["qtf"] = (len(self.qtf_heading), len(self.qtf_omega), len(self.qtf_omega), n)
         if self.probe_positions is not None:
             n_p = len(self.probe_positions)
             shapes.update(probe_positions=(n_p, 3), radiation_elevation=(nw, n, n_p),
@@ -242,6 +262,14 @@ def write_hydrodb(root: h5py.Group, db: HydroDB, *, key: str | None = None) -> N
                       "m/m (incident + diffracted, per unit wave amplitude)")
     if db.drift is not None:
         write_drift_operator(hydro, db.drift)
+    if db.imported_mean_drift is not None:
+        write_dataset(hydro, "imported_mean_drift", db.imported_mean_drift,
+                      "N/m^2, N m/m^2 (per unit wave amplitude squared; imported)")
+    if db.qtf is not None:
+        write_dataset(hydro, "qtf_omega", db.qtf_omega, "rad/s")
+        write_dataset(hydro, "qtf_heading", heading_to_deg(db.qtf_heading), "deg")
+        write_dataset(hydro, "qtf", db.qtf, "N/m^2, N m/m^2 (difference-frequency QTF T(omega_i, "
+                      "omega_j), exp(-i omega t), NaN outside the strip)")
     bodies = replace_group(root, "bodies")
     for i, b in enumerate(db.bodies):
         g = bodies.create_group(b.name)
@@ -303,4 +331,7 @@ def read_hydrodb(source: h5py.Group | str | Path, *, group: str = "/") -> HydroD
         probe_positions=opt("probe_positions"),
         probe_names=tuple(read_strings(h["probe_names"])) if "probe_names" in h else (),
         radiation_elevation=opt("radiation_elevation"), diffraction_elevation=opt("diffraction_elevation"),
-        drift=read_drift_operator(h))
+        drift=read_drift_operator(h), imported_mean_drift=opt("imported_mean_drift"),
+        qtf_omega=opt("qtf_omega"),
+        qtf_heading=heading_to_rad(h["qtf_heading"][()]) if "qtf_heading" in h else None,
+        qtf=opt("qtf"))

@@ -39,7 +39,7 @@ def guess_format(path: str | Path) -> str:
             return "wamit"
     if p.name.lower() == "nemoh.cal":
         return "nemoh"
-    if suffix in (".1", ".2", ".3", ".hst", ".out", ".pot", ".4", ".3fk", ".3sc"):
+    if suffix in (".1", ".2", ".3", ".hst", ".out", ".pot", ".4", ".3fk", ".3sc", ".12d"):
         return "wamit"
     if suffix == ".ah1":
         return "aqwa"

@@ -12,6 +12,8 @@ ULEN, and in the time convention Re{X exp(+i omega t)}; both are undone here and
   (force), 3 (moment). ``.3`` (diffraction) is preferred to ``.2`` (Haskind).
 - ``.hst`` I J Cbar: C = Cbar rho g L^k, k = 2, 3, 4 as for A minus one.
 - ``.4``  PER BETA I Mod Pha Re Im: motion = conj(xibar) A / L^n, n = 0 (translation), 1 (rotation).
+- ``.7``/``.9``/``.8`` mean drift and ``.12d`` difference-frequency QTF: :mod:`simcat.hydro.io_qtf`
+  (:attr:`HydroDB.imported_mean_drift`, :attr:`HydroDB.qtf`).
 
 rho is not in any WAMIT output: it comes from ``.frc`` (alternative form 2, IALTFRC=2) or from
 the caller (``rho=``); g and ULEN from ``.out``, ``.mmx`` or the ``.gdf`` headers. Body names and
@@ -637,6 +639,16 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
             raise FormatError(str(dot4), "BETA", "headings differ from the excitation's", beta4.tolist())
         rao = np.conj(xibar[:, :, rigid]) / ulen ** np.where(local < 3, 0, 1)
         rao = glob_f(rao) if turned else rao
+    from .io_qtf import wamit_second_order  # .7/.8/.9 mean drift and .12d QTF, where present
+
+    mean, qtf, second = wamit_second_order(folder, stem, omega=omega, heading=db.heading,
+                                           rigid_index=db.rigid_index, n_dof=db.n_dof, rho=float(rho),
+                                           g=float(g), ulen=float(ulen), nbody=nbody)
+    notes += second
+    if mean is not None:
+        db = db.replace(imported_mean_drift=glob_f(mean) if turned else mean)
+    if qtf is not None:
+        db = db.replace(qtf_omega=qtf[0], qtf_heading=qtf[1], qtf=glob_f(qtf[2]) if turned else qtf[2])
     return ImportedDB(db=db, added_mass_zero=A0, motion_rao=rao, source_format="wamit",
                       notes=tuple(notes))
 

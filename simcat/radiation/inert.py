@@ -61,7 +61,10 @@ def radiating_subset(db: HydroDB, system: tuple[np.ndarray, ...] | None = None
                      added_mass_inf=None if db.added_mass_inf is None else db.added_mass_inf[ix],
                      froude_krylov_force=None, diffraction_force=None, probe_positions=None,
                      probe_names=(), radiation_elevation=None, diffraction_elevation=None,
-                     drift=None)
+                     drift=None,
+                     imported_mean_drift=None if db.imported_mean_drift is None
+                     else db.imported_mean_drift[:, :, keep],
+                     qtf=None if db.qtf is None else db.qtf[..., keep])
     return keep, sub, None if system is None else tuple(np.asarray(m)[ix] for m in system)
 
 

@@ -228,6 +228,10 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
         if drift != "none" and not case.hydrodynamics.mean_drift and case.hydrodynamics.source is None:
             raise t.error("drift_force", "needs the mean drift: set [hydrodynamics] mean_drift = true",
                           drift)
+        if drift == "qtf" and case.hydrodynamics.source is None:
+            raise t.error("drift_force", "'qtf' needs an imported difference-frequency QTF: "
+                          "[hydrodynamics] source = a WAMIT run with its .12d (simcat's BEM builds "
+                          "only the mean drift; use 'newman')", drift)
         config = _configuration(t, case)
         probes = t.bool("wave_probes", False)
         if probes and not case.wave_probes and case.mesh.gap_lid is None:

@@ -26,6 +26,20 @@ T between the database's frequencies is linear in omega, falls linearly to 0 at 
 below the first one (the drift of infinitely long waves is zero) and keeps its last value
 above the last one (the short-wave limit of the drift is a constant); between headings it is
 linear in the heading (periodic).
+
+With a full difference-frequency QTF (``drift_force = "qtf"``, imported from WAMIT ``.12d``,
+:mod:`simcat.hydro.io_qtf`) the double sum is taken as it stands, over the strip
+0 <= omega_i - omega_j <= the QTF's largest difference (T Hermitian, T_ji = conj(T_ij), so the
+pairs j > i are the conjugates of i > j):
+
+    F(t) = Re sum_m c_m exp(-i m d_omega t),
+    c_0 = sum_i |A_i|^2 T_ii,   c_m = 2 sum_i A_i conj(A_{i-m}) T(omega_i, omega_{i-m}),
+
+one harmonic sum along the difference frequency m d_omega, one FFT, after O(N M) products for
+the coefficients (N components, M diagonals in the strip); on a sea that is not on an FFT grid
+the pairs are summed directly (cost nt x pairs). T between the QTF's frequencies is bilinear in
+(omega_i, omega_j), falls linearly to 0 towards omega = 0 below the first one, holds the last
+one's value above; between headings it is linear, as Newman's.
 """
 
 from __future__ import annotations
@@ -34,7 +48,7 @@ import numpy as np
 
 from ..waves import WaveComponents, harmonic_sum, ramp
 
-DRIFT_MODELS = ("none", "newman")
+DRIFT_MODELS = ("none", "newman", "qtf")
 """``[[simulations]] drift_force`` choices."""
 
 
@@ -120,4 +134,116 @@ def slow_drift_force(transfer: np.ndarray, waves: WaveComponents, timepts: np.nd
         z = _analytic(w, a, t, waves.d_omega)                                   # (nt,)
         z_t = _analytic(w, transfer[b, keep] * a[:, None], t, waves.d_omega)    # (nt, n)
         force += np.real(z_t * np.conj(z)[:, None])
+    return force * (ramp(t, ramp_duration) ** 2)[:, None]
+
+
+def _heading_weights(heading: np.ndarray, beta: float) -> tuple[int, int, float]:
+    """(i, j, f): value at beta = (1 - f) v[i] + f v[j], linear and periodic in the heading."""
+    h = np.mod(np.asarray(heading, dtype=float), 2 * np.pi)
+    if len(h) == 1:
+        return 0, 0, 0.0
+    order = np.argsort(h)
+    hs = np.concatenate([h[order], [h[order[0]] + 2 * np.pi]])
+    b = np.mod(beta, 2 * np.pi)
+    b = b if b >= hs[0] else b + 2 * np.pi
+    k = int(np.clip(np.searchsorted(hs, b) - 1, 0, len(hs) - 2))
+    f = (b - hs[k]) / (hs[k + 1] - hs[k])
+    return int(order[k]), int(order[(k + 1) % len(h)]), float(f)
+
+
+def _bilinear_index(grid: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower index and weight of ``w`` on ``grid`` (grid[0] = 0 prepended by the caller),
+    clamped at the top (the last value held)."""
+    w = np.clip(w, 0.0, grid[-1])
+    i = np.clip(np.searchsorted(grid, w, side="right") - 1, 0, len(grid) - 2)
+    f = (w - grid[i]) / (grid[i + 1] - grid[i])
+    return i, f
+
+
+def qtf_strip_width(qtf: np.ndarray, omega: np.ndarray) -> float:
+    """The strip's width [rad/s]: the largest omega_i - omega_j up to which every bilinear cell
+    of the QTF is given (finite): the first difference missing less two frequency steps (a pair
+    of sea frequencies inside two cells reaches corners up to its difference plus two steps)."""
+    ok = np.all(np.isfinite(qtf), axis=(0, 3))
+    d = np.abs(omega[:, None] - omega[None, :])
+    bad = d[~ok]
+    if not bad.size:
+        return float(d.max())
+    step = float(np.max(np.diff(omega))) if len(omega) > 1 else 0.0
+    return max(0.0, float(bad.min()) - 2 * step)
+
+
+def qtf_drift_force(qtf: np.ndarray, omega: np.ndarray, heading: np.ndarray, waves: WaveComponents,
+                    timepts: np.ndarray, *, ramp_duration: float = 0.0,
+                    max_difference: float | None = None) -> np.ndarray:
+    """Slowly varying drift force from a full difference-frequency QTF, (nt, n) [N, N m].
+
+    Parameters
+    ----------
+    qtf : ndarray (nh, nq, nq, n) complex
+        T(omega_i, omega_j) [N/m^2, N m/m^2] (simcat's time convention), Hermitian in (i, j);
+        NaN outside the strip it is given on.
+    omega : ndarray (nq,)
+        [rad/s], increasing.
+    heading : ndarray (nh,)
+        [rad].
+    waves : WaveComponents
+    timepts : ndarray (nt,)
+        Uniform times [s].
+    ramp_duration : float
+        The excitation's ramp-in [s]; the force takes its square.
+    max_difference : float, optional
+        Cut-off of the strip [rad/s]: pairs with omega_i - omega_j above it are left out.
+        Default: the strip the QTF is given on (:func:`qtf_strip_width`); it cannot be wider.
+    """
+    t = np.asarray(timepts, dtype=float)
+    qtf = np.asarray(qtf)
+    omega = np.asarray(omega, dtype=float)
+    width = qtf_strip_width(qtf, omega)
+    cut = width if max_difference is None else float(max_difference)
+    if cut > width + 1e-9:
+        raise ValueError(f"max_difference {cut} rad/s is wider than the strip the QTF gives ({width} rad/s)")
+    n = qtf.shape[3]
+    grid = np.concatenate([[0.0], omega])
+    keep = waves.omega > 0
+    w = np.asarray(waves.omega, dtype=float)[keep]
+    order = np.argsort(w)
+    w = w[order]
+    ix, fx = _bilinear_index(grid, w)
+    fft = waves.d_omega is not None
+    force = np.zeros((len(t), n))
+    for b, beta in enumerate(waves.heading):
+        a = waves.amplitude[b, keep][order]
+        if not np.any(a):
+            continue
+        h0, h1, fh = _heading_weights(heading, beta)
+        q = np.nan_to_num((1 - fh) * qtf[h0] + fh * qtf[h1])          # (nq, nq, n)
+        qe = np.zeros((len(grid), len(grid), n), dtype=complex)
+        qe[1:, 1:] = q                                                 # T = 0 on omega = 0
+        freqs, coefs = [], []
+        for s in range(len(w)):
+            i = np.arange(s, len(w))
+            j = i - s
+            dw = w[i] - w[j]
+            sel = dw <= cut + 1e-9 * max(1.0, cut)
+            if not np.any(sel):
+                break
+            i, j, dw = i[sel], j[sel], dw[sel]
+            tij = sum(((fx[i] if p else 1 - fx[i]) * (fx[j] if r else 1 - fx[j]))[:, None]
+                      * qe[ix[i] + p, ix[j] + r] for p in (0, 1) for r in (0, 1))
+            c = (a[i] * np.conj(a[j]))[:, None] * tij * (1.0 if s == 0 else 2.0)
+            if fft:
+                m = np.rint(dw / waves.d_omega).astype(int)
+                freqs.append(m)
+                coefs.append(c)
+            else:
+                freqs.append(dw)
+                coefs.append(c)
+        if fft:
+            m = np.concatenate(freqs)
+            c_m = np.zeros((m.max() + 1, n), dtype=complex)
+            np.add.at(c_m, m, np.concatenate(coefs))
+            force += harmonic_sum(np.arange(len(c_m)) * waves.d_omega, c_m, t, d_omega=waves.d_omega)
+        else:
+            force += harmonic_sum(np.concatenate(freqs), np.concatenate(coefs), t)
     return force * (ramp(t, ramp_duration) ** 2)[:, None]

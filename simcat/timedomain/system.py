@@ -156,8 +156,9 @@ class CoupledSystem:
         progress : callable, optional
             ``progress(done, total)`` (general path).
         drift_force : str
-            ``"none"`` or ``"newman"``: add Newman's slowly varying drift force from the mean
-            drift of these bodies and connectors (:meth:`mean_drift`).
+            ``"none"``, ``"newman"`` (Newman's slowly varying drift force from the mean drift of
+            these bodies and connectors, :meth:`mean_drift`) or ``"qtf"`` (the database's
+            imported difference-frequency QTF, :meth:`drift_force`).
         """
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator must be one of {INTEGRATORS} (got {integrator!r})")
@@ -183,11 +184,17 @@ class CoupledSystem:
         mean_drift`): by control surface for the bodies that have one (the accurate one,
         ``rao/mean_drift_control_surface``), by hull pressure integration for the others.
 
+        An imported database without the operator gives its imported table
+        (``hydro/imported_mean_drift``: the other code's motions, not these connectors'), or the
+        diagonal of its QTF when that is on the database's grid.
+
         Raises
         ------
         ValueError
-            When the database has no drift operator.
+            When the database has no drift operator and no imported drift.
         """
+        if self.db.drift is None and self.db.imported_mean_drift is not None:
+            return self.db.imported_mean_drift
         if self.db.drift is None:
             raise ValueError("the database has no mean drift operator: set [hydrodynamics] "
                              "mean_drift = true and rerun the BEM")
@@ -201,13 +208,21 @@ class CoupledSystem:
 
     def drift_force(self, waves: WaveComponents, timepts: np.ndarray, *, model: str = "newman",
                     ramp_duration: float = 0.0) -> np.ndarray | None:
-        """Newman's slowly varying drift force (nt, n) [N, N m], or None for ``model = "none"``."""
-        from .drift import DRIFT_MODELS, drift_at_components, slow_drift_force
+        """The slowly varying drift force (nt, n) [N, N m], or None for ``model = "none"``:
+        Newman's approximation (``"newman"``) or the database's full difference-frequency QTF
+        over its strip (``"qtf"``, :func:`simcat.timedomain.drift.qtf_drift_force`)."""
+        from .drift import DRIFT_MODELS, drift_at_components, qtf_drift_force, slow_drift_force
 
         if model not in DRIFT_MODELS:
             raise ValueError(f"drift_force must be one of {DRIFT_MODELS} (got {model!r})")
         if model == "none":
             return None
+        if model == "qtf":
+            if self.db.qtf is None:
+                raise ValueError("drift_force = 'qtf' needs a difference-frequency QTF in the database "
+                                 "(import a WAMIT run with its .12d: simcat import)")
+            return qtf_drift_force(self.db.qtf, self.db.qtf_omega, self.db.qtf_heading, waves, timepts,
+                                   ramp_duration=ramp_duration)
         transfer = drift_at_components(self.mean_drift(), self.db.omega, self.db.heading, waves)
         return slow_drift_force(transfer, waves, timepts, ramp_duration=ramp_duration)
 
@@ -263,7 +278,8 @@ class CoupledSystem:
         return db.replace(omega=w, heading=np.atleast_1d(np.asarray(heading, dtype=float)),
                           added_mass=a, radiation_damping=b, excitation_force=exc,
                           froude_krylov_force=None, diffraction_force=None, probe_positions=None,
-                          probe_names=(), radiation_elevation=None, diffraction_elevation=None, drift=None)
+                          probe_names=(), radiation_elevation=None, diffraction_elevation=None, drift=None,
+                          imported_mean_drift=None)
 
     def frequency_response(self, omega: np.ndarray, heading: np.ndarray, *,
                            method: str = "dephased", reciprocal: bool = False) -> Any:

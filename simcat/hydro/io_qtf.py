@@ -1,0 +1,218 @@
+"""WAMIT second-order drift in: the difference-frequency QTF (``.12d``) and the mean drift
+(``.7``/``.8``/``.9``) of a run, onto the imported :class:`HydroDB`.
+
+Depends on: :mod:`simcat.hydro.io_common`, :mod:`simcat.hydro.io_drift`, :mod:`simcat.conventions`.
+
+``.12d`` (WAMIT's total difference-frequency QTF by the direct method; ``.10d``/``.11d`` have
+the same layout) holds one line per period pair, heading pair and mode::
+
+    PER_i  PER_j  BETA_i  BETA_j  I  Mod  Pha  Re  Im
+
+nine columns (the layout OpenFAST HydroDyn's ``WAMIT2.f90`` ``Read_DataFile4D`` reads), with
+the QTF made nondimensional as Tbar = T / (rho g L^m), m = 1 for forces and 2 for moments
+(I = 1..6 per body). WAMIT's difference-frequency force is Re sum_i sum_j A_i conj(A_j)
+T^W_ij exp(+i (omega_i - omega_j) t) in its time convention exp(+i omega t); simcat's sea is
+Re sum a_j exp(-i omega_j t) with a = conj(A), so T_ij = conj(T^W_ij), as for the first-order
+excitation (:mod:`simcat.hydro.io_wamit`). T is Hermitian, T_ji = conj(T_ij): a file that
+gives one triangle has the other filled so (OpenFAST does the same); a pair given both ways
+must agree. Only unidirectional lines (BETA_i = BETA_j) are read; bidirectional ones are left
+out with a note. Pairs the file does not give (outside WAMIT's strip) are NaN; lines with
+PER <= 0 (omega = 0 or infinity) are left out. As in the other WAMIT files an entry not written
+is zero: a mode missing at a pair that other modes have is 0 (WAMIT leaves out negligible
+entries); a pair no line gives is NaN.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..conventions import heading_to_rad
+from .io_common import FormatError
+
+
+@dataclass(frozen=True)
+class DifferenceQTF:
+    """A difference-frequency QTF read from a file.
+
+    Attributes
+    ----------
+    omega : ndarray (nq,)
+        [rad/s], increasing.
+    heading : ndarray (nh,)
+        [rad], in the file's order.
+    modes : ndarray (m,)
+        1-based WAMIT mode numbers present.
+    values : ndarray (nh, nq, nq, m) complex
+        T(omega_i, omega_j) per unit amplitude squared [N/m^2, N m/m^2], simcat's time
+        convention; NaN where the file gives the pair in neither order.
+    bidirectional_lines : int
+        Lines with BETA_i != BETA_j left out.
+    """
+
+    omega: np.ndarray
+    heading: np.ndarray
+    modes: np.ndarray
+    values: np.ndarray
+    bidirectional_lines: int = 0
+
+
+def _exponent(modes: np.ndarray) -> np.ndarray:
+    return np.where((np.asarray(modes) - 1) % 6 < 3, 1, 2)
+
+
+def read_wamit_qtf(path: str | Path, *, rho: float, g: float, ulen: float = 1.0) -> DifferenceQTF:
+    """Read a WAMIT ``.12d`` (or ``.10d``/``.11d``) difference-frequency QTF file.
+
+    Parameters
+    ----------
+    path : path
+    rho, g : float
+        [kg/m^3], [m/s^2].
+    ulen : float
+        WAMIT's ULEN [m].
+    """
+    path = Path(path)
+    rows = []
+    for k, line in enumerate(path.read_text().splitlines()):
+        parts = line.split()
+        if not parts:
+            continue
+        try:
+            vals = [float(p.replace("D", "E").replace("d", "e")) for p in parts]
+        except ValueError:
+            continue  # a header line
+        if len(vals) != 9:
+            raise FormatError(str(path), f"line {k + 1}",
+                              "expected PER_i PER_j BETA_i BETA_j I Mod Pha Re Im (9 columns)", line.strip())
+        if not all(np.isfinite(vals)):
+            raise FormatError(str(path), f"line {k + 1}", "holds a non-finite number", line.strip())
+        rows.append(vals + [k + 1])
+    if not rows:
+        raise FormatError(str(path), "", "holds no QTF lines")
+    data = np.array(rows)
+    data = data[(data[:, 0] > 0) & (data[:, 1] > 0)]
+    uni = np.abs(data[:, 2] - data[:, 3]) <= 1e-6
+    n_bi = int(np.count_nonzero(~uni))
+    data = data[uni]
+    if not len(data):
+        raise FormatError(str(path), "BETA_j", "holds no unidirectional lines (BETA_i = BETA_j)")
+    per = np.unique(np.concatenate([data[:, 0], data[:, 1]]))
+    omega = np.sort(2 * np.pi / per)
+    beta = np.array(list(dict.fromkeys(np.round(data[:, 2], 6).tolist())))
+    modes = np.unique(data[:, 4]).astype(int)
+    if np.any(modes < 1):
+        raise FormatError(str(path), "I", "mode numbers must be >= 1", int(modes.min()))
+    nq = len(omega)
+    out = np.full((len(beta), nq, nq, len(modes)), np.nan + 0j)
+    given = np.zeros(out.shape, dtype=bool)
+    scale = rho * g * ulen ** _exponent(modes)
+
+    def index(p: float) -> int:
+        return int(np.argmin(np.abs(omega - 2 * np.pi / p)))
+
+    for p1, p2, b1, _, mode, _, _, re, im, line in data:
+        i, j = index(p1), index(p2)
+        b = int(np.argmin(np.abs(beta - b1)))
+        c = int(np.searchsorted(modes, int(mode)))
+        t = np.conj(complex(re, im)) * scale[c]
+        if i == j and abs(im) > 1e-6 * max(abs(re), 1e-12):
+            raise FormatError(str(path), f"line {int(line)}", "the diagonal (mean drift) must be real", im)
+        for (u, v, val) in ((i, j, t),) if i == j else ((i, j, t), (j, i, np.conj(t))):
+            if given[b, u, v, c]:
+                old = out[b, u, v, c]
+                if abs(old - val) > 1e-4 * max(abs(old), abs(val), 1e-12 * scale[c]):
+                    raise FormatError(str(path), f"line {int(line)}", "gives a pair that an earlier line "
+                                      "gave with another value (T_ji must be conj(T_ij))", f"{re} {im}")
+            out[b, u, v, c] = val
+            given[b, u, v, c] = True
+    pair = given.any(axis=3, keepdims=True)      # WAMIT leaves out negligible modes of a pair: 0
+    out[np.broadcast_to(pair, out.shape) & ~given] = 0.0
+    return DifferenceQTF(omega=omega, heading=heading_to_rad(beta), modes=modes, values=out,
+                         bidirectional_lines=n_bi)
+
+
+def _heading_map(file_heading: np.ndarray, db_heading: np.ndarray) -> np.ndarray | None:
+    """For each database heading, the file's index (None if one is missing)."""
+    fh = np.mod(np.rad2deg(file_heading), 360.0)
+    out = []
+    for h in np.mod(np.rad2deg(db_heading), 360.0):
+        d = np.abs((fh - h + 180.0) % 360.0 - 180.0)
+        if d.min() > 1e-4:
+            return None
+        out.append(int(np.argmin(d)))
+    return np.array(out, dtype=int)
+
+
+def wamit_second_order(folder: Path, stem: str, *, omega: np.ndarray, heading: np.ndarray,
+                       rigid_index: np.ndarray, n_dof: int, rho: float, g: float, ulen: float,
+                       nbody: int) -> tuple[np.ndarray | None, tuple | None, list[str]]:
+    """The mean drift and the difference-frequency QTF of a WAMIT run, in the database's DOFs.
+
+    Looks for ``stem.7`` (control surface), ``stem.9`` (pressure), ``stem.8`` (momentum, one
+    body only) in that order for the mean drift, and ``stem.12d`` for the QTF; without a mean
+    drift file the QTF's diagonal serves when its frequencies are the run's.
+
+    Returns
+    -------
+    mean_drift : ndarray (nb, nw, n) or None
+        On the database's frequencies and headings [N/m^2, N m/m^2].
+    qtf : (omega (nq,), heading (nh,), values (nh, nq, nq, n) complex) or None
+    notes : list of str
+        What was read or left out, and why.
+    """
+    from .io_drift import read_wamit_drift
+
+    notes: list[str] = []
+    nrigid = len(rigid_index)
+
+    def place(modes: np.ndarray, values: np.ndarray, what: str) -> np.ndarray | None:
+        if np.any(modes > nrigid):
+            notes.append(f"{what}: modes {modes[modes > nrigid].tolist()} beyond the six of each body; "
+                         "left out")
+            return None
+        full = np.zeros(values.shape[:-1] + (n_dof,), dtype=values.dtype)
+        full[..., rigid_index[modes - 1]] = values
+        return full
+
+    mean = None
+    for ext, kind in ((".7", "control surface"), (".9", "pressure integration"), (".8", "momentum")):
+        p = folder / f"{stem}{ext}"
+        if not p.is_file():
+            continue
+        if ext == ".8" and nbody != 1:
+            notes.append(f"{p}: momentum-conservation drift is of all bodies together; not split "
+                         "between bodies, left out")
+            continue
+        w, h, modes, vals = read_wamit_drift(p, rho=rho, g=g, ulen=ulen)
+        hm = _heading_map(h, heading)
+        if len(w) != len(omega) or not np.allclose(w, omega, rtol=1e-5) or hm is None:
+            notes.append(f"{p}: its periods or headings are not the run's; left out")
+            continue
+        mean = place(modes, vals[hm], str(p))
+        if mean is not None:
+            notes.append(f"mean drift from {p} ({kind})")
+            break
+    qtf = None
+    p = folder / f"{stem}.12d"
+    if p.is_file():
+        q = read_wamit_qtf(p, rho=rho, g=g, ulen=ulen)
+        vals = place(q.modes, q.values, str(p))
+        if vals is not None:
+            missing = ~np.isin(np.arange(n_dof), rigid_index[q.modes - 1])
+            vals[..., missing] = 0.0
+            qtf = (q.omega, q.heading, vals)
+            notes.append(f"difference-frequency QTF from {p}: {len(q.omega)} frequencies, "
+                         f"{len(q.heading)} headings")
+            if q.bidirectional_lines:
+                notes.append(f"{p}: {q.bidirectional_lines} bidirectional lines (BETA_i != BETA_j) left out")
+            if mean is None:
+                hm = _heading_map(q.heading, heading)
+                if len(q.omega) == len(omega) and np.allclose(q.omega, omega, rtol=1e-5) and hm is not None:
+                    diag = np.real(np.einsum("biin->bin", vals[hm]))
+                    if np.all(np.isfinite(diag)):
+                        mean = diag
+                        notes.append(f"mean drift from the diagonal of {p}")
+    return mean, qtf, notes
