@@ -268,8 +268,11 @@ def write_hydrodb(root: h5py.Group, db: HydroDB, *, key: str | None = None) -> N
     if db.qtf is not None:
         write_dataset(hydro, "qtf_omega", db.qtf_omega, "rad/s")
         write_dataset(hydro, "qtf_heading", heading_to_deg(db.qtf_heading), "deg")
-        write_dataset(hydro, "qtf", db.qtf, "N/m^2, N m/m^2 (difference-frequency QTF T(omega_i, "
-                      "omega_j), exp(-i omega t), NaN outside the strip)")
+        # NaN (outside the strip) is stored as 0 with a mask: a stored database stays all finite
+        given = np.all(np.isfinite(db.qtf), axis=3)
+        write_dataset(hydro, "qtf", np.where(given[..., None], db.qtf, 0.0),
+                      "N/m^2, N m/m^2 (difference-frequency QTF T(omega_i, omega_j), exp(-i omega t))")
+        write_dataset(hydro, "qtf_given", given.astype(np.uint8), "1 where the pair is given (the strip)")
     bodies = replace_group(root, "bodies")
     for i, b in enumerate(db.bodies):
         g = bodies.create_group(b.name)
@@ -334,4 +337,5 @@ def read_hydrodb(source: h5py.Group | str | Path, *, group: str = "/") -> HydroD
         drift=read_drift_operator(h), imported_mean_drift=opt("imported_mean_drift"),
         qtf_omega=opt("qtf_omega"),
         qtf_heading=heading_to_rad(h["qtf_heading"][()]) if "qtf_heading" in h else None,
-        qtf=opt("qtf"))
+        qtf=None if "qtf" not in h else np.where(h["qtf_given"][()].astype(bool)[..., None], h["qtf"][()],
+                                                 np.nan + 0j))
