@@ -18,8 +18,9 @@ Layout written for a simulation ``<name>`` (units in each dataset's ``units`` at
     simulations/<name>/relative_elevation (nt, q)   m, eta - vertical motion of the body point
                                                     (probes with relative_to; relative_probe_names,
                                                     relative_body_names, relative_points)
-    simulations/<name>/drift_force        (nt, n)   N, N m        (with drift_force = "newman":
-                                                                 Newman's slow drift, ramp
+    simulations/<name>/drift_force        (nt, n)   N, N m        (drift_force = "newman": Newman's
+                                                                 slow drift; "qtf": the full
+                                                                 imported QTF's; ramp
                                                                  included; the model felt
                                                                  excitation_force + drift_force)
     simulations/<name>/mean_drift_force   (n,)      N, N m        (its mean after the ramp)
@@ -233,7 +234,7 @@ def _move_in(f: h5py.File, results_path: Path, name: str, names: dict[str, tuple
         write_dataset(g, "wave_elevation", eta, "m")
         if "drift_force" in f:
             drift = f["drift_force"][:done]
-            write_dataset(g, "drift_force", drift, "N, N m (by DOF; Newman's slow drift)")
+            write_dataset(g, "drift_force", drift, "N, N m (by DOF; slow drift, the run's drift_force)")
             write_dataset(g, "mean_drift_force", drift[tail].mean(axis=0) if tail.any()
                           else np.zeros(drift.shape[1]), "N, N m (by DOF; after the ramp)")
         write_dataset(g, "dof_names", list(names["motion"]) or [""], "")
