@@ -302,3 +302,51 @@ def test_drift_with_wave_probes_is_refused():
     assert probed.hydrodynamics.mean_drift and probed.wave_probes
     with pytest.raises(BEMError, match="mean_drift"):
         solve_case(probed)
+
+
+def _floating_hemisphere(resolution: int, omega: float, heading: float, reference_point: np.ndarray):
+    """Drift operator of a floating hemisphere (radius 4 m, deep water): a hull without a sharp
+    bilge, so the pressure integration converges like the panels (O(h))."""
+    import capytaine as cpt
+
+    mesh = cpt.mesh_sphere(radius=4.0, center=(0, 0, 0), resolution=(resolution, resolution)).immersed_part()
+    centres = np.asarray(mesh.faces_centers)
+    names = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
+    dofs = {f"h__{names[k]}": (np.broadcast_to(np.eye(3)[k], centres.shape).copy() if k < 3
+                               else np.cross(np.eye(3)[k - 3], centres - reference_point)) for k in range(6)}
+    body = cpt.FloatingBody(mesh=mesh, dofs=dofs, name="h")
+    problems = [cpt.RadiationProblem(body=body, radiating_dof=d, omega=omega) for d in dofs]
+    problems.append(cpt.DiffractionProblem(body=body, wave_direction=heading, omega=omega))
+    solver = cpt.BEMSolver()
+    return drift_operator(solver, solver.solve_all(problems, keep_details=True), omega=np.array([omega]),
+                          heading=np.array([heading]), reference_points=reference_point[None], rho=RHO, g=G,
+                          control_surface=False)
+
+
+def test_pressure_integration_with_heave_roll_pitch_yaw_converges_to_the_far_field():
+    """Prescribed heave, roll, pitch and all six motions (rotations about a point off the axis,
+    waves at 30 deg): surge, sway and yaw about the origin against the far field of the same
+    motion. Without the hydrostatic second-order terms (H F0, X x (alpha x F0), H M0 and the
+    second-order displacement H a: :func:`simcat.hydro.drift._static_quadratic`) all six was
+    off by 115 / 120 % (yaw) and did not converge. Measured max |near - far| / max |far| (yaw
+    scaled by the 4 m radius) on 72 / 350 panels: heave 13.7 / 6.8 %, roll 11.9 / 4.7 %,
+    pitch 3.7 / 2.1 %, all six 7.1 / 3.2 % (the O(h) rate)."""
+    omega, heading, ref = 1.0, np.deg2rad(30.0), np.array([0.5, 0.3, -1.0])
+    rng = np.random.default_rng(1)
+    motions = {"heave": np.eye(6)[2], "roll": 0.25 * np.eye(6)[3], "pitch": 0.25 * np.eye(6)[4],
+               "all six": (rng.normal(size=6) + 1j * rng.normal(size=6)) * np.array([1, 1, 1, .25, .25, .25])}
+    tolerance = {12: {"heave": 0.16, "roll": 0.14, "pitch": 0.05, "all six": 0.09},
+                 25: {"heave": 0.08, "roll": 0.06, "pitch": 0.03, "all six": 0.045}}
+    errors = {}
+    for resolution in (12, 25):
+        op = _floating_hemisphere(resolution, omega, heading, ref)
+        for name, X in motions.items():
+            x = np.asarray(X, dtype=complex)[None, None, :]
+            f = mean_drift(op, x)[0, 0]
+            near = np.array([f[0], f[1], f[5] + ref[0] * f[1] - ref[1] * f[0]])
+            far = far_field_drift(op, x, omega=np.array([omega]), heading=np.array([heading]),
+                                  water_depth=np.inf, rho=RHO, g=G)[0, 0]
+            errors[resolution, name] = (np.abs(near - far) / np.array([1.0, 1.0, 4.0])).max() / np.abs(far[:2]).max()
+            assert errors[resolution, name] < tolerance[resolution][name], (resolution, name, errors)
+    for name in motions:
+        assert errors[25, name] < errors[12, name], (name, errors)

@@ -28,22 +28,33 @@ IV   rotation x first-order force:  Re(alpha x conj(F1)) / 2 for the force,
      Re(alpha x conj(M1) + X x conj(F1)) / 2 for the moment (about the fixed mean reference
      point: the last part is the lever of the first-order translation),
 
-with xi = X + alpha x r the displacement of a hull point and F1, M1 the first-order *fluid*
-force and moment on the body (the first-order pressure p1 = i omega rho phi - rho g xi_z
-integrated on the same panels). For a free body F1 is Pinkster's inertia force M x''_G; with connectors it
-is not (the connector forces are not fluid forces), hence the fluid force here. The static
-second-order terms (second-order rotation of buoyancy and weight) are left out: they have no
-surge, sway or yaw part; heave, roll and pitch lack them.
+with xi = X + alpha x r the displacement of a hull point and F1, M1 the first-order pressure
+force and moment on the mean hull (the first-order pressure p1 = i omega rho phi - rho g xi_z
+integrated on the same panels). For a free body Pinkster's term is alpha x (M x''_G); with
+connectors that is not a fluid force, hence the pressure force here.
+
+V    hydrostatic second order (:func:`_static_quadratic`): the still-water pressure p0 = -rho g z
+     on the hull rotated to second order (H = (alpha x)^2 / 2) and at the second-order
+     displacement H a, H F0 + rho g sum (H a)_z n dS for the force, H M0 + X x (alpha x F0) +
+     rho g sum (H a)_z (a x n) dS for the moment (F0, M0: the buoyancy and its moment). With
+     term IV these make the rotation term alpha x (true first-order force, buoyancy rotated
+     with the body). Their horizontal parts are not zero (rho g V alpha_6 (alpha_4, alpha_5)
+     in the force): without them the surge, sway and yaw of coupled rotations (roll or pitch
+     with yaw) were wrong by O(1) and did not converge. Only the surge, sway and yaw rows are
+     kept: the heave, roll and pitch rows depend on the second-order motion (and hence on the
+     reference point), which a prescribed first-order motion leaves undefined.
 
 Panel evaluation. Velocities at the panel centres from the gradient of the source
 distribution (Capytaine's Green function, ``early_dot_product=False``) plus the jump term
 sigma n / 2 of the panel's own source; the incident wave's own potential and velocity
 analytically. The waterline term takes the potential at the midpoint of each hull panel edge
 lying on z = 0 (the source distribution's single layer is continuous there), times that
-edge's length, with the panel's normal. Both converge as the panel size h goes to zero, but
-slowly where the body heaves, rolls or pitches (small differences of large numbers near the
-waterline and the bilge); the control-surface forms (:mod:`simcat.hydro.drift_control`), built
-in the same pass, converge fast. ``validation/drift_near_far.py`` prints both against the far
+edge's length, with the panel's normal. On a smooth hull (a hemisphere) every motion converges
+as O(h). At a sharp bilge the velocity is singular (~ r^(-1/3) at a 270 deg edge): the
+|grad phi|^2 term at the panel centres converges as h^(1/3) only, worst for heave (whose flow
+turns round the bilge), so a box or a truncated cylinder needs panels graded towards its
+bilge, or the control-surface forms (:mod:`simcat.hydro.drift_control`), built
+in the same pass, which converge fast. ``validation/drift_near_far.py`` prints both against the far
 field at two meshes.
 """
 
@@ -262,6 +273,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     cs_points = [np.concatenate([c.centres, c.wl_points]) for c in surfaces if c is not None]
     cs_all = np.concatenate(cs_points) if cs_points else np.zeros((0, 3))
     Q_cs = np.full((nb, nw, n, n + 1, n + 1), np.nan, dtype=complex)
+    static = _static_quadratic(owner, arm, centres[:, 2], normals, areas, n, rho=rho, g=g)
     for k in range(nw):
         slot = by_omega.get(k)
         if slot is None or len(slot["rad"]) != n or len(slot["dif"]) != nb:
@@ -284,6 +296,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
             W = np.concatenate([(phi_wl[:, n + m] + inc_wl)[:, None], phi_wl[:, :n]], axis=1)
             Q[m, k] = _pinkster(P, V, W, xi, xi_wl, owner, owner[wl_face], gen_normal, wl_normal,
                                 normals, areas, wl_len, omega=w, rho=rho, g=g)
+            Q[m, k] += static
+
             start = 0
             for c in surfaces:
                 if c is None:
@@ -322,6 +336,61 @@ def _displacement(owner: np.ndarray, arm: np.ndarray, n: int) -> np.ndarray:
             e = np.eye(3)[k]
             xi[q, :, 1 + 6 * b + 3 + k] = np.cross(e, arm[q])
     return xi
+
+
+def _rotation_second_order(v: np.ndarray) -> np.ndarray:
+    """B (3, 3, 3) with (H v)_i = sum_jk B[i, j, k] alpha_j alpha_k, H = (alpha x)^2 / 2 the
+    second-order part of the rotation matrix: H v = (alpha (alpha . v) - |alpha|^2 v) / 2."""
+    eye = np.eye(3)
+    return 0.5 * (np.einsum("ij,k->ijk", eye, v) - np.einsum("jk,i->ijk", eye, v))
+
+
+def _static_quadratic(owner: np.ndarray, arm: np.ndarray, z0: np.ndarray, normals: np.ndarray,
+                      areas: np.ndarray, n: int, *, rho: float, g: float) -> np.ndarray:
+    """Q (n, n+1, n+1) of the hydrostatic pressure's second-order terms on the mean hull.
+
+    With p0 = -rho g z the still-water pressure, a the arm from the reference point, R = I +
+    (alpha x) + H the rotation to second order (H = (alpha x)^2 / 2) and xi2 = H a the
+    second-order displacement of a hull point, the terms left after the four of Pinkster's are
+
+    - force:  H F0 + rho g sum (H a)_z n dS,  F0 = -sum p0 n dS (the buoyancy, rho g V e_z);
+    - moment: H M0 + X x (alpha x F0) + rho g sum (H a)_z (a x n) dS,  M0 = -sum p0 (a x n) dS.
+
+    Their horizontal parts do not vanish (e.g. rho g V alpha_6 (alpha_4, alpha_5) in the force):
+    together with term IV (which rotates the first-order pressure force on the *mean* normals,
+    whose hydrostatic part has a spurious horizontal rho g V (-alpha_5, alpha_4, 0)), they make
+    the rotation term equal alpha x F1 with F1 the true first-order fluid force
+    (buoyancy rotated with the body). Instantaneous products a(t) b(t) average to
+    Re(a conj(b)) / 2.
+
+    Only the surge, sway and yaw rows are filled. Their values do not depend on the reference
+    point. The heave, roll and pitch rows would: a rotation R about another point differs from
+    this one by a second-order translation H d, whose hydrostatic force is vertical and whose
+    moment is a roll/pitch moment. Those rows need the second-order motion, which the mean drift
+    of a prescribed first-order motion does not define, so they are left out, as before.
+    """
+    Q = np.zeros((n, n + 1, n + 1), dtype=complex)
+    p0 = -rho * g * z0
+    for b in range(n // 6):
+        on = owner == b
+        a, nr, ar = arm[on], normals[on], areas[on]
+        mom_n = np.cross(a, nr)
+        f0 = -np.einsum("p,pk->k", ar * p0[on], nr)
+        m0 = -np.einsum("p,pk->k", ar * p0[on], mom_n)
+        # (H a)_z per panel as a form in alpha: (p, 3, 3)
+        ha_z = np.stack([_rotation_second_order(ap)[2] for ap in a])
+        force = _rotation_second_order(f0) + rho * g * np.einsum("p,pi,pjk->ijk", ar, nr, ha_z)
+        moment = _rotation_second_order(m0) + rho * g * np.einsum("p,pi,pjk->ijk", ar, mom_n, ha_z)
+        # X x (alpha x F0) = alpha (X . F0) - F0 (X . alpha): C[i, j, k] X_j alpha_k
+        eye = np.eye(3)
+        lever = np.einsum("ik,j->ijk", eye, f0) - np.einsum("jk,i->ijk", eye, f0)
+        t = slice(1 + 6 * b, 4 + 6 * b)
+        r = slice(4 + 6 * b, 7 + 6 * b)
+        # surge, sway and yaw only: see the docstring
+        Q[6 * b:6 * b + 2, r, r] += 0.5 * force[:2]
+        Q[6 * b + 5, r, r] += 0.5 * moment[2]
+        Q[6 * b + 5, t, r] += 0.5 * lever[2]
+    return 0.5 * (Q + np.conj(np.swapaxes(Q, 1, 2)))
 
 
 def _pinkster(P, V, W, xi, xi_wl, owner, wl_owner, gen_normal, wl_normal, normals, areas, wl_len,
