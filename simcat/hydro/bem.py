@@ -54,6 +54,11 @@ class BEMModel:
     nb_faces: int
 
 
+
+DRIFT_FORMAT = 2
+"""Version of the mean drift operator stored with a database (:mod:`simcat.hydro.drift`); part
+of the BEM key when ``[hydrodynamics] mean_drift`` is on."""
+
 def _join(meshes: list[PanelMesh]) -> PanelMesh:
     out = meshes[0]
     for m in meshes[1:]:
@@ -425,7 +430,9 @@ def bem_input_hash(case: Case, configuration: str | None = None) -> str:
         "omega": np.asarray(case.hydrodynamics.omega).tolist(),
         "heading": np.asarray(case.hydrodynamics.heading).tolist(),
         "inf": case.hydrodynamics.infinite_frequency,
-        "drift": case.hydrodynamics.mean_drift,
+        # the drift operator's form (2: with the hydrostatic second-order terms): a stored
+        # operator of an earlier form is computed again
+        "drift": DRIFT_FORMAT if case.hydrodynamics.mean_drift else False,
         "env": [case.environment.water_depth, case.environment.rho, case.environment.g],
     }
     if uses_direct_solver(case, configuration):
