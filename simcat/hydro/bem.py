@@ -32,6 +32,10 @@ from .modes import mode_fields, modes_key
 
 log = logging.getLogger(__name__)
 
+DRIFT_FORMAT = 2
+"""Version of the mean drift operator stored with a database (:mod:`simcat.hydro.drift`); part
+of the BEM key when ``[hydrodynamics] mean_drift`` is on."""
+
 
 class _DropDeepWaterAdvice(logging.Filter):
     """Capytaine advises infinite depth for every short wave in finite depth; simcat keeps the
@@ -53,11 +57,6 @@ class BEMModel:
     planes: tuple[str, ...]
     nb_faces: int
 
-
-
-DRIFT_FORMAT = 2
-"""Version of the mean drift operator stored with a database (:mod:`simcat.hydro.drift`); part
-of the BEM key when ``[hydrodynamics] mean_drift`` is on."""
 
 def _join(meshes: list[PanelMesh]) -> PanelMesh:
     out = meshes[0]
