@@ -429,11 +429,13 @@ def bem_input_hash(case: Case, configuration: str | None = None) -> str:
         "omega": np.asarray(case.hydrodynamics.omega).tolist(),
         "heading": np.asarray(case.hydrodynamics.heading).tolist(),
         "inf": case.hydrodynamics.infinite_frequency,
-        # the drift operator's form (2: with the hydrostatic second-order terms): a stored
-        # operator of an earlier form is computed again
-        "drift": DRIFT_FORMAT if case.hydrodynamics.mean_drift else False,
         "env": [case.environment.water_depth, case.environment.rho, case.environment.g],
     }
+    if case.hydrodynamics.mean_drift:
+        # the drift operator's form (2: with the hydrostatic second-order terms): a stored
+        # operator of an earlier form is computed again; without the drift the key is what it
+        # was before the drift existed, so stored databases stay valid
+        key["drift"] = DRIFT_FORMAT
     if uses_direct_solver(case, configuration):
         from .gaplid import configuration_lid, probe_points
 
