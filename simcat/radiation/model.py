@@ -388,11 +388,9 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
     theta0 = _params_of(kernel)
     x = np.zeros(null.shape[1])          # total deviation from the raw fit, in null-space coords
     sc = 1.0 / np.sqrt(dof_scale)
-    iu, ju = entries
-    twice = np.where(iu == ju, 1.0, 2.0)
     points: list[float] = []             # constraint frequencies, kept across iterations
-    rows: list[np.ndarray] = []          # cutting planes v^T B(x) v >= margin, in the total x
-    mapped: list[np.ndarray] = []        # the same rows mapped by rg_inv (each mapped once)
+    # cutting planes v^T B(x) v >= margin in the total x, mapped by rg_inv (each mapped once)
+    mapped: list[np.ndarray] = []
     rhs: list[float] = []
     ages: list[int] = []                 # consecutive solves in which a cut carried no multiplier
     for it in range(iterations + 1):
@@ -410,57 +408,24 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
         beta = current.asymptote()
         if np.inf not in points and np.linalg.eigvalsh(sc[:, None] * beta * sc[None, :])[0] < 0:
             points.append(np.inf)
-        finite = np.array([w for w in points if np.isfinite(w)])
-        b_all = current.frequency_response(1j * finite).real if len(finite) else None
-        if factored:
-            n_cuts = len(mapped)
-            cut_w, cut_c, cut_val = [], [], []
-            # points are sorted: the finite ones (b_all's rows) first, then inf if present
-            bmats = b_all if len(finite) else np.zeros((0, len(sc), len(sc)))
-            if np.inf in points:
-                bmats = np.concatenate([bmats, current.asymptote()[None]])
-            vals, vecs = np.linalg.eigh(sc[None, :, None] * bmats * sc[None, None, :])
-            for w, val, vec in zip(points, vals, vecs, strict=True):
-                for j in range(min(2, len(val))):   # the same cuts as below
-                    if val[j] > 10 * margin + 0.05 * max(-worst, 0):
-                        continue
-                    v = vec[:, j] * sc
-                    cut_w.append(w)
-                    cut_c.append(twice * v[iu] * v[ju])
-                    cut_val.append(val[j])
-            if cut_w:
-                q = _contracted_design(np.array(cut_w), np.array(cut_c), poles, dmats)
-                mapped.extend(q @ dmats["null_map"])
-                rhs.extend(margin - np.array(cut_val) + q @ (null @ x))
-                ages.extend([0] * len(cut_w))
-            rows_count = n_cuts + len(cut_w)
-        new = [] if factored else [w for w in points if w not in dmats]   # fixed at a point
-        new_finite = np.array([w for w in new if np.isfinite(w)])
-        if len(new_finite):          # all new points in one design: one matrix product
-            block = np.matmul(design_matrix(1j * new_finite, poles, bases, entries).real, null)
-            dmats.update(zip(new_finite.tolist(), block, strict=True))
-        if np.inf in new:
-            dmats[np.inf] = _asymptote_design(poles, bases, entries) @ null
-        for w in points if not factored else ():
-            dmat = dmats[w]
-            if np.isinf(w):
-                bmat = current.asymptote()
-            else:
-                bmat = b_all[int(np.flatnonzero(finite == w)[0])]
-            val, vec = np.linalg.eigh(sc[:, None] * bmat * sc[None, :])
-            # the smallest eigenvalue is concave in x: every v^T B v >= margin is a valid cut,
-            # and cuts from every iteration are kept (a cutting-plane method)
-            for j in range(min(2, len(val))):
-                if val[j] > 10 * margin + 0.05 * max(-worst, 0):
-                    continue
-                v = vec[:, j] * sc
-                row = (twice * v[iu] * v[ju]) @ dmat
-                rows.append(row)
+        cut_w, cut_c, cut_val = _cuts(current, points, sc, entries,
+                                      10 * margin + 0.05 * max(-worst, 0))
+        if factored and len(cut_w):      # every new cut's row by one product
+            q = _contracted_design(cut_w, cut_c, poles, dmats)
+            mapped.extend(q @ dmats["null_map"])
+            rhs.extend(margin - cut_val + q @ (null @ x))
+        elif len(cut_w):                 # the former path: the design at each point, per cut
+            new = np.array([w for w in set(cut_w.tolist()) if np.isfinite(w) and w not in dmats])
+            if len(new):                 # all new points in one design: one matrix product
+                block = np.matmul(design_matrix(1j * new, poles, bases, entries).real, null)
+                dmats.update(zip(new.tolist(), block, strict=True))
+            if np.inf in cut_w and np.inf not in dmats:
+                dmats[np.inf] = _asymptote_design(poles, bases, entries) @ null
+            for w, c, val in zip(cut_w, cut_c, cut_val, strict=True):
+                row = c @ dmats[float(w)]
                 mapped.append(row @ rg_inv)
-                rhs.append(margin - val[j] + row @ x)
-                ages.append(0)
-        if not factored:
-            rows_count = len(rows)
+                rhs.append(margin - val + row @ x)
+        ages.extend([0] * len(cut_w))
         e = np.array(mapped)
         h = np.array(rhs)
         norm = np.linalg.norm(e, axis=1).clip(1e-300)    # same constraints, balanced for NNLS
@@ -474,7 +439,7 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             log.warning("passivity enforcement: the linearised constraints are infeasible")
             return current, it
         y = -resid[:-1] / resid[-1]
-        log.debug("LDP: %d cuts, min(Ey - h) = %.3g, |y| = %.3g", rows_count, (e @ y - h).min(),
+        log.debug("LDP: %d cuts, min(Ey - h) = %.3g, |y| = %.3g", len(mapped), (e @ y - h).min(),
                   np.linalg.norm(y))
         x = rg_inv @ y
         # cut management: a cut that carried no multiplier in CUT_AGE consecutive solves and
@@ -486,10 +451,8 @@ def enforce_passivity(kernel: PoleResidueKernel, s: np.ndarray, weights: np.ndar
             continue
         idle = [a + 1 if u[k] <= 0 else 0 for k, a in enumerate(ages)]
         slack = e @ y - h
-        keep = [k for k in range(rows_count) if idle[k] < cut_age or slack[k] <= CUT_SLACK]
+        keep = [k for k in range(len(mapped)) if idle[k] < cut_age or slack[k] <= CUT_SLACK]
         rhs, ages = [rhs[k] for k in keep], [idle[k] for k in keep]
-        if not factored:
-            rows = [rows[k] for k in keep]
         mapped = [mapped[k] for k in keep]
     return kernel_from_params(poles, bases, theta0 + null @ x), iterations
 
@@ -545,6 +508,34 @@ def _largest_singular_value(m: np.ndarray, iterations: int = 60) -> float:
         v = w / norm
         sigma = float(np.sqrt(norm))
     return sigma
+
+
+def _cuts(kernel: PoleResidueKernel, points: list[float], sc: np.ndarray,
+          entries: tuple[np.ndarray, np.ndarray], level: float
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The repair's cuts at ``points`` (sorted; inf, the asymptote, last): for each point the
+    (up to two) smallest eigenvalues of S B^ S at or below ``level``, as (omega, c, value) with
+    c the upper-triangle weights of v v^T (v = S times the eigenvector), so that the cut's row
+    is c^T dB^/dtheta. The smallest eigenvalue is concave in the parameters: every
+    v^T B v >= margin is a valid cut."""
+    iu, ju = entries
+    twice = np.where(iu == ju, 1.0, 2.0)
+    finite = [w for w in points if np.isfinite(w)]
+    n = len(sc)
+    bmats = kernel.frequency_response(1j * np.array(finite)).real if finite else np.zeros((0, n, n))
+    if len(finite) < len(points):
+        bmats = np.concatenate([bmats, kernel.asymptote()[None]])
+    vals, vecs = np.linalg.eigh(sc[None, :, None] * bmats * sc[None, None, :])
+    out_w, out_c, out_val = [], [], []
+    for w, val, vec in zip(points, vals, vecs, strict=True):
+        for j in range(min(2, len(val))):
+            if val[j] > level:
+                continue
+            v = vec[:, j] * sc
+            out_w.append(w)
+            out_c.append(twice * v[iu] * v[ju])
+            out_val.append(val[j])
+    return np.array(out_w), np.array(out_c).reshape(len(out_w), len(iu)), np.array(out_val)
 
 
 def _param_arrays(poles, bases, entries) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
