@@ -35,73 +35,12 @@ from simcat.app.pipeline import Pipeline  # noqa: E402
 from simcat.conventions import point_transform  # noqa: E402
 from simcat.waves.spectra import jonswap  # noqa: E402
 
-CASE = """
-name = "tiny_td"
-[environment]
-water_depth = "infinite"
-[mesh]
-panel_size = 0.5
-[hydrodynamics]
-omega = {start = 0.3, stop = 4.0, num = 38}
-headings = [90.0]
-[[bodies]]
-name = "box"
-hull = {type = "box", length = 4.0, beam = 2.0, draft = 1.0}
-position = [0.0, 0.0, 0.0]
-center_of_gravity = [0.0, 0.0, -0.3]
-radii_of_gyration = [0.7, 1.2, 1.2]
-extra_damping = {fraction_of_critical = [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]}
-[[connectors]]
-name = "mooring"
-type = "spring"
-body = "box"
-point = [0.0, 0.0, 0.0]
-stiffness = [2.0e3, 2.0e3, 0.0, 0.0, 0.0, 5.0e3]
-[[wave_probes]]
-name = "beside"
-position = [0.5, 1.2]
-relative_to = {body = "box", point = [1.5, 1.0, 0.4]}
-[[wave_probes]]
-name = "away"
-position = [6.0, -4.0]
-[[simulations]]
-name = "regular"
-waves = "regular"
-height = 2.0
-period = 3.141592653589793
-heading = 90.0
-duration = 300.0
-dt = 0.05
-ramp = 40.0
-wave_probes = true
-[[simulations]]
-name = "irregular"
-waves = "jonswap"
-hs = 1.0
-tp = 5.0
-heading = 90.0
-seed = 3
-duration = 1800.0
-dt = 0.1
-ramp = 40.0
-wave_probes = true
-[[simulations]]
-name = "without"
-waves = "regular"
-height = 2.0
-period = 3.141592653589793
-heading = 90.0
-duration = 20.0
-dt = 0.1
-ramp = 5.0
-"""
+# the case of tests/test_wave_probe_records.py (a moored 4 m box with two probes), the same text
+sys.path.insert(0, str(ROOT / "tests"))
+from test_wave_probe_records import SINGLE as CASE  # noqa: E402
+from test_wave_probe_records import _harmonic as harmonic  # noqa: E402
+
 POINT = np.array([1.5, 1.0, 0.4])
-
-
-def harmonic(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
-    a = np.column_stack([np.cos(omega * t), np.sin(omega * t)])
-    co = np.linalg.lstsq(a, x, rcond=None)[0]
-    return co[0] + 1j * co[1]
 
 
 def main(folder: Path) -> None:
