@@ -18,6 +18,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..hydro.database import HydroDB
 from .common import FormatError, ImportedDB, check_body_names, default_bodies, rigid_dof_names, warn
@@ -106,13 +107,13 @@ def read_bemio(path: str | Path) -> ImportedDB:
             re = _get(f, f"{h}/excitation/re", file, shape=(6, nb, nw))
             im = _get(f, f"{h}/excitation/im", file, shape=(6, nb, nw))
             F[:, :, rows] = np.transpose(re - 1j * im, (1, 2, 0))
-            for part in parts:
-                if parts[part] is None:
+            for part, part_force in parts.items():
+                if part_force is None:
                     continue
                 if f"{h}/excitation/{part}/re" in f:
                     pre = _get(f, f"{h}/excitation/{part}/re", file, shape=(6, nb, nw))
                     pim = _get(f, f"{h}/excitation/{part}/im", file, shape=(6, nb, nw))
-                    parts[part][:, :, rows] = np.transpose(pre - 1j * pim, (1, 2, 0))
+                    part_force[:, :, rows] = np.transpose(pre - 1j * pim, (1, 2, 0))
                 else:
                     parts[part] = None
             kkey = f"{h}/radiation_damping/impulse_response_fun/K"
@@ -153,7 +154,7 @@ def read_bemio(path: str | Path) -> ImportedDB:
                       irf_time=None if irf is None else irf[0], irf=None if irf is None else irf[1])
 
 
-def _ds(group: h5py.Group, name: str, data: np.ndarray | float, description: str, units: str) -> None:
+def _ds(group: h5py.Group, name: str, data: ArrayLike, description: str, units: str) -> None:
     ds = group.create_dataset(name, data=np.asarray(data, dtype=float))
     ds.attrs["description"] = description
     ds.attrs["units"] = units

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conventions import dof_names, point_transform
 from ..errors import CaseError
@@ -218,11 +219,11 @@ def mode_names(count: int) -> tuple[str, ...]:
     return tuple(f"mode{7 + k}" for k in range(count))
 
 
-def default_bodies(names: Sequence[str], *, reference_points: np.ndarray | None = None,
-                   centers_of_gravity: np.ndarray | None = None,
-                   centers_of_buoyancy: np.ndarray | None = None,
-                   volumes: Sequence[float] | None = None,
-                   masses: Sequence[float] | None = None,
+def default_bodies(names: Sequence[str], *, reference_points: ArrayLike | None = None,
+                   centers_of_gravity: ArrayLike | None = None,
+                   centers_of_buoyancy: ArrayLike | None = None,
+                   volumes: ArrayLike | None = None,
+                   masses: ArrayLike | None = None,
                    modes: Sequence[Sequence[str]] | None = None) -> tuple[BodyInfo, ...]:
     """:class:`BodyInfo` of each body, zeros where the format gives nothing."""
     nbody = len(names)

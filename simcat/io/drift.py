@@ -151,7 +151,8 @@ def read_wamit_drift_table(path: str | Path, *, rho: float, g: float, ulen: floa
     """
     path = Path(path)
     file = str(path)
-    rows, tokens = [], []
+    rows: list[list[float]] = []
+    tokens: list[list[str]] = []
     for k, line in enumerate(path.read_text().splitlines()):
         parts = line.split()
         if not parts:
@@ -191,15 +192,15 @@ def read_wamit_drift_table(path: str | Path, *, rho: float, g: float, ulen: floa
         raise FormatError(file, "PER", "must be positive periods (IPEROUT = 1)", per.min())
     omega = np.sort(2 * np.pi / per)
     out = np.zeros((len(beta), len(omega), len(modes)))
-    half, line = np.zeros(len(omega)), np.zeros(len(omega), int)
+    half, line_no = np.zeros(len(omega)), np.zeros(len(omega), int)
     for p, b1, _, mode, _, _, re, _, n, h in data[::-1]:
         w = int(np.argmin(np.abs(omega - 2 * np.pi / p)))
         b = int(np.argmin(np.abs(beta - b1)))
         c = int(np.searchsorted(modes, int(mode)))
         out[b, w, c] = re * rho * g * ulen ** _exponent(np.array([int(mode)]))[0]
-        half[w], line[w] = max(half[w], h), int(n)
+        half[w], line_no[w] = max(half[w], h), int(n)
     return WamitDrift(omega=omega, heading=heading_to_rad(beta), modes=modes, drift=out,
-                      period=per[::-1], period_half_unit=half, period_line=line)
+                      period=per[::-1], period_half_unit=half, period_line=line_no)
 
 
 def _left_out(data: np.ndarray, drop: np.ndarray, file: str, what: str, notes: list[str] | None

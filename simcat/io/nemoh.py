@@ -211,14 +211,14 @@ def read_nemoh(path: str | Path) -> ImportedDB:
     cog, cob, vol, mass = info["refs"].copy(), info["refs"].copy(), np.zeros(nbody), np.zeros(nbody)
     texts = []
     for k in range(nbody):
-        rows = slice(6 * k, 6 * k + 6)
+        body_rows = slice(6 * k, 6 * k + 6)
         kh = _mesh_file(mesh, "KH", k, nbody) if mesh else None
         hs = _mesh_file(mesh, "Hydrostatics", k, nbody) if mesh else None
-        if kh is None or hs is None:
+        if mesh is None or kh is None or hs is None:
             warn(notes, f"{folder}: no Mesh/KH or Hydrostatics file for body {k + 1}; stiffness zero")
             continue
         try:
-            C[rows, rows] = np.loadtxt(kh).reshape(6, 6)
+            C[body_rows, body_rows] = np.loadtxt(kh).reshape(6, 6)
         except ValueError:
             raise FormatError(str(kh), "", "is not a 6x6 matrix") from None
         text = hs.read_text(encoding="utf-8", errors="replace")

@@ -79,7 +79,8 @@ def read_wamit_qtf(path: str | Path, *, rho: float, g: float, ulen: float = 1.0)
         WAMIT's ULEN [m].
     """
     path = Path(path)
-    rows, tokens = [], []
+    rows: list[list[float]] = []
+    tokens: list[list[str]] = []
     for k, line in enumerate(path.read_text().splitlines()):
         parts = line.split()
         if not parts:

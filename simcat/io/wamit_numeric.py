@@ -263,13 +263,13 @@ def read_dot3(path: Path, nmode: int, ref: Periods) -> tuple[np.ndarray, np.ndar
     iw = match_periods(rows[:, 0], table.first_half_unit, lines, file, ref)
     mode = rows[:, 2].astype(int) - 1
     if ((mode < 0) | (mode >= nmode) | (rows[:, 2] != np.round(rows[:, 2]))).any():
-        k = np.argmax((mode < 0) | (mode >= nmode) | (rows[:, 2] != np.round(rows[:, 2])))
+        k = int(np.argmax((mode < 0) | (mode >= nmode) | (rows[:, 2] != np.round(rows[:, 2]))))
         raise FormatError(file, f"line {lines[k]}", f"mode index outside 1..{nmode}", rows[k, 2])
     mod = np.hypot(rows[:, 5], rows[:, 6])
     # Mod is printed beside Re, Im: a mislabelled column order shows here.
     bad = np.abs(mod - rows[:, 3]) > 2e-5 * np.maximum(rows[:, 3], 1e-30) + 1e-12 * mod.max()
     if bad.any():
-        k = np.argmax(bad)
+        k = int(np.argmax(bad))
         raise FormatError(file, f"line {lines[k]}", "Mod differs from |Re + i Im|: not a WAMIT "
                           "PER BETA I Mod Pha Re Im row", rows[k].tolist())
     ib = np.searchsorted(beta, rows[:, 1])

@@ -7,6 +7,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import overload
 
 import numpy as np
 
@@ -290,9 +291,17 @@ def read_wamit(path: str | Path, *, rho: float | None = None, g: float | None = 
     blocks, t = _frames(run, newmds)
     turned = not np.allclose(t, np.eye(len(local)))
 
+    @overload
+    def glob_m(a: np.ndarray) -> np.ndarray: ...
+    @overload
+    def glob_m(a: None) -> None: ...
     def glob_m(a: np.ndarray | None) -> np.ndarray | None:
         return a if a is None or not turned else t @ a @ t.T
 
+    @overload
+    def glob_f(f: np.ndarray) -> np.ndarray: ...
+    @overload
+    def glob_f(f: None) -> None: ...
     def glob_f(f: np.ndarray | None) -> np.ndarray | None:
         return f if f is None or not turned else f @ t.T
 
