@@ -21,6 +21,7 @@ from simcat.connectors import (
     read_superelement,
     write_superelement,
 )
+from simcat.connectors.case import ConnectorSpec, attachment_points
 from simcat.conventions import dof_names, point_transform
 from simcat.errors import CaseError
 
@@ -124,6 +125,15 @@ def test_bad_values_name_file_key_and_value(tmp_path):
     with pytest.raises(CaseError) as info:
         load_case(path)
     assert info.value.key == "connectors[0].joints[0].nodes"    # not coincident: rejected first
+
+
+@pytest.mark.parametrize(("kind", "what"), [("beam", "frame model"), ("matrix", "superelement"),
+                                            ("spring", "point")])
+def test_attachment_points_of_a_spec_without_its_geometry_name_file_and_key(kind, what):
+    # a spec built by hand (not from a case table) may lack what its kind attaches by
+    spec = ConnectorSpec(name="tie", kind=kind, file="case.toml", key="connectors[2]", bodies=("a", "b"))
+    with pytest.raises(CaseError, match=rf"^case\.toml: connectors\[2\]: {kind} connector 'tie' has no {what}$"):
+        attachment_points(spec)
 
 
 def test_beam_table_reads_sections_and_element_overrides(tmp_path):

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..case import Case
 from ..casefile import Table
+from ..errors import CaseError
 from .fem import Element, FrameModel, Joint, Section
 from .superelement import Superelement, read_superelement
 
@@ -155,7 +156,7 @@ def _float(t: Table, key: str, base: float | None, **kw: Any) -> float:
 def _section(t: Table, default: Section | None) -> Section:
     """Section properties of a beam (``default`` None) or of an element (``default`` the beam's)."""
     d = default
-    ea = _float(t, "axial_stiffness", d and d.axial_stiffness, positive=True)
+    ea = _float(t, "axial_stiffness", None if d is None else d.axial_stiffness, positive=True)
     if t.has("bending_stiffness"):
         if isinstance(t.raw("bending_stiffness"), list):
             ei = t.array("bending_stiffness", shape=(2,), positive=True)
@@ -165,7 +166,7 @@ def _section(t: Table, default: Section | None) -> Section:
         ei = d.bending_stiffness
     else:
         raise t.error("bending_stiffness", "is required ([EI_y, EI_z] or one EI [N m^2])")
-    gj = _float(t, "torsional_stiffness", d and d.torsional_stiffness, positive=True)
+    gj = _float(t, "torsional_stiffness", None if d is None else d.torsional_stiffness, positive=True)
     mass = t.float("mass_per_length", d.mass_per_length if d else 0.0, min=0.0)
     rg = t.float("radius_of_gyration", d.radius_of_gyration if d else 0.0, min=0.0)
     return Section(axial_stiffness=ea, bending_stiffness=ei, torsional_stiffness=gj,
@@ -319,12 +320,19 @@ def attachment_points(spec: ConnectorSpec) -> list[tuple[str, np.ndarray, str, s
     and body (``"earth"`` included)."""
     if spec.kind == "beam":
         model = spec.model
+        if model is None:
+            raise CaseError(spec.file, spec.key, f"beam connector {spec.name!r} has no frame model")
         return [(body, model.node_positions[i], f"{spec.key}.nodes[{i}].position",
                  f"connector {spec.name!r} node {model.node_names[i]!r}")
                 for body, i in zip(spec.bodies, spec.master_nodes, strict=True)]
     if spec.kind == "matrix":
         se = spec.superelement
+        if se is None:
+            raise CaseError(spec.file, spec.key, f"matrix connector {spec.name!r} has no superelement")
         return [(body, se.node_positions[i], f"{spec.key}.file",
                  f"connector {spec.name!r} node {se.node_names[i]!r}")
                 for i, body in enumerate(spec.bodies)]
-    return [(body, spec.point, f"{spec.key}.point", f"connector {spec.name!r}") for body in spec.bodies]
+    point = spec.point
+    if point is None:
+        raise CaseError(spec.file, spec.key, f"{spec.kind} connector {spec.name!r} has no point")
+    return [(body, point, f"{spec.key}.point", f"connector {spec.name!r}") for body in spec.bodies]

@@ -88,7 +88,7 @@ def local_axes(p1: np.ndarray, p2: np.ndarray, orientation: np.ndarray) -> np.nd
     v = np.asarray(orientation, float)
     ey = v - ex * (v @ ex)
     norm = np.linalg.norm(ey)
-    if norm < 1e-6 * max(np.linalg.norm(v), 1e-300):
+    if norm < 1e-6 * max(float(np.linalg.norm(v)), 1e-300):
         raise ValueError(f"orientation {v.tolist()} is parallel to the element axis {ex.tolist()}")
     ey = ey / norm
     return np.array([ex, ey, np.cross(ex, ey)])
