@@ -14,7 +14,8 @@ from timedomain_synthetic import synthetic_system
 from simcat.app.cli import main
 from simcat.app.loader import case_from_dict, load_case
 from simcat.case import resolve_extends
-from simcat.errors import CaseError
+from simcat.errors import CaseError, KeyedError
+from simcat.timedomain.case import SeaSpec
 
 
 @pytest.mark.parametrize("name", ["catamaran_tow", "twin_barges_beams"])
@@ -200,3 +201,22 @@ def test_elevation_record_from_file(tmp_path) -> None:
     raw["simulations"][0]["file"] = "bad.csv"
     with pytest.raises(CaseError, match="uniform"):
         case_from_dict(raw, path=tmp_path / "case.toml")
+
+
+@pytest.mark.parametrize(("kind", "fields", "key"), [
+    ("spectrum_table", {"spectrum_omega": np.array([0.5, 1.0])}, "spectrum_density"),
+    ("spectrum_table", {"spectrum_density": np.array([1.0, 0.5])}, "spectrum_omega"),
+    ("elevation_record", {"record_time": np.arange(4.0)}, "file"),
+])
+def test_a_sea_built_without_its_arrays_is_refused_by_key(kind, fields, key):
+    # a SeaSpec made by hand (not from a case table) that lacks what its kind draws from
+    sea = SeaSpec(kind=kind, heading=0.0, **fields)
+    with pytest.raises(KeyedError, match=rf"^{key}: is required by a waves = '{kind}' sea$"):
+        sea.components(duration=10.0, dt=0.5)
+
+
+def test_a_spread_sea_without_its_headings_is_refused_by_key():
+    sea = SeaSpec(kind="jonswap", heading=0.0, hs=2.0, tp=9.0, spreading=4.0)
+    with pytest.raises(KeyedError, match=r"^spreading_headings: is required by a waves = 'jonswap' sea "
+                                         r"with spreading$"):
+        sea.attributes()

@@ -17,7 +17,7 @@ import numpy as np
 from ..case import Case
 from ..casefile import Table
 from ..conventions import heading_to_rad
-from ..errors import CaseError
+from ..errors import CaseError, KeyedError
 from ..waves import (
     WaveComponents,
     elevation_record,
@@ -94,7 +94,8 @@ class SeaSpec:
             return regular_wave(height=self.height, period=self.period, heading=self.heading,
                                 phase=self.phase)
         if self.kind == "elevation_record":
-            return elevation_record(self.record_time, self.record_elevation, heading=self.heading)
+            return elevation_record(self._array(self.record_time, "file"),
+                                    self._array(self.record_elevation, "file"), heading=self.heading)
         return irregular_wave(self._spectrum(), duration=duration, dt=dt, heading=self.heading,
                               spreading=self.spreading, spreading_headings=self.spreading_headings,
                               seed=self.seed, omega_range=self.omega_range,
@@ -105,7 +106,16 @@ class SeaSpec:
             return functools.partial(jonswap, hs=self.hs, tp=self.tp, gamma=self.gamma)
         if self.kind == "pierson_moskowitz":
             return functools.partial(pierson_moskowitz, hs=self.hs, tp=self.tp)
-        return tabulated_spectrum(self.spectrum_omega, self.spectrum_density)
+        return tabulated_spectrum(self._array(self.spectrum_omega, "spectrum_omega"),
+                                  self._array(self.spectrum_density, "spectrum_density"))
+
+    def _array(self, value: np.ndarray | None, key: str) -> np.ndarray:
+        """``value``, the array of the sea key ``key`` that this sea needs: a sea built without it
+        (by hand, not from a case table) is refused by a :class:`KeyedError` naming the key."""
+        if value is None:
+            with_spreading = " with spreading" if key == "spreading_headings" else ""
+            raise KeyedError(key, f"is required by a waves = {self.kind!r} sea{with_spreading}")
+        return value
 
     def variance_above_nyquist(self, *, duration: float, dt: float,
                                fraction: float = 0.01) -> tuple[float, float]:
@@ -126,7 +136,7 @@ class SeaSpec:
             above = np.flatnonzero(tail > fraction * tail[0]) if tail[0] > 0 else np.array([0])
             return lost, float(waves.omega[order][above[-1]])
         if self.kind == "spectrum_table":
-            top = float(self.spectrum_omega[-1])
+            top = float(self._array(self.spectrum_omega, "spectrum_omega")[-1])
         else:
             top = 10 * 2 * np.pi / self.tp      # JONSWAP, PM: S(10 omega_p) < 1e-4 S(omega_p)
         return variance_above_nyquist(self._spectrum(), duration=duration, dt=dt, omega_top=top,
@@ -145,7 +155,7 @@ class SeaSpec:
             out["seed"] = self.seed
         if self.spreading is not None:
             out["spreading"] = self.spreading
-            out["spreading_headings"] = np.rad2deg(self.spreading_headings)
+            out["spreading_headings"] = np.rad2deg(self._array(self.spreading_headings, "spreading_headings"))
         return out
 
 

@@ -154,7 +154,7 @@ def _band_key(sea: SeaSpec) -> tuple[str, Any]:
         return "tp", sea.tp
     if sea.kind == "regular":
         return "period", sea.period
-    if sea.kind == "spectrum_table":
+    if sea.kind == "spectrum_table" and sea.spectrum_omega is not None:
         return "spectrum_omega", [float(sea.spectrum_omega[0]), float(sea.spectrum_omega[-1])]
     return "file", sea.record_file
 

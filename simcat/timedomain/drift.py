@@ -210,7 +210,7 @@ def qtf_drift_force(qtf: np.ndarray, omega: np.ndarray, heading: np.ndarray, wav
     order = np.argsort(w)
     w = w[order]
     ix, fx = _bilinear_index(grid, w)
-    fft = waves.d_omega is not None
+    d_omega = waves.d_omega       # set: the components lie on a grid m d_omega, summed by one FFT
     force = np.zeros((len(t), n))
     lows, highs, weights = qtf_heading_weights(heading, waves.heading)
     for b in range(len(waves.heading)):
@@ -233,18 +233,18 @@ def qtf_drift_force(qtf: np.ndarray, omega: np.ndarray, heading: np.ndarray, wav
             tij = sum(((fx[i] if p else 1 - fx[i]) * (fx[j] if r else 1 - fx[j]))[:, None]
                       * qe[ix[i] + p, ix[j] + r] for p in (0, 1) for r in (0, 1))
             c = (a[i] * np.conj(a[j]))[:, None] * tij * (1.0 if s == 0 else 2.0)
-            if fft:
-                m = np.rint(dw / waves.d_omega).astype(int)
+            if d_omega is not None:
+                m = np.rint(dw / d_omega).astype(int)
                 freqs.append(m)
                 coefs.append(c)
             else:
                 freqs.append(dw)
                 coefs.append(c)
-        if fft:
+        if d_omega is not None:
             m = np.concatenate(freqs)
             c_m = np.zeros((m.max() + 1, n), dtype=complex)
             np.add.at(c_m, m, np.concatenate(coefs))
-            force += harmonic_sum(np.arange(len(c_m)) * waves.d_omega, c_m, t, d_omega=waves.d_omega)
+            force += harmonic_sum(np.arange(len(c_m)) * d_omega, c_m, t, d_omega=d_omega)
         else:
             force += harmonic_sum(np.concatenate(freqs), np.concatenate(coefs), t)
     return force * (ramp(t, ramp_duration) ** 2)[:, None]

@@ -147,6 +147,8 @@ class CoupledSystem:
         from ..freqdomain import solve_rao
 
         rao = solve_rao(self.db, self.connectors, extra_damping=self.extra_damping)
+        if rao.mean_drift is None:
+            raise ValueError("the RAOs of a database with mean drift hold none")
         return rao.mean_drift         # the one answer per body and DOF (design_drift)
 
     def qtf(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
