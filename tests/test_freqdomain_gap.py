@@ -9,6 +9,7 @@ from scipy.integrate import dblquad
 from simcat.conventions import wavenumber
 from simcat.freqdomain.gap import (
     GapGeometry,
+    calibrate_epsilon,
     damping_peaks,
     gap_resonance_table,
     molin_frequencies,
@@ -111,3 +112,35 @@ def test_table_identifies_modes_by_their_band_of_d_over_lambda():
     assert table.identified[0] == pytest.approx(true[0], abs=5e-4)     # the lowest peak
     text = table_markdown(table)
     assert "Molin" in text and "piston" in text and text.count("\n") == 1 + 4
+
+
+def _probed_db(eps, zeta, omega):
+    """A beam-sea database with one probe at the gap's centre whose incident + diffracted
+    elevation is a single resonance of damping ratio ``zeta`` at 1 rad/s, lid eps ``eps``."""
+    eta = 0.02 / (1.0 - omega**2 - 2j * zeta * omega)
+    return _synthetic_db([], omega).replace(
+        heading=np.array([np.pi / 2]), excitation_force=np.zeros((1, len(omega), 6), complex),
+        gap_lid_epsilon=eps, probe_names=("gap",), probe_positions=np.zeros((1, 3)),
+        radiation_elevation=np.zeros((len(omega), 6, 1), complex), diffraction_elevation=eta[None, :, None])
+
+
+def test_calibrate_epsilon_inverts_a_damping_linear_in_eps():
+    # zeta = 0.01 + 0.2 eps exactly: the target 0.025 is reached at eps = 0.075; the fitted
+    # resonance model is the data's own form, so the fit recovers zeta to round-off (rel 1e-4)
+    omega = np.linspace(0.5, 1.5, 201)
+    dbs = [_probed_db(e, 0.01 + 0.2 * e, omega) for e in (0.2, 0.0, 0.1)]   # any order
+    cal = calibrate_epsilon(dbs, (0.0, 0.0), 0.025)
+    assert cal.epsilons == (0.0, 0.1, 0.2)
+    assert cal.zetas == pytest.approx([0.01, 0.03, 0.05], rel=1e-4)
+    assert cal.epsilon == pytest.approx(0.075, rel=1e-4)
+
+
+def test_calibrate_epsilon_refuses_a_database_without_probes_or_lid():
+    omega = np.linspace(0.5, 1.5, 201)
+    bare = _probed_db(0.1, 0.03, omega).replace(probe_names=(), probe_positions=None,
+                                                radiation_elevation=None, diffraction_elevation=None)
+    with pytest.raises(ValueError, match=r"^the calibration database at eps = 0.1 has no wave probes$"):
+        calibrate_epsilon([_probed_db(0.0, 0.01, omega), bare], (0.0, 0.0), 0.02)
+    unlidded = _probed_db(None, 0.01, omega)
+    with pytest.raises(ValueError, match=r"^a calibration database has no gap lid"):
+        calibrate_epsilon([_probed_db(0.1, 0.03, omega), unlidded], (0.0, 0.0), 0.02)

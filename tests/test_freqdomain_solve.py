@@ -13,7 +13,7 @@ from simcat.app.loader import case_from_dict
 from simcat.conventions import wavenumber
 from simcat.errors import CaseError
 from simcat.freqdomain import extra_damping, move_motion, solve_rao
-from simcat.freqdomain.solve import natural_frequency
+from simcat.freqdomain.solve import natural_frequency, wave_elevation
 from simcat.hydro.database import BodyInfo, HydroDB
 
 OMEGA = np.concatenate([[0.04, 0.08], np.linspace(0.3, 1.6, 12)])
@@ -138,3 +138,14 @@ def test_move_motion_is_rigid_body_kinematics():
     np.testing.assert_allclose(moved[:3], x[:3] + np.cross(x[3:], r), rtol=1e-14)
     np.testing.assert_allclose(moved[3:], x[3:], rtol=0)
     np.testing.assert_allclose(move_motion(moved, r, np.zeros(3)), x, rtol=1e-14)
+
+
+def test_wave_elevation_refuses_probes_without_their_radiated_wave():
+    # a database with probes and their diffracted wave but no radiated wave cannot give the
+    # elevation of a moving body (it was a TypeError inside einsum)
+    omega = np.array([0.5, 1.0])
+    db = _one_dof_db(mass=1.0, added_mass=0.5, stiffness=2.0, omega=omega, force=1.0).replace(
+        probe_names=("p",), probe_positions=np.zeros((1, 3)),
+        diffraction_elevation=np.ones((1, 2, 1), complex))
+    with pytest.raises(ValueError, match=r"wave probes .* but no radiated wave \(radiation_elevation\)"):
+        wave_elevation(db, np.zeros((1, 2, 6), complex))

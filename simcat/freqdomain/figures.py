@@ -272,7 +272,9 @@ def write_figures(case: Case, run: Any, folder: Path, *,
                 if run.free_floating is not None:
                     results = {"free floating": run.free_floating, **results}
                 for name, result in results.items():
-                    lines[name] = (db_main.omega, hull_motion(result, db_main, case, hull)[ib])
+                    motion = hull_motion(result, db_main, case, hull)   # None for none or all
+                    if motion is not None:
+                        lines[name] = (db_main.omega, motion[ib])
                 curves_v[hull] = lines
             written.append(plot_variants(curves_v, f"RAOs by variant, heading {tag} deg",
                                          folder / f"variants_{tag}deg.png",
@@ -293,15 +295,22 @@ def write_figures(case: Case, run: Any, folder: Path, *,
     return [p for p in written if p is not None]
 
 
+def _elevation(value: np.ndarray | None, config: str, name: str) -> np.ndarray:
+    """A configuration's elevation at the probes [m/m], which its figure needs."""
+    if value is None:
+        raise ValueError(f"configuration {config!r} has no {name} (no wave probes)")
+    return value
+
+
 def plot_wave_elevation(results: dict[str, RAOResult], heading_index: int, path: Path) -> Path:
     """|eta/a| at the probes against omega, a line per configuration: the largest over the
     probes (left) and at the probe nearest the centroid of the probes (right)."""
     fig = Figure(figsize=(12, 4.8))
     axes = fig.subplots(1, 2)
-    beta = None
+    beta = 0.0
     for name, r in results.items():
         beta = r.heading[heading_index]
-        eta = np.abs(r.wave_elevation[heading_index])          # (nw, n_probe)
+        eta = np.abs(_elevation(r.wave_elevation, name, "wave_elevation")[heading_index])   # (nw, n_probe)
         pos = np.asarray(r.probe_positions)
         centre = int(np.argmin(np.linalg.norm(pos[:, :2] - pos[:, :2].mean(axis=0), axis=1)))
         axes[0].plot(r.omega, eta.max(axis=1), ".-", ms=3, label=name)
@@ -329,8 +338,9 @@ def plot_relative_elevation(results: dict[str, RAOResult], heading_index: int, p
         colour = f"C{c % 10}"
         for k, probe in enumerate(r.relative_names):
             ax = axes[names.index(probe)]
-            eta = r.wave_elevation[heading_index, :, list(r.probe_names).index(probe)]
-            rel = r.relative_elevation[heading_index, :, k]
+            eta = _elevation(r.wave_elevation, config, "wave_elevation")[
+                heading_index, :, list(r.probe_names).index(probe)]
+            rel = _elevation(r.relative_elevation, config, "relative_elevation")[heading_index, :, k]
             ax.plot(r.omega, np.abs(rel), "-", color=colour, label=f"{config}: |r/a|")
             ax.plot(r.omega, np.abs(eta), "--", color=colour, lw=1, label=f"{config}: |eta/a|")
             ax.plot(r.omega, np.abs(eta - rel), ":", color=colour, lw=1, label=f"{config}: |u_z/a|")

@@ -405,14 +405,13 @@ def mode_damping(omega: np.ndarray, response: np.ndarray, *, near: float, window
         d = model(p) - hw
         return np.concatenate([d.real, d.imag])
 
-    best = None
+    fits = []
     for z0 in (0.005, 0.02, 0.08):
         r0 = hw[k] * (-2j * z0 * w0**2)
         p0 = np.array([w0, z0, r0.real, r0.imag, 0, 0, 0, 0], dtype=float)
-        fit = least_squares(residual, p0, bounds=([0.5 * w0, 1e-5] + [-np.inf] * 6,
-                                                  [1.5 * w0, 1.0] + [np.inf] * 6))
-        if best is None or fit.cost < best.cost:
-            best = fit
+        fits.append(least_squares(residual, p0, bounds=([0.5 * w0, 1e-5] + [-np.inf] * 6,
+                                                        [1.5 * w0, 1.0] + [np.inf] * 6)))
+    best = min(fits, key=lambda fit: fit.cost)       # the first of the lowest cost
     peak = float(np.abs(hw).max())
     misfit = float(np.sqrt(np.mean(np.abs(model(best.x) - hw) ** 2)) / peak)
     return ModeDamping(omega_n=float(best.x[0]), zeta=float(best.x[1]), peak=peak, rms_misfit=misfit)
@@ -499,10 +498,11 @@ def calibrate_epsilon(dbs: list[HydroDB], centre: tuple[float, float], target: f
         No probes, no heading within 30 deg of beam sea, too few frequencies near the mode,
         or a target the sweep cannot reach (see :func:`epsilon_for_damping`).
     """
-    dbs = sorted(dbs, key=lambda d: float(d.gap_lid_epsilon))
+    dbs = sorted(dbs, key=_epsilon)
     db0 = dbs[0]
     if db0.probe_positions is None or db0.diffraction_elevation is None:
         raise ValueError("the calibration databases have no wave probes")
+    elevation = [_probe_elevation(d) for d in dbs]
     off_beam = np.abs(np.angle(np.exp(1j * (np.asarray(db0.heading) - np.pi / 2))))
     off_beam = np.minimum(off_beam, np.abs(np.angle(np.exp(1j * (np.asarray(db0.heading) + np.pi / 2)))))
     kb = int(np.argmin(off_beam))
@@ -511,12 +511,26 @@ def calibrate_epsilon(dbs: list[HydroDB], centre: tuple[float, float], target: f
     pos = np.asarray(db0.probe_positions)[:, :2]
     kp = int(np.argmin(np.linalg.norm(pos - np.asarray(centre, dtype=float), axis=1)))
     if near is None:
-        near = float(db0.omega[int(np.argmax(np.abs(db0.diffraction_elevation[kb, :, kp])))])
-    modes = [mode_damping(d.omega, d.diffraction_elevation[kb, :, kp], near=near, window=window)
-             for d in dbs]
-    eps = [float(d.gap_lid_epsilon) for d in dbs]
+        near = float(db0.omega[int(np.argmax(np.abs(elevation[0][kb, :, kp])))])
+    modes = [mode_damping(d.omega, eta[kb, :, kp], near=near, window=window)
+             for d, eta in zip(dbs, elevation, strict=True)]
+    eps = [_epsilon(d) for d in dbs]
     zetas = [m.zeta for m in modes]
     chosen = epsilon_for_damping(np.array(eps), np.array(zetas), target)
     return LidCalibration(epsilon=chosen, target=float(target), epsilons=tuple(eps),
                           zetas=tuple(zetas), omega_n=tuple(m.omega_n for m in modes),
                           probe=db0.probe_names[kp], heading=float(db0.heading[kb]))
+
+
+def _epsilon(db: HydroDB) -> float:
+    """The lid's eps of a calibration database (one without a lid is refused)."""
+    if db.gap_lid_epsilon is None:
+        raise ValueError("a calibration database has no gap lid (gap_lid_epsilon None)")
+    return float(db.gap_lid_epsilon)
+
+
+def _probe_elevation(db: HydroDB) -> np.ndarray:
+    """The incident + diffracted elevation (nb, nw, n_probe) of a calibration database."""
+    if db.probe_positions is None or db.diffraction_elevation is None:
+        raise ValueError(f"the calibration database at eps = {_epsilon(db):g} has no wave probes")
+    return db.diffraction_elevation

@@ -255,6 +255,9 @@ def wave_elevation(db: HydroDB, motion: np.ndarray) -> np.ndarray | None:
     motion; None when the database has no probes."""
     if db.probe_positions is None or db.diffraction_elevation is None:
         return None
+    if db.radiation_elevation is None:
+        raise ValueError("the database has wave probes and their diffracted wave (diffraction_elevation) "
+                         "but no radiated wave (radiation_elevation)")
     return db.diffraction_elevation + np.einsum("wdp,bwd->bwp", db.radiation_elevation, motion)
 
 
