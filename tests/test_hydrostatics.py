@@ -7,6 +7,7 @@ import pytest
 
 from simcat.case import BodySpec, Hull
 from simcat.conventions import point_transform
+from simcat.errors import KeyedError
 from simcat.hydro.hydrostatics import (
     closed_form_integrals,
     hydrostatic_stiffness,
@@ -112,3 +113,9 @@ def test_mass_matrix_kinetic_energy_is_independent_of_reference_point():
     np.testing.assert_allclose(Mg[:3, 3:], 0.0)
     np.testing.assert_allclose(Mg[3:, 3:], inertia)
     assert np.all(np.linalg.eigvalsh(Mp) > 0)
+
+
+def test_a_mesh_hull_without_its_file_is_refused_by_key():
+    # a Hull(kind="mesh") built by hand without a file (the case loader requires hull.file)
+    with pytest.raises(KeyedError, match=r"^hull\.file: body 'b': a mesh hull needs its mesh file$"):
+        hull_mesh(spec(Hull(kind="mesh")), panel_size=1.0)

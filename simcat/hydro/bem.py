@@ -17,7 +17,7 @@ import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from .database import HydroDB
 from .meshing import PanelMesh, lid_mesh_for, owner_of_faces, symmetric_half
 from .modes import mode_fields, modes_key
 
+if TYPE_CHECKING:
+    import capytaine as cpt  # no type stubs: its classes are Any to mypy
+
 log = logging.getLogger(__name__)
 
 DRIFT_FORMAT = 2
@@ -42,7 +45,7 @@ of the BEM key when ``[hydrodynamics] mean_drift`` is on."""
 class BEMModel:
     """What Capytaine solves: the body, its DOF names and the symmetry planes used."""
 
-    body: object
+    body: cpt.FloatingBody
     dof_names: tuple[str, ...]
     planes: tuple[str, ...]
     nb_faces: int
@@ -61,9 +64,10 @@ def _symmetric_capytaine_mesh(mesh: PanelMesh, planes: tuple[str, ...], name: st
 
     part = mesh
     for plane in planes:
-        part = symmetric_half(part, plane)
-        if part is None:
+        half = symmetric_half(part, plane)
+        if half is None:
             return None
+        part = half
     cpt_mesh = part.to_capytaine(name=name)
     for plane in reversed(planes):
         cpt_mesh = cpt.ReflectionSymmetricMesh(half=cpt_mesh, plane=plane, name=name)
@@ -102,9 +106,9 @@ def build_bem_model(case: Case, bodies: list[RigidBody], *, symmetry: bool | Non
         lids = [lid_mesh_for(spec, panel_size=case.mesh.panel_size, z=case.mesh.lid_z if case.mesh.lid_z is not None
                               else -0.1 * spec.hull.draft)
                 for b in bodies for spec in b.hulls]
-        lids = [lm.translated(spec.position) for lm, spec in
-                zip(lids, [s for b in bodies for s in b.hulls], strict=True) if lm is not None]
-        lid = _join(lids) if lids else None
+        placed = [lm.translated(spec.position) for lm, spec in
+                  zip(lids, [s for b in bodies for s in b.hulls], strict=True) if lm is not None]
+        lid = _join(placed) if placed else None
     planes = find_symmetry(hull, lid) if symmetry else ()
     if planes:
         cpt_mesh = _symmetric_capytaine_mesh(hull, planes, "hulls")

@@ -110,7 +110,7 @@ class BlockResult:
     n_problems: int
 
 
-def block_problems(setup: BEMSetup, omega: Sequence[float], *, infinite: bool = False) -> list:
+def block_problems(setup: BEMSetup, omega: Sequence[float] | np.ndarray, *, infinite: bool = False) -> list:
     """The Capytaine problems of a block: radiation of every DOF at each frequency, then
     diffraction at each frequency and heading, then the radiation at omega = inf
     (``infinite``)."""
@@ -147,7 +147,7 @@ def _problem_label(pb: object) -> str:
             f"omega={float(pb.omega):.4g} rad/s")  # type: ignore[attr-defined]
 
 
-def block_of(setup: BEMSetup, omega: Sequence[float], results: list) -> BlockResult:
+def block_of(setup: BEMSetup, omega: Sequence[float] | np.ndarray, results: list) -> BlockResult:
     """The numbers of a block's solved problems (:func:`block_problems` of ``omega``)."""
     from capytaine.bem.airy_waves import froude_krylov_force
 

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ..case import BodySpec, Case
+from ..case import BodySpec, Case, HingeModeSpec
 from ..errors import CaseError
 from .database import BodyInfo
 from .hydrostatics import (
@@ -124,16 +124,16 @@ def configuration_bodies(case: Case, configuration: str | None = None) -> list[R
         integrals = [mesh_integrals(m) for m in meshes]
         masses = [_hull_mass(case, case.bodies.index(s), s, w) for s, w in zip(specs, integrals, strict=True)]
         total = float(sum(masses))
-        cog = sum(m * s.center_of_gravity_global for m, s in zip(masses, specs, strict=True)) / total
+        cog = sum((m * s.center_of_gravity_global for m, s in zip(masses, specs, strict=True)), np.zeros(3)) / total
         if group is None:
             ref = specs[0].reference_point_global
             mass_matrix = _hull_mass_matrix(specs[0], masses[0])
             damping = specs[0].extra_damping
-            modes = ()
+            modes: tuple[HingeModeSpec, ...] = ()
         else:
             ref = cog if group.reference_point is None else np.asarray(group.reference_point, dtype=float)
-            mass_matrix = sum(transform_mass_matrix(_hull_mass_matrix(s, m), s.reference_point_global - ref)
-                              for s, m in zip(specs, masses, strict=True))
+            mass_matrix = sum((transform_mass_matrix(_hull_mass_matrix(s, m), s.reference_point_global - ref)
+                               for s, m in zip(specs, masses, strict=True)), np.zeros((6, 6)))
             damping = group.extra_damping
             modes = group.modes
         w_total = integrals[0]

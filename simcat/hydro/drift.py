@@ -276,7 +276,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
         phi, vel, phi_wl = _fields(solver, rad + dif, mesh, wl_mid, n_hull)
-        cs_phi, cs_vel = _fields_at_points(solver, rad + dif, cs_all) if len(cs_all) else (None, None)
+        cs_phi, cs_vel = (_fields_at_points(solver, rad + dif, cs_all) if len(cs_all)
+                          else (np.zeros((0, 0), complex), np.zeros((0, 3, 0), complex)))
         for j, r in enumerate(rad):
             H_rad[k, j] = compute_kochin(r, theta)
         for m, r in enumerate(dif):

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -46,6 +47,9 @@ from scipy.spatial import cKDTree
 from ..conventions import wavenumber
 from .lidsymmetry import _Symmetric
 from .meshing import PanelMesh, _divisions, _grid, symmetric_half
+
+if TYPE_CHECKING:
+    import capytaine as cpt  # no type stubs: its classes are Any to mypy
 
 log = logging.getLogger(__name__)
 
@@ -193,7 +197,7 @@ class DirectModel:
     """The meshes of the direct solve: hulls and lid as one Capytaine mesh (symmetric where the
     geometry is), with the map from its faces to the hull's and the lid's."""
 
-    cpt_mesh: object
+    cpt_mesh: cpt.Mesh | cpt.ReflectionSymmetricMesh
     hull_index: np.ndarray     # faces of cpt_mesh that are hull panels, in the hull body's order
     lid_index: np.ndarray      # faces of cpt_mesh that are lid panels, in lid order
     normals: np.ndarray        # (n_hull, 3) hull normals in the hull body's order
@@ -225,9 +229,10 @@ def direct_model(body, hull: PanelMesh, lid: GapLid | None, planes: tuple[str, .
     joint = hull if lid is None else hull.join(lid.mesh)
     part = joint
     for plane in planes:
-        part = symmetric_half(part, plane)
-        if part is None:
+        half = symmetric_half(part, plane)
+        if half is None:
             raise RuntimeError(f"hull and lid are not symmetric about {plane}")
+        part = half
     cpt_mesh = part.to_capytaine(name="hulls_and_lid")
     for plane in reversed(planes):
         cpt_mesh = cpt.ReflectionSymmetricMesh(half=cpt_mesh, plane=plane, name="hulls_and_lid")
@@ -345,7 +350,7 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
         c_full[lid] = c
         lid_inc = np.zeros((n_all, n_b), dtype=complex)
         lid_inc[lid] = c[:, None] * phi_inc_l            # the lid term of the incident wave
-        if method == "direct":
+        if rhs_direct_hat is not None:      # method == "direct"
             # D phi = S V with the lid's columns i eps nu S_.L and the lid rows' free term 1;
             # diffraction: the lid term acts on the total potential
             rhs_hat = rhs_direct_hat.copy()

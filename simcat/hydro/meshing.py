@@ -13,9 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..case import BodySpec
-from ..errors import CaseError
+from ..errors import CaseError, KeyedError
 
 log = logging.getLogger(__name__)
 
@@ -44,7 +45,7 @@ class PanelMesh:
         total = area_a + area_b
         return (ca * area_a[:, None] + cb * area_b[:, None]) / total[:, None]
 
-    def translated(self, shift: np.ndarray) -> PanelMesh:
+    def translated(self, shift: ArrayLike) -> PanelMesh:
         """The mesh moved by ``shift`` [m]."""
         return PanelMesh(self.vertices + np.asarray(shift, dtype=float), self.faces)
 
@@ -233,6 +234,8 @@ def load_mesh_file(file: str | Path, file_format: str | None = None) -> PanelMes
 
 def _load_mesh_file(body: BodySpec) -> PanelMesh:
     hull = body.hull
+    if hull.file is None:
+        raise KeyedError("hull.file", f"body {body.name!r}: a mesh hull needs its mesh file")
     try:
         return load_mesh_file(hull.file, hull.file_format)
     except Exception as exc:  # capytaine raises many kinds; the user needs the file name

@@ -488,12 +488,12 @@ def body_box(case: Case, name: str, meshes: dict[str, PanelMesh] | None = None) 
     except KeyError:
         hulls = (name,)
     cache = {} if meshes is None else meshes
-    pts = []
+    corners = []
     for h in hulls:
         if h not in cache:
             cache[h] = hull_mesh(case.body(h), panel_size=case.mesh.panel_size)
-        pts.append(cache[h].corners.reshape(-1, 3))
-    pts = np.concatenate(pts)
+        corners.append(cache[h].corners.reshape(-1, 3))
+    pts = np.concatenate(corners)
     return np.array([pts.min(axis=0), pts.max(axis=0)])
 
 
