@@ -197,12 +197,12 @@ def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
     extent_raw = t.raw("extent", [])
     if not isinstance(extent_raw, list):
         raise t.error("extent", "must be a list of rectangles [x0, x1, y0, y1] [m]", extent_raw)
-    extent = []
+    extent: list[tuple[float, float, float, float]] = []
     for i, r in enumerate(extent_raw):
         a = check_array(r, file=t.file, key=f"{t.path('extent')}[{i}]", shape=(4,))
         if not (a[1] > a[0] and a[3] > a[2]):
             raise t.error(f"extent[{i}]", "must be [x0, x1, y0, y1] with x1 > x0 and y1 > y0", r)
-        extent.append(tuple(float(v) for v in a))
+        extent.append((float(a[0]), float(a[1]), float(a[2]), float(a[3])))
     spec = GapLidSpec(epsilon=eps, taper=t.float("taper", 0.0, min=0.0, max=0.5),
                       extent=tuple(extent), panel_size=t.float("panel_size", None, positive=True),
                       damping_ratio=target,
@@ -212,7 +212,7 @@ def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
 
 
 def _read_probes(tables: list[Table], bodies: list[str]) -> tuple[WaveProbe, ...]:
-    out = []
+    out: list[WaveProbe] = []
     for i, t in enumerate(tables):
         pos = t.array("position", shape=(2,))
         name = t.str("name", f"probe{i + 1}")
@@ -222,7 +222,8 @@ def _read_probes(tables: list[Table], bodies: list[str]) -> tuple[WaveProbe, ...
         rel = t.table("relative_to", None)
         if rel is not None:
             body = rel.str("body", choices=bodies)
-            point = tuple(float(v) for v in rel.vector3("point"))
+            x, y, z = (float(v) for v in rel.vector3("point"))
+            point = (x, y, z)
             rel.finish()
         out.append(WaveProbe(name=name, x=float(pos[0]), y=float(pos[1]), relative_body=body,
                              relative_point=point))

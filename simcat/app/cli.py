@@ -28,7 +28,7 @@ from .. import __version__
 from ..errors import SimcatError
 
 if TYPE_CHECKING:
-    from .pipeline import FrequencyDomainRun, Pipeline
+    from .pipeline import FrequencyDomainRun, Pipeline, SimulationOutcome, SimulationSpec
     from .solvers import Solvers
 
 log = logging.getLogger("simcat")
@@ -213,7 +213,7 @@ def _fit(p: Pipeline, args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_statistics(outcome: object, spec: object) -> None:
+def _print_statistics(outcome: SimulationOutcome, spec: SimulationSpec) -> None:
     stats = outcome.statistics
     note = " (stored run, inputs unchanged)" if outcome.reused else ""
     print(f"simulation {outcome.name}: {spec.duration:.0f} s, {spec.integrator} path{note}")

@@ -64,7 +64,7 @@ def _key_and_value(case: LoadedCase, cost: BEMCost) -> tuple[str, Any]:
     """The case entry a user changes to shrink the mesh: the panel size, or the largest mesh file."""
     if any(cost.hull_panels.get(b.name, 0) and b.hull.kind != "mesh" for b in case.bodies):
         return "mesh.panel_size", case.mesh.panel_size
-    name = max(cost.hull_panels, key=cost.hull_panels.get)
+    name = max(cost.hull_panels, key=lambda hull: cost.hull_panels[hull])
     index = [b.name for b in case.bodies].index(name)
     return f"bodies[{index}].hull.file", str(case.bodies[index].hull.file)
 

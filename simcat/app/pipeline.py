@@ -294,6 +294,9 @@ class Pipeline:
         spec = self.case.mesh.gap_lid
         sweep = [o.name for o in self.case.configurations if o.base == c.name and o.in_sweep]
         lid = configuration_lid(self.case, c.name)
+        if spec is None or lid is None:
+            raise CaseError(str(self.case.path), "mesh.gap_lid", f"configuration {c.name!r} has an eps to "
+                            "calibrate but no gap lid")
         centre = lid.mesh.centers[:, :2].mean(axis=0)
         try:
             cal = calibrate_epsilon([self.database(n) for n in sweep], (float(centre[0]), float(centre[1])),

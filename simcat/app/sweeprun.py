@@ -47,9 +47,8 @@ class TaskResult:
     @classmethod
     def from_arrays(cls, data: Any) -> TaskResult:
         """The inverse of :meth:`arrays`."""
-        kw = {f.name: np.asarray(data[f.name]) for f in dataclasses.fields(cls)}
-        kw["wall_time"] = float(kw["wall_time"])
-        return cls(**kw)
+        kw = {f.name: np.asarray(data[f.name]) for f in dataclasses.fields(cls) if f.name != "wall_time"}
+        return cls(**kw, wall_time=float(data["wall_time"]))
 
 
 # -- side files ----------------------------------------------------------------------------------
@@ -62,7 +61,7 @@ def _write_side(folder: Path, task: SweepTask, key: str, result: TaskResult) -> 
     fd, tmp = tempfile.mkstemp(prefix=task.label + ".", suffix=".tmp", dir=folder)
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, input_hash=np.array(key), **result.arrays())
+            np.savez(fh, allow_pickle=False, input_hash=np.array(key), **result.arrays())
         os.replace(tmp, folder / f"{task.label}.npz")
     except BaseException:
         with contextlib.suppress(OSError):

@@ -178,6 +178,10 @@ def _fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: i
     return potential, velocity, np.asarray(wl)
 
 
+_NO_FIELDS = (np.zeros((0, 0), complex), np.zeros((0, 3, 0), complex))
+"""Potential and velocity at no points (no control surface), never written to."""
+
+
 def _fields_at_points(solver, results: list, points: np.ndarray):
     """Potential (p, r) and velocity (p, 3, r) at points in the fluid, off the hull."""
     body = results[0].body
@@ -276,8 +280,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
         phi, vel, phi_wl = _fields(solver, rad + dif, mesh, wl_mid, n_hull)
-        cs_phi, cs_vel = (_fields_at_points(solver, rad + dif, cs_all) if len(cs_all)
-                          else (np.zeros((0, 0), complex), np.zeros((0, 3, 0), complex)))
+        cs_phi, cs_vel = _fields_at_points(solver, rad + dif, cs_all) if len(cs_all) else _NO_FIELDS
         for j, r in enumerate(rad):
             H_rad[k, j] = compute_kochin(r, theta)
         for m, r in enumerate(dif):

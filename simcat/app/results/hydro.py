@@ -70,7 +70,7 @@ def write_hydrodb(root: h5py.Group, db: HydroDB, *, key: str | None = None) -> N
     if db.imported_mean_drift is not None:
         write_dataset(hydro, "imported_mean_drift", db.imported_mean_drift,
                       "N/m^2, N m/m^2 (per unit wave amplitude squared; imported)")
-    if db.qtf is not None:
+    if db.qtf is not None and db.qtf_omega is not None and db.qtf_heading is not None:   # (HydroDB holds all three)
         write_dataset(hydro, "qtf_omega", db.qtf_omega, "rad/s")
         write_dataset(hydro, "qtf_heading", heading_to_deg(db.qtf_heading), "deg")
         # NaN (outside the strip) is stored as 0 with a mask: a stored database stays all finite
