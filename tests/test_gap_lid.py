@@ -247,3 +247,80 @@ def test_symmetric_blocks_equal_the_dense_solve(pair, method):
     S, K = cpt.BEMSolver().engine.build_matrices(sym.cpt_mesh, sym.cpt_mesh, free_surface=0.0,
                                                  water_depth=np.inf, wavenumber=1.0)
     assert _Symmetric.of(S, K, sym.lid_index, np.ones(len(sym.lid_index))).N == 4
+
+
+def test_elevation_between_collocation_points_is_capytaines(pair):
+    """eps = 0: the elevation anywhere on z = 0 (here at random points of the gap, between the
+    lid's collocation points, and off the lid) comes from the solved sources, phi = S sigma,
+    which is Capytaine's compute_free_surface_elevation on the same sources: equal to round-off
+    (1e-9 of the largest; a linear interpolation between the lid's centres was 1-8 % off)."""
+    rng = np.random.default_rng(7)
+    inside = np.c_[rng.uniform(-L / 2, L / 2, 10), rng.uniform(-GAP / 2, GAP / 2, 10), np.zeros(10)]
+    pts = np.vstack([inside, [[L / 2, 0.3, 0.0], [0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [0.5, 2.6, 0.0]]])
+    w, body = 2.9, pair["body"]
+    sol = solve_frequency(pair["model"], omega=w, headings=BETA, epsilons=[0.0], weight=None,
+                          depth=np.inf, rho=RHO, g=G, probes=pts)
+    solver = cpt.BEMSolver()
+    names = list(body.dofs)
+    for j in (1, 2, 3):
+        r = solver.solve(cpt.RadiationProblem(body=body, radiating_dof=names[j], omega=w, rho=RHO))
+        ref = solver.compute_free_surface_elevation(pts[:, :2], r)
+        assert np.abs(sol.radiation_elevation[0, j] - ref).max() <= 1e-9 * np.abs(ref).max()
+    dif = solver.solve(cpt.DiffractionProblem(body=body, wave_direction=BETA[0], omega=w, rho=RHO))
+    ref = solver.compute_free_surface_elevation(pts[:, :2], dif) + np.exp(1j * w**2 / G * pts[:, 1])
+    assert np.abs(sol.diffraction_elevation[0, 0] - ref).max() <= 1e-9 * np.abs(ref).max()
+
+
+def test_lid_elevation_from_sources_with_eps(pair):
+    """eps = 0.05: at the lid's collocation points the elevation is the kinematic condition's
+    (i omega / g)(1 + i eps) phi_L of the solved lid potential (to round-off), and between
+    them it is continuous across the panels' edges (the single layer is): points 1e-7 m either
+    side of an edge differ by less than 1e-5 of the largest elevation."""
+    lid = pair["lid"]
+    w, eps = 2.9, 0.05
+    x_edge = np.unique(lid.mesh.vertices[:, 0])[1:-1]
+    y0 = lid.mesh.centers[0, 1]
+    side = np.concatenate([np.c_[x_edge - 1e-7, np.full_like(x_edge, y0), 0 * x_edge],
+                           np.c_[x_edge + 1e-7, np.full_like(x_edge, y0), 0 * x_edge]])
+    pts = np.vstack([lid.mesh.centers, side])
+    n_lid, n_e = len(lid.mesh.centers), len(x_edge)
+    sol = solve_frequency(pair["model"], omega=w, headings=BETA, epsilons=[eps], weight=lid.weight,
+                          depth=np.inf, rho=RHO, g=G, probes=pts)
+    kinematic = (1j * w / G) * (1 + 1j * eps) * sol.lid_potential_radiation[0]
+    eta = sol.radiation_elevation[0]
+    assert np.abs(eta[:, :n_lid] - kinematic).max() <= 1e-12 * np.abs(kinematic).max()
+    jump = eta[:, n_lid:n_lid + n_e] - eta[:, n_lid + n_e:]
+    assert np.abs(jump).max() <= 1e-5 * np.abs(eta).max()
+    assert np.abs(eta).max() > 0.1      # the heave of a box raises the gap's water
+
+
+def test_symmetric_hulls_give_mirrored_elevations(pair):
+    """Hulls symmetric fore-aft and port-starboard: the lid mesh (0.3 m panels, 4 x 14)
+    maps to itself under both mirrors, and the elevation at mirrored probes (the default
+    probes on the gap's centreline, random points of the gap between the lid's centres, and
+    points off it) is mirrored, tapered lid and eps = 0.05 included: beam sea under x -> -x,
+    head sea under y -> -y, a box's heave under x -> -x. To round-off (1e-12) with the planes
+    of symmetry, to the Green function's own asymmetry (measured 2e-6) on the dense mesh (the
+    linear interpolation between lid centres differed by 1.2e-3 here, 0.19 % at the end
+    probes of the shipped twin barges)."""
+    lid = make_gap_lid(pair["rects"], panel_size=0.3, taper=0.25)
+    c = lid.mesh.centers
+    for m in ([-1, 1, 1], [1, -1, 1]):
+        mirrored = np.sort(np.round(c * m, 9).view("f8,f8,f8"), axis=0)
+        assert np.array_equal(mirrored, np.sort(np.round(c, 9).view("f8,f8,f8"), axis=0))
+    rng = np.random.default_rng(3)
+    p = np.c_[rng.uniform(-L / 2, L / 2, 6), rng.uniform(-GAP / 2, GAP / 2, 6), np.zeros(6)]
+    s = (np.arange(11) + 0.5) / 11
+    centreline = np.c_[L * (s - 0.5), 0 * s, 0 * s]
+    p = np.vstack([centreline, p, [[1.0, 0.15, 0.0], [0.73, GAP / 2, 0.0], [3.1, 0.4, 0.0], [1.2, 2.6, 0.0]]])
+    n = len(p)
+    pts = np.vstack([p, p * [-1, 1, 1], p * [1, -1, 1]])
+    for planes, tol in (((), 1e-5), (("xOz", "yOz"), 1e-12)):
+        model = direct_model(pair["body"], pair["hull"], lid, planes)
+        sol = solve_frequency(model, omega=2.9, headings=np.array([np.pi / 2, 0.0]), epsilons=[0.0, 0.05],
+                              weight=lid.weight, depth=np.inf, rho=RHO, g=G, probes=pts)
+        e = sol.diffraction_elevation
+        beam, head, heave = e[:, 0], e[:, 1], sol.radiation_elevation[:, 2]
+        assert np.abs(beam[:, :n] - beam[:, n:2 * n]).max() <= tol * np.abs(beam).max(), planes
+        assert np.abs(head[:, :n] - head[:, 2 * n:]).max() <= tol * np.abs(head).max(), planes
+        assert np.abs(heave[:, :n] - heave[:, n:2 * n]).max() <= tol * np.abs(heave).max(), planes

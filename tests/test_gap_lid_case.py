@@ -201,7 +201,7 @@ def test_rao_wave_elevation_written(solved):
 def test_probe_elevation_is_capytaines_at_eps_zero(solved):
     """At eps = 0 the lid carries no source, so the elevation at the probes is Capytaine's own
     (compute_free_surface_elevation of its no-lid results, plus the incident wave), on the lid
-    (interpolated between the lid's collocation points, here at them) and off it."""
+    (at its collocation points and between them) and off it."""
     import capytaine as cpt
 
     from simcat.hydro.bem import _join, build_bem_model
@@ -214,7 +214,8 @@ def test_probe_elevation_is_capytaines_at_eps_zero(solved):
     hull = _join([m for b in bodies for m in b.meshes])
     lid = configuration_lid(case, "pair")
     dm = direct_model(model.body, hull, lid, ())    # no symmetry, as Capytaine solves it here
-    pts = np.vstack([lid.mesh.centers[:3], [[3.0, 0.0, 0.0], [0.0, 3.0, 0.0], [-2.5, -1.0, 0.0]]])
+    pts = np.vstack([lid.mesh.centers[:3], [[0.37, 0.11, 0.0], [-1.9, -0.2, 0.0]],
+                     [[3.0, 0.0, 0.0], [0.0, 3.0, 0.0], [-2.5, -1.0, 0.0]]])
     w, beta = 2.9, np.pi / 2
     sol = solve_frequency(dm, omega=w, headings=np.array([beta]), epsilons=[0.0], weight=None,
                           depth=np.inf, rho=1025.0, g=9.81, probes=pts)

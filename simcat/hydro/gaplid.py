@@ -38,7 +38,7 @@ not depend on the lid and is taken from Capytaine's ordinary solve.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -206,6 +206,8 @@ class DirectModel:
     lid_centers: np.ndarray    # (n_lid, 3)
     lid_areas: np.ndarray      # (n_lid,)
     dof_motion: np.ndarray     # (n_dof, n_hull, 3) motion fields in the hull body's order
+    lid_boxes: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    # (n_lid, 4) each lid panel's footprint (x0, x1, y0, y1) [m], lid order
 
 
 def _match(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -249,17 +251,21 @@ def direct_model(body, hull: PanelMesh, lid: GapLid | None, planes: tuple[str, .
     lid_index = np.empty(0, dtype=int)
     lid_centers = np.zeros((0, 3))
     lid_areas = np.zeros(0)
+    lid_boxes = np.zeros((0, 4))
     if lid is not None:
         n_lid = len(lid.mesh.faces)
         lid_index = np.empty(n_lid, dtype=int)
         lid_index[which[~is_hull] - n_hull] = np.flatnonzero(~is_hull)
         lid_centers = np.asarray(cpt_mesh.faces_centers)[lid_index]
         lid_areas = np.asarray(cpt_mesh.faces_areas)[lid_index]
+        corners = lid.mesh.vertices[lid.mesh.faces]               # (n_lid, 4, 3), lid order
+        lid_boxes = np.stack([corners[..., 0].min(axis=1), corners[..., 0].max(axis=1),
+                              corners[..., 1].min(axis=1), corners[..., 1].max(axis=1)], axis=1)
     motion = np.stack([np.asarray(body.dofs[d]) for d in body.dofs])
     return DirectModel(cpt_mesh=cpt_mesh, hull_index=hull_index, lid_index=lid_index,
                        normals=np.asarray(body.mesh.faces_normals), areas=np.asarray(body.mesh.faces_areas),
                        centers=body_centers, lid_centers=lid_centers, lid_areas=lid_areas,
-                       dof_motion=motion)
+                       dof_motion=motion, lid_boxes=lid_boxes)
 
 
 def _airy(points: np.ndarray, k: float, omega: float, beta: float, depth: float, g: float
@@ -334,7 +340,7 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
     phi_inc_l = (np.array([_airy(model.lid_centers, k, omega, b, depth, g)[0] for b in headings]).T
                  if len(lid) else np.zeros((0, n_b)))
     pr = _probe_operators(model, probes, solver, gf, k=k, omega=omega, headings=headings,
-                          depth=depth, g=g)
+                          depth=depth, g=g, weight=weight)
     n_p = pr.n_p
     out_rf = np.zeros((len(epsilons), n_dof, n_dof), dtype=complex)
     out_df = np.zeros((len(epsilons), n_b, n_dof), dtype=complex)
@@ -371,7 +377,7 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
             out_lid[e] = phi[lid, :n_dof].T
         if n_p:
             eta = _probe_elevation(pr, model, phi=phi, src=src, V=V, c=c, phi_inc_l=phi_inc_l,
-                                   eps=eps, w_lid=w_lid, omega=omega, g=g, method=method)
+                                   eps=eps, omega=omega, g=g, method=method)
             out_re[e] = eta[:, :n_dof].T
             out_de[e] = eta[:, n_dof:].T
     return DirectSolution(radiation_force=out_rf, diffraction_force=out_df, radiation_elevation=out_re,
@@ -380,93 +386,82 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
 
 @dataclass(frozen=True)
 class _ProbeOperators:
-    """What the probes of :func:`solve_frequency` need at one frequency: which lie on the lid
-    (``on``: interpolated there by ``interp``) and which off it (``off``: the Green function's
-    S and D from the panels, ``Sp``, ``Dp``; empty when no probe needs them), and the incident
-    potential at each (n_b, n_p)."""
+    """What the probes of :func:`solve_frequency` need at one frequency: the Green function's
+    S and D from every panel of the joint mesh at each probe (``Sp``, ``Dp``, (n_p, n_all)),
+    the lid's weight at each probe (``w_on``, 0 off the lid) and which probes lie on it
+    (``on``), and the incident potential at each (n_b, n_p)."""
 
     n_p: int
     on: np.ndarray
-    off: np.ndarray
-    interp: np.ndarray
+    w_on: np.ndarray
     Sp: np.ndarray
     Dp: np.ndarray
     phi_inc_p: np.ndarray
 
 
 def _probe_operators(model: DirectModel, probes: np.ndarray | None, solver, gf: dict, *, k: float,
-                     omega: float, headings: np.ndarray, depth: float, g: float) -> _ProbeOperators:
+                     omega: float, headings: np.ndarray, depth: float, g: float,
+                     weight: np.ndarray | None = None) -> _ProbeOperators:
     """The probes' operators at one frequency (wavenumber ``k`` [1/m], ``omega`` [rad/s],
-    ``headings`` [rad], ``depth`` [m], ``g`` [m/s^2]; ``gf`` the Green function's arguments)."""
+    ``headings`` [rad], ``depth`` [m], ``g`` [m/s^2]; ``gf`` the Green function's arguments;
+    ``weight`` eps's shape on the lid panels, lid order)."""
     n_p = 0 if probes is None else len(probes)
-    on = off = np.zeros(0, dtype=int)
-    interp = Sp = Dp = np.zeros((0, 0))       # (those of no probe: never used)
-    if not n_p:
-        return _ProbeOperators(n_p=n_p, on=on, off=off, interp=interp, Sp=Sp, Dp=Dp,
-                               phi_inc_p=np.zeros((len(headings), 0), dtype=complex))
-    pts = np.asarray(probes, dtype=float)
-    inside = _on_lid(pts, model)
-    on, off = np.flatnonzero(inside), np.flatnonzero(~inside)
-    if len(on):
-        interp = _interpolation_matrix(model.lid_centers[:, :2], pts[on, :2])
-    if len(off):
-        Sp, Dp = solver.engine.green_function.evaluate(
-            pts[off], model.cpt_mesh.merged(), **gf, adjoint_double_layer=False,
-            diagonal_term_in_double_layer=False)
-        Sp, Dp = np.asarray(Sp), np.asarray(Dp)
     n_b = len(headings)
+    if not n_p:
+        empty = np.zeros((0, 0))
+        return _ProbeOperators(n_p=0, on=np.zeros(0, dtype=bool), w_on=np.zeros(0), Sp=empty, Dp=empty,
+                               phi_inc_p=np.zeros((n_b, 0), dtype=complex))
+    pts = np.asarray(probes, dtype=float)
+    w_lid = np.ones(len(model.lid_index)) if weight is None else np.asarray(weight, dtype=float)
+    on, w_on = _lid_weight_at(pts, model, w_lid)
+    Sp, Dp = solver.engine.green_function.evaluate(
+        pts, model.cpt_mesh.merged(), **gf, adjoint_double_layer=False,
+        diagonal_term_in_double_layer=False)
     phi_inc_p = np.array([_airy(pts, k, omega, b, depth, g)[0] for b in headings]).reshape(n_b, n_p)
-    return _ProbeOperators(n_p=n_p, on=on, off=off, interp=interp, Sp=Sp, Dp=Dp, phi_inc_p=phi_inc_p)
+    return _ProbeOperators(n_p=n_p, on=on, w_on=w_on, Sp=np.asarray(Sp), Dp=np.asarray(Dp),
+                           phi_inc_p=phi_inc_p)
 
 
 def _probe_elevation(pr: _ProbeOperators, model: DirectModel, *, phi: np.ndarray, src: np.ndarray | None,
-                     V: np.ndarray, c: np.ndarray, phi_inc_l: np.ndarray, eps: float, w_lid: np.ndarray,
-                     omega: float, g: float, method: str) -> np.ndarray:
+                     V: np.ndarray, c: np.ndarray, phi_inc_l: np.ndarray, eps: float, omega: float,
+                     g: float, method: str) -> np.ndarray:
     """Free-surface elevation (n_p, n_dof + n_b) [m per unit motion or wave amplitude] at the
-    probes for one eps, from the panels' potential ``phi`` (and sources ``src``, indirect)."""
+    probes for one eps, from the solved sources ``src`` (indirect: phi = S sigma, as
+    Capytaine's ``compute_potential``) or the panels' potential ``phi`` (direct: Green's
+    identity), at any point of z = 0, on the lid as off it (both layers are continuous there:
+    the lid's double layer does not enter)."""
     h, lid = model.hull_index, model.lid_index
-    n_dof, n_p, on, off = len(model.dof_motion), pr.n_p, pr.on, pr.off
-    phi_p = np.empty((n_p, phi.shape[1]), dtype=complex)
-    factor = np.ones(n_p, dtype=complex)
-    tot_l = phi[lid].copy()
-    tot_l[:, n_dof:] += phi_inc_l
-    if len(off):
-        if method == "direct":
-            term = pr.Sp[:, h] @ V[h] - pr.Dp[:, h] @ phi[h]
-            if len(lid):
-                term -= pr.Sp[:, lid] @ (c[:, None] * tot_l)
-        else:
-            term = pr.Sp @ src
-        phi_p[off] = term
-        phi_p[off, n_dof:] += pr.phi_inc_p[:, off].T                   # + incident
-    if len(on):
-        # on the lid: phi interpolated between the lid's collocation points (the
-        # solution itself); the elevation from the kinematic condition
-        phi_p[on] = pr.interp @ tot_l
-        factor[on] = 1.0 + 1j * eps * (pr.interp @ w_lid)
+    n_dof = len(model.dof_motion)
+    if method == "direct":
+        phi_p = pr.Sp[:, h] @ V[h] - pr.Dp[:, h] @ phi[h]
+        if len(lid):
+            tot_l = phi[lid].copy()
+            tot_l[:, n_dof:] += phi_inc_l
+            phi_p -= pr.Sp[:, lid] @ (c[:, None] * tot_l)
+    else:
+        phi_p = pr.Sp @ src
+    phi_p[:, n_dof:] += pr.phi_inc_p.T                                 # + incident
+    # off the lid the dynamic condition, on it the kinematic one (eta_t = phi_z)
+    factor = 1.0 + 1j * eps * pr.w_on
     return (1j * omega / g) * factor[:, None] * phi_p
 
 
-def _on_lid(points: np.ndarray, model: DirectModel) -> np.ndarray:
-    """Whether each probe lies on the lid (within its panels' footprint)."""
+def _lid_weight_at(points: np.ndarray, model: DirectModel, w_lid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which ``points`` lie on the lid (within a lid panel's footprint, its edges included) and
+    eps's shape there: the panel's weight, the mean of the panels' on an edge they share (so
+    that mirrored points get mirrored weights); 0 off the lid."""
+    n = len(points)
     if not len(model.lid_index):
-        return np.zeros(len(points), dtype=bool)
-    dist, idx = cKDTree(model.lid_centers[:, :2]).query(points[:, :2])
-    return dist <= 0.75 * np.sqrt(model.lid_areas[idx])
-
-
-def _interpolation_matrix(nodes: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Matrix (n_points, n_nodes) of the piecewise-linear interpolation (Delaunay) of values at
-    ``nodes`` (n, 2) to ``points``; nearest node for points outside their hull."""
-    from scipy.interpolate import LinearNDInterpolator
-
-    eye = np.eye(len(nodes))
-    out = LinearNDInterpolator(nodes, eye)(points)
-    bad = ~np.all(np.isfinite(out), axis=1)
-    if np.any(bad):
-        _, idx = cKDTree(nodes).query(points[bad])
-        out[bad] = eye[idx]
-    return out
+        return np.zeros(n, dtype=bool), np.zeros(n)
+    b = model.lid_boxes
+    tol = 1e-9 * max(1.0, float(np.abs(b).max()))
+    x, y = points[:, 0:1], points[:, 1:2]
+    inside = ((x >= b[None, :, 0] - tol) & (x <= b[None, :, 1] + tol)
+              & (y >= b[None, :, 2] - tol) & (y <= b[None, :, 3] + tol))
+    count = inside.sum(axis=1)
+    on = count > 0
+    w = np.where(on, (inside * w_lid[None, :]).sum(axis=1) / np.maximum(count, 1), 0.0)
+    return on, w
 
 
 # -- a configuration's lid and probes -----------------------------------------------------------
