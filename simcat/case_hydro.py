@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import logging
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,12 +61,14 @@ class GapLidSpec:
     panel_size : float or None
         The lid's panel size [m]; default ``[mesh] panel_size``.
     damping_ratio : float or None
-        A target damping ratio of the first gap mode (the piston mode): each configuration with
-        a gap is solved at the eps that gives it, found from ``epsilon`` taken as the
-        calibration sweep (:meth:`simcat.app.pipeline.Pipeline.database`).
+        A target damping ratio of the gap mode ``mode``: each configuration with a gap is
+        solved at the eps that gives it, found from ``epsilon`` taken as the calibration sweep
+        (:meth:`simcat.app.pipeline.Pipeline.database`).
+    mode : str
+        The mode ``damping_ratio`` is for: ``"piston"`` (default) or ``"sloshing n"``
+        (:mod:`simcat.freqdomain.gaplid_calibration`).
     mode_frequency : float or None
-        Where to look for the piston mode [rad/s] (default: the largest elevation at the gap's
-        centre in beam sea without the lid).
+        The mode's frequency [rad/s] (default: found from the gap's elevation without the lid).
     """
 
     epsilon: tuple[float, ...]
@@ -74,6 +77,7 @@ class GapLidSpec:
     panel_size: float | None = None
     damping_ratio: float | None = None
     mode_frequency: float | None = None
+    mode: str = "piston"
 
 
 @dataclass(frozen=True)
@@ -206,9 +210,45 @@ def _read_gap_lid(t: Table | None) -> GapLidSpec | None:
     spec = GapLidSpec(epsilon=eps, taper=t.float("taper", 0.0, min=0.0, max=0.5),
                       extent=tuple(extent), panel_size=t.float("panel_size", None, positive=True),
                       damping_ratio=target,
-                      mode_frequency=t.float("mode_frequency", None, positive=True))
+                      mode_frequency=t.float("mode_frequency", None, positive=True),
+                      mode=_read_gap_mode(t, target))
     t.finish()
     return spec
+
+
+def parse_gap_mode(text: str) -> int:
+    """The index n of a named gap mode: ``"piston"`` -> 0, ``"sloshing n"`` -> n (n >= 1).
+
+    Raises
+    ------
+    ValueError
+        For any other text.
+    """
+    t = " ".join(str(text).lower().split())
+    if t == "piston":
+        return 0
+    m = re.fullmatch(r"sloshing (\d+)", t)
+    if m is None or int(m.group(1)) < 1:
+        raise ValueError(f"{text!r} is not a gap mode: give \"piston\" or \"sloshing n\" (n = 1, 2, ...)")
+    return int(m.group(1))
+
+
+def mode_label(n: int) -> str:
+    """``"piston"`` or ``"sloshing n"``."""
+    return "piston" if n == 0 else f"sloshing {n}"
+
+
+def _read_gap_mode(t: Table, target: float | None) -> str:
+    """``mode`` of ``gap_lid``: "piston" or "sloshing n", canonical; only with a target."""
+    if not t.has("mode"):
+        return "piston"
+    raw = t.raw("mode")
+    if target is None:
+        raise t.error("mode", "names the mode damping_ratio calibrates on: give damping_ratio too", raw)
+    try:
+        return mode_label(parse_gap_mode(raw))
+    except ValueError:
+        raise t.error("mode", 'must be "piston" or "sloshing n" (n = 1, 2, ...)', raw) from None
 
 
 def _read_probes(tables: list[Table], bodies: list[str]) -> tuple[WaveProbe, ...]:

@@ -52,6 +52,9 @@ def _write(tmp: Path, lid: str, name: str = "case.toml") -> Path:
     ("{damping_ratio = 0.7}", "mesh.gap_lid.damping_ratio"),
     ("{damping_ratio = 0.1, epsilon = 0.02}", "mesh.gap_lid.epsilon"),
     ("{damping_ratio = 0.1, mode_frequency = -1.0}", "mesh.gap_lid.mode_frequency"),
+    ("{damping_ratio = 0.1, mode = 'roll'}", "mesh.gap_lid.mode"),
+    ("{damping_ratio = 0.1, mode = 'sloshing 0'}", "mesh.gap_lid.mode"),
+    ("{epsilon = 0.02, mode = 'piston'}", "mesh.gap_lid.mode"),
 ])
 def test_bad_target_is_named(tmp_path, lid, key):
     with pytest.raises(CaseError) as err:
@@ -131,3 +134,22 @@ def test_target_reused_and_unreachable_target_named(calibrated):
                    solvers=solvers)
     with pytest.raises(CaseError, match="mesh.gap_lid.damping_ratio.*below the mode's own"):
         low.database()
+
+
+def test_named_mode_and_grid_that_does_not_resolve_it(calibrated):
+    """``mode = "Sloshing  1"`` reads as "sloshing 1". Across the 0.6 m gap its band lies at
+    5.1-8.8 rad/s, beyond the grid (2.3-3.5 rad/s): refused in one line naming the file, the key
+    and the value, before any BEM work (the sweep is reused); the default, the piston, is what
+    the other tests calibrate on (``cal.mode``)."""
+    from simcat.app.pipeline import Pipeline
+
+    assert calibrated["pipeline"].calibrations["main"].mode == "piston"
+    path = _write(calibrated["tmp"], "{damping_ratio = 0.12, mode = 'Sloshing  1'}", name="sl.toml")
+    case = load_case(path)
+    assert case.mesh.gap_lid.mode == "sloshing 1"
+    p = Pipeline(case, calibrated["tmp"] / "results.h5", solvers=refusing_solvers("solved"))
+    with pytest.raises(CaseError) as err:
+        p.database()
+    text = str(err.value)
+    assert str(path) in text and "mesh.gap_lid.mode" in text and "'sloshing 1'" in text
+    assert "does not reach or resolve" in text and "\n" not in text

@@ -280,8 +280,9 @@ class Pipeline:
 
     def _resolve_target(self, configuration: str | None) -> None:
         """Choose the gap lid's eps of a configuration with ``[mesh] gap_lid = {damping_ratio}``:
-        solve (or read) its calibration sweep ``<name>_eps<value>``, measure the piston
-        mode's damping ratio at each eps (:func:`simcat.freqdomain.gap.calibrate_epsilon`) and
+        solve (or read) its calibration sweep ``<name>_eps<value>``, measure the named mode's
+        (``mode``, the piston by default) damping ratio at each eps
+        (:func:`simcat.freqdomain.gap.calibrate_epsilon`) and
         keep the configuration resolved to the eps for the target (:meth:`configuration`),
         before its key or database is asked for. Logged, and kept in :attr:`calibrations`."""
         c = self.configuration(configuration)
@@ -297,16 +298,16 @@ class Pipeline:
         if spec is None or lid is None:
             raise CaseError(str(self.case.path), "mesh.gap_lid", f"configuration {c.name!r} has an eps to "
                             "calibrate but no gap lid")
-        centre = lid.mesh.centers[:, :2].mean(axis=0)
+        gap = max(lid.rectangles, key=lambda r: (r[1] - r[0]) * (r[3] - r[2]))
         try:
-            cal = calibrate_epsilon([self.database(n) for n in sweep], (float(centre[0]), float(centre[1])),
-                                    target.target, near=spec.mode_frequency)
-        except ValueError as exc:
-            raise CaseError(str(self.case.path), "mesh.gap_lid.damping_ratio",
-                            f"cannot be calibrated for configuration {c.name!r}: {exc}",
-                            target.target) from None
-        log.info("configuration %r: gap lid eps %.4f for a piston-mode damping ratio %.3f "
-                 "(measured at probe %s: eps %s -> zeta %s)", c.name, cal.epsilon, cal.target,
+            cal = calibrate_epsilon([self.database(n) for n in sweep], gap, target.target, mode=spec.mode,
+                                    near=spec.mode_frequency)
+        except ValueError as exc:   # a GapModeError names its own key (mode, mode_frequency)
+            key = getattr(exc, "key", "damping_ratio")
+            raise CaseError(str(self.case.path), f"mesh.gap_lid.{key}", f"cannot be calibrated for "
+                            f"configuration {c.name!r}: {exc}", getattr(spec, key)) from None
+        log.info("configuration %r: gap lid eps %.4f for a %s-mode damping ratio %.3f (measured at "
+                 "probe %s: eps %s -> zeta %s)", c.name, cal.epsilon, cal.mode, cal.target,
                  cal.probe, show_value([float(e) for e in cal.epsilons]),
                  show_value([round(float(z), 4) for z in cal.zetas]))
         self.calibrations[c.name] = cal
