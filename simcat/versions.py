@@ -14,7 +14,7 @@ after bumping the version).
 from __future__ import annotations
 
 STAGE_VERSIONS: dict[str, int] = {
-    "hydro": 2,
+    "hydro": 3,
     "connectors": 1,
     "freqdomain": 2,
     "radiation": 1,
