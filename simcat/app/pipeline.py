@@ -292,13 +292,11 @@ class Pipeline:
         from ..freqdomain.gap import calibrate_epsilon
         from ..hydro.gaplid import configuration_lid
 
-        spec = self.case.mesh.gap_lid
-        sweep = [o.name for o in self.case.configurations if o.base == c.name and o.in_sweep]
-        lid = configuration_lid(self.case, c.name)
+        spec, lid = self.case.mesh.gap_lid, configuration_lid(self.case, c.name)
         if spec is None or lid is None:
-            raise CaseError(str(self.case.path), "mesh.gap_lid", f"configuration {c.name!r} has an eps to "
-                            "calibrate but no gap lid")
-        gap = max(lid.rectangles, key=lambda r: (r[1] - r[0]) * (r[3] - r[2]))
+            raise RuntimeError(f"configuration {c.name!r} waits for a gap lid's eps but has no gap lid")
+        sweep = [o.name for o in self.case.configurations if o.base == c.name and o.in_sweep]
+        gap = max(lid.rectangles, key=lambda r: (r[1] - r[0]) * (r[3] - r[2]))   # the largest gap
         try:
             cal = calibrate_epsilon([self.database(n) for n in sweep], gap, target.target, mode=spec.mode,
                                     near=spec.mode_frequency)

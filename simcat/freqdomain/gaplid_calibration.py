@@ -171,7 +171,7 @@ def find_gap_mode(omega: np.ndarray, elevation: np.ndarray, positions: np.ndarra
                                f"for {where}, on the frequency grid {omega.min():.4g}-{omega.max():.4g} "
                                "rad/s: the grid does not reach or resolve the mode (extend or refine "
                                "hydrodynamics.omega there, or name another mode)", "mode")
-        w_fit, _, kb, kp = max(cands, key=lambda c: c[1])
+        w_fit, _, kb, kp = max(cands, key=lambda c: c[1])   # type: ignore[assignment]
     count = int(np.sum(np.abs(omega - w_fit) <= window * w_fit))
     if count < MIN_FIT_FREQUENCIES:
         raise GapModeError(f"the frequency grid has {count} frequencies within {window:.0%} of the {label} "
@@ -242,14 +242,13 @@ def mode_damping(omega: np.ndarray, response: np.ndarray, *, near: float, window
         d = model(p) - hw
         return np.concatenate([d.real, d.imag])
 
-    best = None
+    fits = []
     for z0 in (0.005, 0.02, 0.08):
         r0 = hw[k] * (-2j * z0 * w0**2)
         p0 = np.array([w0, z0, r0.real, r0.imag, 0, 0, 0, 0], dtype=float)
-        fit = least_squares(residual, p0, bounds=([0.5 * w0, 1e-5] + [-np.inf] * 6,
-                                                  [1.5 * w0, 1.0] + [np.inf] * 6))
-        if best is None or fit.cost < best.cost:
-            best = fit
+        fits.append(least_squares(residual, p0, bounds=([0.5 * w0, 1e-5] + [-np.inf] * 6,
+                                                        [1.5 * w0, 1.0] + [np.inf] * 6)))
+    best = min(fits, key=lambda f: f.cost)       # the first of equal costs, as before
     peak = float(np.abs(hw).max())
     misfit = float(np.sqrt(np.mean(np.abs(model(best.x) - hw) ** 2)) / peak)
     return ModeDamping(omega_n=float(best.x[0]), zeta=float(best.x[1]), peak=peak, rms_misfit=misfit)
@@ -344,16 +343,18 @@ def calibrate_epsilon(dbs: list[HydroDB], gap: tuple[float, float, float, float]
         No probes, or a target the sweep cannot reach (see :func:`epsilon_for_damping`).
     """
     n = parse_gap_mode(mode)
-    dbs = sorted(dbs, key=lambda d: float(d.gap_lid_epsilon))
+    eps_of = {id(d): float(d.gap_lid_epsilon or 0.0) for d in dbs}
+    dbs = sorted(dbs, key=lambda d: eps_of[id(d)])
+    elevations = [d.diffraction_elevation for d in dbs]
     db0 = dbs[0]
-    if db0.probe_positions is None or db0.diffraction_elevation is None:
+    if db0.probe_positions is None or any(e is None for e in elevations):
         raise ValueError("the calibration databases have no wave probes")
-    choice = find_gap_mode(db0.omega, db0.diffraction_elevation, np.asarray(db0.probe_positions), gap, n,
+    choice = find_gap_mode(db0.omega, np.asarray(elevations[0]), np.asarray(db0.probe_positions), gap, n,
                            depth=float(db0.water_depth), g=float(db0.g), near=near, window=window)
     kb, kp = choice.heading, choice.probe
-    modes = [mode_damping(d.omega, d.diffraction_elevation[kb, :, kp], near=choice.omega, window=window)
-             for d in dbs]
-    eps = [float(d.gap_lid_epsilon) for d in dbs]
+    modes = [mode_damping(d.omega, np.asarray(e)[kb, :, kp], near=choice.omega, window=window)
+             for d, e in zip(dbs, elevations, strict=True)]
+    eps = [eps_of[id(d)] for d in dbs]
     zetas = [m.zeta for m in modes]
     chosen = epsilon_for_damping(np.array(eps), np.array(zetas), target)
     return LidCalibration(epsilon=chosen, target=float(target), epsilons=tuple(eps),
