@@ -26,10 +26,11 @@ and lid panels L solve::
 (the lid's own double layer D_.L does not enter). For diffraction phi is the diffracted
 potential, V_H = -d phi_I/dn, and the lid term acts on the total potential: the right-hand side
 gains -sigma i eps nu S_.L phi_I,L. At eps = 0 the hull rows are Capytaine's direct method
-unchanged. The free-surface elevation at a point x of z = 0 follows from the same identity
-(sigma phi(x) = S_xH V_H - D_xH phi_H - sigma i eps nu S_xL phi_L) and
-eta = (i omega / g) phi off the lid, eta = (i omega / g)(1 + i eps) phi on it (the kinematic
-condition, eta_t = phi_z).
+unchanged. The free-surface elevation at any point x of z = 0, on the lid (between its
+collocation points too) or off it, follows from the same identity
+(sigma phi(x) = S_xH V_H - D_xH phi_H - sigma i eps nu S_xL phi_L; the indirect method's
+phi(x) = (S sigma)(x), Capytaine's ``compute_potential``) and eta = (i omega / g) phi off the
+lid, eta = (i omega / g)(1 + i eps) phi on it (the kinematic condition, eta_t = phi_z).
 
 At omega = inf (nu = inf) the lid condition is phi = 0, the free surface's own: A(inf) does
 not depend on the lid and is taken from Capytaine's ordinary solve.
