@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from simcat.freqdomain.gap import calibrate_epsilon
-from simcat.freqdomain.gaplid_calibration import GapModeError, find_gap_mode, mode_band
+from simcat.freqdomain.gaplid_calibration import GapModeError, across_heading, find_gap_mode, mode_band
 
 GAP = (-45.72, 45.72, -20.5, 20.5)
 L = GAP[1] - GAP[0]
@@ -53,8 +53,8 @@ def test_calibration_lands_on_the_named_mode(mode, target):
     """Each eps of the sweep: the named mode's zeta within 5 % of zeta_0 + s eps and its frequency
     within 0.5 % (the fit's bias from the other modes' tails: measured up to 4 %, on sloshing 2
     at eps = 0.05); at the eps chosen the named mode's true damping ratio zeta_0 + s eps is the
-    target within 5 % (measured 1.5 % on the piston); at the beam-sea heading, which excites
-    every mode most. The rule it replaces (the largest elevation over the grid) lands on
+    target within 5 % (measured 1.5 % on the piston); in beam sea (across the gap, not the
+    150 deg heading). The rule it replaces (the largest elevation over the grid) lands on
     sloshing 2 whatever is named: for the piston's 0.12 it would give eps 0.21 and damp the
     piston to 0.205."""
     wn, z0, s, _, _ = MODES[mode]
@@ -94,6 +94,20 @@ def test_a_mode_the_grid_does_not_reach_or_resolve_is_refused():
     assert err.value.key == "mode"
     db = _db(0.0, FINE)
     with pytest.raises(GapModeError, match="outside the sloshing 2 mode's band") as err:
-        find_gap_mode(db.omega, db.diffraction_elevation, db.probe_positions, GAP, 2, depth=np.inf,
+        find_gap_mode(db.omega, db.heading, db.diffraction_elevation, db.probe_positions, GAP, 2, depth=np.inf,
                       g=9.81, near=0.973)
     assert err.value.key == "mode_frequency"
+
+
+def test_modes_measured_across_the_gap():
+    """The modes are measured in the heading most nearly across the gap (beam sea here, 90 deg
+    for a gap along x; 0 deg for one along y): a sweep in head seas only is refused by name."""
+    dbs = [_db(e, FINE) for e in EPS]
+    for d in dbs:
+        d.heading = np.deg2rad([180.0, 135.0])
+    with pytest.raises(GapModeError, match="no heading within 30 deg of 90 deg") as err:
+        calibrate_epsilon(dbs, GAP, 0.12)
+    assert err.value.key == "damping_ratio"
+    along_y = (GAP[2], GAP[3], GAP[0], GAP[1])
+    assert across_heading(np.deg2rad([90.0, 10.0]), along_y) == 1
+    assert across_heading(np.deg2rad([180.0, 90.0]), GAP) == 1

@@ -6,15 +6,17 @@ docs/freqdomain.md): ``"piston"`` (n = 0), the gap's lowest mode, or ``"sloshing
 d (the lid rectangle's shorter side) near d/lambda = n/2: its band is d/lambda in
 [n/2 - 1/4, n/2 + 1/4). On the calibration sweep's database of the smallest eps,
 :func:`find_gap_mode` finds the resonance peaks of the incident + diffracted elevation (hulls
-held fixed) at each probe on the gap in each heading, and takes for the named mode:
+held fixed) at each probe on the gap, in the heading most nearly across the gap (beam sea for
+hulls side by side along x, within 30 deg), and takes for the named mode:
 
 - the piston: the lowest-frequency peak (wherever it lies: on wide gaps it falls in sloshing
   1's band; the longitudinal modes of a narrow gap lie above it);
 - sloshing n: the largest peak of its band that is not the piston (as the gap-resonance table
   takes the largest peak of a band);
 
-then the heading and probe where that peak is largest (the mode's antinode). Its damping ratio
-is fitted at each eps of the sweep (:func:`mode_damping`) and :func:`epsilon_for_damping` draws
+at the probe where that peak is largest (the mode's antinode). Its damping ratio is fitted at
+each eps of the sweep (:func:`mode_damping`, over +-15 % of its frequency or half the distance
+to the next peak of that curve, whichever is less) and :func:`epsilon_for_damping` draws
 the line zeta = zeta_0 + s eps through the pairs.
 """
 
@@ -65,6 +67,8 @@ class GapModeChoice:
         Index of the probe.
     band : (float, float)
         The mode's band in omega [rad/s] (d/lambda in [n/2 - 1/4, n/2 + 1/4)).
+    window : float
+        Half-width of the fit's band, a fraction of ``omega``.
     """
 
     mode: int
@@ -72,6 +76,7 @@ class GapModeChoice:
     heading: int
     probe: int
     band: tuple[float, float]
+    window: float
 
 
 def mode_band(n: int, width: float, depth: float, g: float) -> tuple[float, float]:
@@ -106,7 +111,26 @@ def gap_peaks(omega: np.ndarray, eta: np.ndarray, probes: np.ndarray) -> list[tu
     return out
 
 
-def find_gap_mode(omega: np.ndarray, elevation: np.ndarray, positions: np.ndarray,
+def across_heading(heading: np.ndarray, gap: tuple[float, float, float, float]) -> int:
+    """Index of the heading [rad] most nearly across the gap (perpendicular to its longer side:
+    beam sea for hulls side by side along x), where its modes are excited.
+
+    Raises
+    ------
+    GapModeError
+        When none lies within 30 deg of it (key ``damping_ratio``).
+    """
+    across = np.pi / 2 if (gap[1] - gap[0]) >= (gap[3] - gap[2]) else 0.0
+    h = np.asarray(heading, dtype=float)
+    off = np.minimum(np.abs(np.angle(np.exp(1j * (h - across)))), np.abs(np.angle(np.exp(1j * (h - across + np.pi)))))
+    kb = int(np.argmin(off))
+    if off[kb] > np.deg2rad(30.0):
+        raise GapModeError(f"no heading within 30 deg of {np.rad2deg(across):g} deg (across the gap), where "
+                           "its modes are excited: add one to hydrodynamics.headings", "damping_ratio")
+    return kb
+
+
+def find_gap_mode(omega: np.ndarray, heading: np.ndarray, elevation: np.ndarray, positions: np.ndarray,
                   gap: tuple[float, float, float, float], mode: int, *, depth: float, g: float,
                   near: float | None = None, window: float = 0.15) -> GapModeChoice:
     """Where to measure gap mode ``mode`` (module docstring).
@@ -115,6 +139,8 @@ def find_gap_mode(omega: np.ndarray, elevation: np.ndarray, positions: np.ndarra
     ----------
     omega : ndarray (nw,)
         [rad/s].
+    heading : ndarray (nb,)
+        [rad]; the one most nearly across the gap is used (:func:`across_heading`).
     elevation : ndarray (nb, nw, n_probe) complex
         Incident + diffracted elevation, hulls fixed [m/m].
     positions : ndarray (n_probe, 2 or 3)
@@ -127,40 +153,39 @@ def find_gap_mode(omega: np.ndarray, elevation: np.ndarray, positions: np.ndarra
         [m] (inf: deep), [m/s^2].
     near : float, optional
         The mode's frequency [rad/s] (``mode_frequency``): the fit is centred there (a sloshing
-        mode's must lie in its band), the heading and probe those of the largest |eta| within
-        ``window`` of it.
+        mode's must lie in its band), at the probe of the largest |eta| within ``window`` of it.
     window : float
-        Half-width of the fitted band, a fraction of the mode's frequency.
+        Half-width of the fitted band, a fraction of the mode's frequency; narrowed to half the
+        distance to the neighbouring peak of the same curve, so that the fit sees one mode.
 
     Raises
     ------
     GapModeError
         No probe on the gap; ``near`` outside the mode's band; no resonance of the mode on the
-        grid; fewer than :data:`MIN_FIT_FREQUENCIES` frequencies within ``window`` of it.
+        grid; fewer than :data:`MIN_FIT_FREQUENCIES` frequencies within the window of it.
     """
     omega = np.asarray(omega, dtype=float)
-    eta = np.abs(np.asarray(elevation))
     label = mode_label(mode)
     width = min(gap[1] - gap[0], gap[3] - gap[2])
     band = mode_band(mode, width, depth, g)
     inside = _on_gap(np.asarray(positions, dtype=float), gap)
+    kb = across_heading(heading, gap)
+    eta = np.abs(np.asarray(elevation))[kb:kb + 1]
     where = ("the piston mode (the gap's lowest resonance)" if mode == 0 else
              f"the {label} mode's band, d/lambda in [{mode / 2 - 0.25:g}, {mode / 2 + 0.25:g}) for the "
              f"gap's width d = {width:.4g} m: omega {band[0]:.4g}-{band[1]:.4g} rad/s")
     if not len(inside):
         raise GapModeError("no wave probe lies on the gap (the default probes along its centreline "
                            "do; [[wave_probes]] replace them)", "mode")
+    peaks = gap_peaks(omega, eta, inside)
     if near is not None:
         if not band[0] <= near < band[1]:
             raise GapModeError(f"lies outside {where}", "mode_frequency")
         sel = np.abs(omega - near) <= window * near
         if not sel.any():
             raise GapModeError(f"no frequency of the grid within {window:.0%} of it", "mode_frequency")
-        top = eta[:, sel][:, :, inside].max(axis=1)
-        kb, k = np.unravel_index(int(np.argmax(top)), top.shape)
-        w_fit, kp = float(near), int(inside[k])
+        w_fit, kp, fraction = float(near), int(inside[np.argmax(eta[0][sel][:, inside].max(axis=0))]), window
     else:
-        peaks = gap_peaks(omega, eta, inside)
         w_low = min((c[0] for c in peaks), default=np.inf)
         near_low = [c for c in peaks if abs(c[0] - w_low) <= 0.5 * window * w_low]
         # the piston: the lowest peak, where it stands highest; sloshing n: the largest peak of
@@ -171,13 +196,16 @@ def find_gap_mode(omega: np.ndarray, elevation: np.ndarray, positions: np.ndarra
                                f"for {where}, on the frequency grid {omega.min():.4g}-{omega.max():.4g} "
                                "rad/s: the grid does not reach or resolve the mode (extend or refine "
                                "hydrodynamics.omega there, or name another mode)", "mode")
-        w_fit, _, kb, kp = max(cands, key=lambda c: c[1])   # type: ignore[assignment]
-    count = int(np.sum(np.abs(omega - w_fit) <= window * w_fit))
+        w_fit, _, _, kp = max(cands, key=lambda c: c[1])
+        others = [abs(c[0] - w_fit) for c in peaks if c[3] == kp and c[0] != w_fit]
+        fraction = min([window] + [0.5 * d / w_fit for d in others])
+    count = int(np.sum(np.abs(omega - w_fit) <= fraction * w_fit))
     if count < MIN_FIT_FREQUENCIES:
-        raise GapModeError(f"the frequency grid has {count} frequencies within {window:.0%} of the {label} "
-                           f"mode at {w_fit:.4g} rad/s, {MIN_FIT_FREQUENCIES} needed to fit its damping: "
-                           "refine hydrodynamics.omega there", "mode")
-    return GapModeChoice(mode=mode, omega=float(w_fit), heading=int(kb), probe=int(kp), band=band)
+        raise GapModeError(f"the frequency grid has {count} frequencies within {fraction:.0%} of the {label} "
+                           f"mode at {w_fit:.4g} rad/s (±{window:.0%}, or half the distance to the next "
+                           f"peak), {MIN_FIT_FREQUENCIES} needed to fit its damping: refine "
+                           "hydrodynamics.omega there", "mode")
+    return GapModeChoice(mode=mode, omega=float(w_fit), heading=kb, probe=int(kp), band=band, window=fraction)
 
 
 @dataclass(frozen=True)
@@ -349,10 +377,10 @@ def calibrate_epsilon(dbs: list[HydroDB], gap: tuple[float, float, float, float]
     db0 = dbs[0]
     if db0.probe_positions is None or any(e is None for e in elevations):
         raise ValueError("the calibration databases have no wave probes")
-    choice = find_gap_mode(db0.omega, np.asarray(elevations[0]), np.asarray(db0.probe_positions), gap, n,
-                           depth=float(db0.water_depth), g=float(db0.g), near=near, window=window)
+    choice = find_gap_mode(db0.omega, db0.heading, np.asarray(elevations[0]), np.asarray(db0.probe_positions),
+                           gap, n, depth=float(db0.water_depth), g=float(db0.g), near=near, window=window)
     kb, kp = choice.heading, choice.probe
-    modes = [mode_damping(d.omega, np.asarray(e)[kb, :, kp], near=choice.omega, window=window)
+    modes = [mode_damping(d.omega, np.asarray(e)[kb, :, kp], near=choice.omega, window=choice.window)
              for d, e in zip(dbs, elevations, strict=True)]
     eps = [eps_of[id(d)] for d in dbs]
     zetas = [m.zeta for m in modes]
