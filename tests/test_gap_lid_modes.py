@@ -111,3 +111,70 @@ def test_modes_measured_across_the_gap():
     along_y = (GAP[2], GAP[3], GAP[0], GAP[1])
     assert across_heading(np.deg2rad([90.0, 10.0]), along_y) == 1
     assert across_heading(np.deg2rad([180.0, 90.0]), GAP) == 1
+
+
+WIDE = """
+name = "wide_gap"
+[environment]
+water_depth = "infinite"
+[mesh]
+panel_size = 0.5
+gap_lid = {lid}
+[hydrodynamics]
+omega = {{start = 1.8, stop = 4.6, num = 57}}
+headings = [90.0]
+infinite_frequency = false
+[[bodies]]
+name = "b1"
+hull = {{type = "box", length = 4.0, beam = 1.0, draft = 1.0}}
+position = [0.0, -1.5, 0.0]
+center_of_gravity = [0.0, 0.0, -0.5]
+radii_of_gyration = [0.35, 1.2, 1.2]
+[[bodies]]
+name = "b2"
+hull = {{type = "box", length = 4.0, beam = 1.0, draft = 1.0}}
+position = [0.0, 1.5, 0.0]
+center_of_gravity = [0.0, 0.0, -0.5]
+radii_of_gyration = [0.35, 1.2, 1.2]
+[[wave_probes]]
+name = "centre"
+position = [0.0, 0.0]
+[[wave_probes]]
+name = "side"
+position = [0.0, 0.75]
+"""
+
+
+def test_pipeline_calibrates_on_the_named_sloshing_mode(tmp_path):
+    """BEM: two 4 x 1 x 1 m boxes with a 2 m gap (lid 4 x 2 m), beam sea. The piston is the
+    lowest peak (2.5 rad/s); sloshing 1 (d/lambda = 0.55, 4.1 rad/s) is antisymmetric across
+    the gap: a peak at the probe 0.75 m off the centreline, none at the centre (its node).
+    ``mode = "sloshing 1"`` calibrates on it: the mode measured on the database solved at the
+    chosen eps has the damping ratio asked for within 5 % (the line through the sweep, eps
+    inside it; measured zeta = 0.0103, 0.0199, 0.0350 at eps 0, 0.02, 0.05, eps = 0.040, then
+    0.0299), and the piston's calibration on the same sweep sits at its own frequency. The old
+    rule (largest elevation at the gap's centre) could not see this mode at all."""
+    import textwrap
+
+    from simcat.app.loader import load_case
+    from simcat.app.pipeline import Pipeline
+    from simcat.freqdomain.gap import mode_damping
+    from simcat.hydro.gaplid import configuration_lid
+
+    path = tmp_path / "wide.toml"
+    path.write_text(textwrap.dedent(WIDE.format(lid='{damping_ratio = 0.03, mode = "sloshing 1"}')))
+    p = Pipeline(load_case(path), tmp_path / "results.h5")
+    db = p.database()
+    cal = p.calibrations["main"]
+    lo, hi = mode_band(1, 2.0, np.inf, 9.81)
+    assert cal.mode == "sloshing 1" and cal.probe == "side" and lo < cal.omega_n[0] < hi
+    assert 0.0 < cal.epsilon < 0.05
+    m = mode_damping(db.omega, db.diffraction_elevation[0, :, db.probe_names.index("side")], near=cal.omega_n[0])
+    assert m.zeta == pytest.approx(0.03, rel=0.05)
+    sweep = [p.database(n) for n in ("main_eps0", "main_eps0p02", "main_eps0p05")]
+    eta0 = np.abs(sweep[0].diffraction_elevation[0])
+    k = int(np.argmin(np.abs(sweep[0].omega - cal.omega_n[0])))
+    assert eta0[k, 0] < 0.1 * eta0[k, 1]          # the centre is the mode's node
+    gap = configuration_lid(p.case, "main").rectangles[0]
+    piston = calibrate_epsilon(sweep, gap, 0.1)
+    assert piston.mode == "piston" and piston.omega_n[0] < lo

@@ -297,9 +297,9 @@ class Pipeline:
             raise RuntimeError(f"configuration {c.name!r} waits for a gap lid's eps but has no gap lid")
         sweep = [o.name for o in self.case.configurations if o.base == c.name and o.in_sweep]
         gap = max(lid.rectangles, key=lambda r: (r[1] - r[0]) * (r[3] - r[2]))   # the largest gap
+        dbs = [self.database(n) for n in sweep]     # (their own errors are not the calibration's)
         try:
-            cal = calibrate_epsilon([self.database(n) for n in sweep], gap, target.target, mode=spec.mode,
-                                    near=spec.mode_frequency)
+            cal = calibrate_epsilon(dbs, gap, target.target, mode=spec.mode, near=spec.mode_frequency)
         except ValueError as exc:   # a GapModeError names its own key (mode, mode_frequency)
             key = getattr(exc, "key", "damping_ratio")
             raise CaseError(str(self.case.path), f"mesh.gap_lid.{key}", f"cannot be calibrated for "
