@@ -114,6 +114,9 @@ def test_table_identifies_modes_by_their_band_of_d_over_lambda():
     assert "Molin" in text and "piston" in text and text.count("\n") == 1 + 4
 
 
+GAP = (-50.0, 50.0, -10.0, 10.0)   # a lid rectangle (x0, x1, y0, y1) [m] around the probe at the origin
+
+
 def _probed_db(eps, zeta, omega):
     """A beam-sea database with one probe at the gap's centre whose incident + diffracted
     elevation is a single resonance of damping ratio ``zeta`` at 1 rad/s, lid eps ``eps``."""
@@ -129,7 +132,7 @@ def test_calibrate_epsilon_inverts_a_damping_linear_in_eps():
     # resonance model is the data's own form, so the fit recovers zeta to round-off (rel 1e-4)
     omega = np.linspace(0.5, 1.5, 201)
     dbs = [_probed_db(e, 0.01 + 0.2 * e, omega) for e in (0.2, 0.0, 0.1)]   # any order
-    cal = calibrate_epsilon(dbs, (0.0, 0.0), 0.025)
+    cal = calibrate_epsilon(dbs, GAP, 0.025)
     assert cal.epsilons == (0.0, 0.1, 0.2)
     assert cal.zetas == pytest.approx([0.01, 0.03, 0.05], rel=1e-4)
     assert cal.epsilon == pytest.approx(0.075, rel=1e-4)
@@ -139,8 +142,8 @@ def test_calibrate_epsilon_refuses_a_database_without_probes_or_lid():
     omega = np.linspace(0.5, 1.5, 201)
     bare = _probed_db(0.1, 0.03, omega).replace(probe_names=(), probe_positions=None,
                                                 radiation_elevation=None, diffraction_elevation=None)
-    with pytest.raises(ValueError, match=r"^the calibration database at eps = 0.1 has no wave probes$"):
-        calibrate_epsilon([_probed_db(0.0, 0.01, omega), bare], (0.0, 0.0), 0.02)
+    with pytest.raises(ValueError, match=r"^the calibration databases have no wave probes$"):
+        calibrate_epsilon([_probed_db(0.0, 0.01, omega), bare], GAP, 0.02)
     unlidded = _probed_db(None, 0.01, omega)
     with pytest.raises(ValueError, match=r"^a calibration database has no gap lid"):
-        calibrate_epsilon([_probed_db(0.1, 0.03, omega), unlidded], (0.0, 0.0), 0.02)
+        calibrate_epsilon([_probed_db(0.1, 0.03, omega), unlidded], GAP, 0.02)

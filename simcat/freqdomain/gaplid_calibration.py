@@ -371,6 +371,8 @@ def calibrate_epsilon(dbs: list[HydroDB], gap: tuple[float, float, float, float]
         No probes, or a target the sweep cannot reach (see :func:`epsilon_for_damping`).
     """
     n = parse_gap_mode(mode)
+    if any(d.gap_lid_epsilon is None for d in dbs):
+        raise ValueError("a calibration database has no gap lid (gap_lid_epsilon is None)")
     eps_of = {id(d): float(d.gap_lid_epsilon or 0.0) for d in dbs}
     dbs = sorted(dbs, key=lambda d: eps_of[id(d)])
     elevations = [d.diffraction_elevation for d in dbs]
