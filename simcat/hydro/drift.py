@@ -45,7 +45,9 @@ V    hydrostatic second order (:func:`_static_quadratic`): the still-water press
 Panel evaluation. Velocities at the panel centres from the gradient of the source
 distribution (Capytaine's Green function, ``early_dot_product=False``) plus the jump term
 sigma n / 2 of the panel's own source; the incident wave's own potential and velocity
-analytically. The waterline term takes the potential at the midpoint of each hull panel edge
+analytically. One evaluation of the Green function per frequency for the hull, waterline and
+control-surface points, from the reference part of a symmetric mesh only, applied to every
+problem of the frequency at once (:mod:`simcat.hydro.drift_fields`). The waterline term takes the potential at the midpoint of each hull panel edge
 lying on z = 0 (the source distribution's single layer is continuous there), times that
 edge's length, with the panel's normal. On a smooth hull (a hemisphere) every motion converges
 as O(h). At a sharp bilge the velocity is singular (~ r^(-1/3) at a 270 deg edge): the
@@ -66,6 +68,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conventions import wavenumber as dispersion
+from . import drift_fields
 from .drift_control import NAN_REASON, control_surface_quadratic, control_surfaces, flux_quadratic
 from .drift_far import FAR_FIELD_KH, FAR_FIELD_NAN_REASON, design_drift, far_field_drift, far_field_valid
 from .drift_vertical import free_surface_points, vertical_quadratic
@@ -77,9 +80,6 @@ __all__ = ["FAR_FIELD_KH", "FAR_FIELD_NAN_REASON", "DriftOperator", "design_drif
 
 THETA_STEP_DEG = 2.0
 """Angular step of the Kochin functions [deg] (0 and 360 deg are grid points)."""
-
-_CHUNK = 256
-"""Target panels per block of the velocity matrix (memory: 3 x 16 x chunk x n_panels bytes)."""
 
 _LEVI = np.zeros((3, 3, 3))
 _LEVI[0, 1, 2] = _LEVI[1, 2, 0] = _LEVI[2, 0, 1] = 1.0
@@ -154,52 +154,39 @@ def _waterline(mesh, *, tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray, np.n
 def _fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: int):
     """Potential and velocity at the hull panel centres, potential at the waterline points, of
     the problems ``results`` (all at one frequency, same body): arrays (p, r), (p, 3, r), (w, r)."""
+    return _frequency_fields(solver, results, points_mesh, wl_points, n_hull, np.zeros((0, 3)))[:3]
+
+
+def _frequency_fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: int,
+                      cs_points: np.ndarray) -> tuple[np.ndarray, ...]:
+    """:func:`_fields` and :func:`_fields_at_points` of one frequency from one evaluation of the
+    Green function for all the points (:func:`simcat.hydro.drift_fields.green_fields`: the
+    mesh's symmetries, every problem at once): hull potential (p, r), velocity (p, 3, r),
+    waterline potential (w, r), control-surface potential (c, r) and velocity (c, 3, r)."""
     body = results[0].body
     pb = results[0]
     gf = dict(free_surface=pb.free_surface, water_depth=pb.water_depth, wavenumber=pb.encounter_wavenumber)
-    mesh = body.mesh_including_lid
     sigma = np.stack([np.asarray(r.sources) for r in results], axis=-1)        # (faces + lid, r)
     centres = np.asarray(points_mesh.faces_centers)[:n_hull]
     normals = np.asarray(points_mesh.faces_normals)[:n_hull]
     potential = np.stack([np.asarray(r.potential)[:n_hull] for r in results], axis=-1)
-    velocity = np.empty((n_hull, 3, sigma.shape[1]), dtype=complex)
-    green = solver.engine.green_function
-    merged = mesh.merged() if hasattr(mesh, "merged") else mesh
-    for start in range(0, n_hull, _CHUNK):
-        stop = min(start + _CHUNK, n_hull)
-        _, grad = green.evaluate(centres[start:stop], merged, early_dot_product=False,
-                                 diagonal_term_in_double_layer=False, **gf)
-        grad = np.asarray(grad)                                                 # (3, c, faces)
-        velocity[start:stop] = np.einsum("kpf,fr->pkr", grad, sigma)
+    wl_points = np.asarray(wl_points, dtype=float).reshape(-1, 3)
+    cs_points = np.asarray(cs_points, dtype=float).reshape(-1, 3)
+    phi, grad = drift_fields.green_fields(solver.engine.green_function, sigma,
+                                          np.concatenate([centres, wl_points, cs_points]),
+                                          body.mesh_including_lid, gf)
+    n_wl = len(wl_points)
     # the jump of the normal derivative across a panel's own source: + sigma / 2 on the fluid side
-    velocity += 0.5 * normals[:, :, None] * sigma[:n_hull, None, :]
-    wl = solver.engine.build_S_matrix(wl_points, mesh, **gf) @ sigma if len(wl_points) else \
-        np.zeros((0, sigma.shape[1]), dtype=complex)
-    return potential, velocity, np.asarray(wl)
-
-
-_NO_FIELDS = (np.zeros((0, 0), complex), np.zeros((0, 3, 0), complex))
-"""Potential and velocity at no points (no control surface), never written to."""
+    velocity = grad[:n_hull] + 0.5 * normals[:, :, None] * sigma[:n_hull, None, :]
+    return (potential, velocity, phi[n_hull:n_hull + n_wl], phi[n_hull + n_wl:], grad[n_hull + n_wl:])
 
 
 def _fields_at_points(solver, results: list, points: np.ndarray):
     """Potential (p, r) and velocity (p, 3, r) at points in the fluid, off the hull."""
-    body = results[0].body
     pb = results[0]
     gf = dict(free_surface=pb.free_surface, water_depth=pb.water_depth, wavenumber=pb.encounter_wavenumber)
-    mesh = body.mesh_including_lid
-    merged = mesh.merged() if hasattr(mesh, "merged") else mesh
     sigma = np.stack([np.asarray(r.sources) for r in results], axis=-1)
-    potential = np.empty((len(points), sigma.shape[1]), dtype=complex)
-    velocity = np.empty((len(points), 3, sigma.shape[1]), dtype=complex)
-    green = solver.engine.green_function
-    for start in range(0, len(points), _CHUNK):
-        stop = min(start + _CHUNK, len(points))
-        S, grad = green.evaluate(points[start:stop], merged, early_dot_product=False,
-                                 diagonal_term_in_double_layer=False, **gf)
-        potential[start:stop] = np.asarray(S) @ sigma
-        velocity[start:stop] = np.einsum("kpf,fr->pkr", np.asarray(grad), sigma)
-    return potential, velocity
+    return drift_fields.green_fields(solver.engine.green_function, sigma, points, pb.body.mesh_including_lid, gf)
 
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
@@ -279,8 +266,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         w = float(omega[k])
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
-        phi, vel, phi_wl = _fields(solver, rad + dif, mesh, wl_mid, n_hull)
-        cs_phi, cs_vel = _fields_at_points(solver, rad + dif, cs_all) if len(cs_all) else _NO_FIELDS
+        phi, vel, phi_wl, cs_phi, cs_vel = _frequency_fields(solver, rad + dif, mesh, wl_mid, n_hull, cs_all)
         for j, r in enumerate(rad):
             H_rad[k, j] = compute_kochin(r, theta)
         for m, r in enumerate(dif):
