@@ -119,10 +119,44 @@ def test_frequency_blocks_are_contiguous_cover_each_frequency_once_and_none_is_e
     assert frequency_blocks([], 2) == []
 
 
-def test_mean_drift_is_refused_on_the_cluster_by_name(tmp_path):
-    case = _case(mean_drift=True)
-    with pytest.raises(CaseError, match=r"catamaran_tow\.toml: hydrodynamics\.mean_drift: .*"
-                                        r"one process.*\(got True\)"):
+DRIFT_FIELDS = ("quadratic", "theta", "kochin_diffraction", "kochin_radiation", "wavenumber", "control_surface")
+
+
+def _drift_case():
+    """The coarse twin barges with the mean drift: four frequencies, two headings, no A(inf)."""
+    return _case(mean_drift=True, omega=OMEGA[1:5], infinite_frequency=False)
+
+
+def test_mean_drift_on_two_workers_is_the_one_process_drift_bit_for_bit(client, tmp_path):
+    """Each block builds its frequencies' drift operator: assembled, the database and every
+    array of the operator equal the one-process solve's (one BLAS thread) exactly, the side
+    files carrying the drift of a kept block to the rerun."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        ref = solve_case(_drift_case(), "twin")
+    results = tmp_path / "results.h5"
+    bad = OMEGA[3]
+    faulty = ClusterBEM(results, client=client, block_solver=functools.partial(_faulty, bad=bad))
+    with pytest.raises(BEMError):
+        faulty(_drift_case(), "twin")
+    assert any(side_folder(results, "twin").glob("*.npz"))      # some blocks kept, with their drift
+    bem = ClusterBEM(results, client=client)
+    db = bem(_drift_case(), "twin")
+    assert bad in bem.solved and len(bem.solved) < len(OMEGA[1:5])
+    for name in FIELDS[:-1]:
+        assert np.array_equal(getattr(db, name), getattr(ref, name)), name
+    assert db.drift is not None and ref.drift is not None
+    for name in DRIFT_FIELDS:
+        a, b = getattr(db.drift, name), getattr(ref.drift, name)
+        assert a.shape == b.shape and np.array_equal(a, b, equal_nan=True), name
+    assert np.isfinite(db.drift.quadratic).all()
+
+
+def test_the_qtf_is_refused_on_the_cluster_by_name(tmp_path):
+    case = _case(mean_drift=True, qtf={"strip": 0.5})
+    with pytest.raises(CaseError, match=r"catamaran_tow\.toml: hydrodynamics\.qtf: .*"
+                                        r"different blocks.*\(got \{'strip': 0\.5\}\)"):
         ClusterBEM(tmp_path / "results.h5", workers=2)(case, "twin")
 
 

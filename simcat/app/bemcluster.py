@@ -16,9 +16,12 @@ frequencies after the others finish, and the rerun takes every side file of the 
 solves only the frequencies missing. The side files are removed once the database is
 assembled (the pipeline stores it at once).
 
-The mean drift (``[hydrodynamics] mean_drift``) needs every problem's panel fields in one
-process and is refused here by name; configurations with a gap lid or wave probes go through
-``solve_sweep`` and are solved in this process.
+The mean drift (``[hydrodynamics] mean_drift``) is built in each block from its own problems'
+panel fields (:func:`simcat.hydro.blocks.block_drift`: a frequency's drift needs that
+frequency's problems only, the control surfaces are panelled for the case's shortest wave) and
+travels with the block and its side files. The QTF (``[hydrodynamics] qtf``) pairs frequencies
+across blocks and is refused here by name; configurations with a gap lid or wave probes go
+through ``solve_sweep`` and are solved in this process.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ from ..errors import BEMError, CaseError
 from ..hydro.bem import bem_input_hash, prepare_bem, solve_case, uses_direct_solver
 from ..hydro.blocks import BEMSetup, BlockResult, assemble_blocks, solve_block
 from ..hydro.database import HydroDB
+from ..hydro.drift import DriftOperator
 
 log = logging.getLogger(__name__)
 
@@ -73,6 +77,14 @@ def _write_side(folder: Path, setup: BEMSetup, key: str, block: BlockResult) -> 
         for k, w in enumerate(block.omega)]
     if block.added_mass_inf is not None:
         parts.append((math.inf, {"added_mass_inf": block.added_mass_inf}))
+    if block.drift is not None:
+        op = block.drift
+        for k, (_, arrays) in enumerate(parts[:len(block.omega)]):
+            arrays.update(drift_quadratic=op.quadratic[:, k], drift_theta=op.theta,
+                          drift_kochin_diffraction=op.kochin_diffraction[:, k],
+                          drift_kochin_radiation=op.kochin_radiation[k], drift_wavenumber=op.wavenumber[k])
+            if op.control_surface is not None:
+                arrays["drift_control_surface"] = op.control_surface[:, k]
     for w, arrays in parts:
         name = _side_name(setup, w)
         fd, tmp = tempfile.mkstemp(prefix=name + ".", suffix=".tmp", dir=folder)
@@ -116,12 +128,27 @@ def _read_side(folder: Path, setup: BEMSetup, key: str) -> list[BlockResult]:
                                    froude_krylov_force=empty, added_mass_inf=arrays["added_mass_inf"],
                                    failed=(), n_problems=n))
         elif np.any(setup.omega == w):
+            if setup.mean_drift and "drift_quadratic" not in arrays:
+                with contextlib.suppress(OSError):
+                    path.unlink()       # solved without the drift: solved again
+                continue
             out.append(BlockResult(omega=np.array([w]), added_mass=arrays["added_mass"][None],
                                    radiation_damping=arrays["radiation_damping"][None],
                                    diffraction_force=arrays["diffraction_force"][:, None],
                                    froude_krylov_force=arrays["froude_krylov_force"][:, None],
-                                   added_mass_inf=None, failed=(), n_problems=n + nb))
+                                   added_mass_inf=None, failed=(), n_problems=n + nb,
+                                   drift=_side_drift(arrays) if setup.mean_drift else None))
     return out
+
+
+def _side_drift(arrays: dict[str, np.ndarray]) -> DriftOperator:
+    """The drift operator of one frequency from its side file's arrays."""
+    cs = arrays.get("drift_control_surface")
+    return DriftOperator(quadratic=arrays["drift_quadratic"][:, None], theta=arrays["drift_theta"],
+                         kochin_diffraction=arrays["drift_kochin_diffraction"][:, None],
+                         kochin_radiation=arrays["drift_kochin_radiation"][None],
+                         wavenumber=np.atleast_1d(arrays["drift_wavenumber"]),
+                         control_surface=None if cs is None else cs[:, None])
 
 
 def frequency_blocks(omega: Sequence[float], slots: int, *, per_slot: int = BLOCKS_PER_WORKER
@@ -197,14 +224,15 @@ class ClusterBEM:
         Raises
         ------
         CaseError
-            For ``hydrodynamics.mean_drift = true``.
+            For ``hydrodynamics.qtf`` (its frequency pairs span the blocks).
         BEMError
             When a block failed: its frequencies and error are named, the others are kept.
         """
-        if case.hydrodynamics.mean_drift:
-            raise CaseError(str(case.path), "hydrodynamics.mean_drift",
-                            "the mean drift needs every problem's panel fields in one process: "
-                            "solve this case without --workers / --scheduler", True)
+        if case.hydrodynamics.mean_drift and case.hydrodynamics.qtf_strip is not None:
+            raise CaseError(str(case.path), "hydrodynamics.qtf",
+                            "the QTF pairs the panel fields of neighbouring frequencies, which the "
+                            "cluster solves in different blocks: solve this case without --workers / "
+                            "--scheduler, or drop qtf", {"strip": case.hydrodynamics.qtf_strip})
         name = case.configuration(configuration).name
         if uses_direct_solver(case, name):   # the gap lid / probes' direct solve: in this process
             log.info("configuration %r: a gap lid or wave probes: solved in this process", name)

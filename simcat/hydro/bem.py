@@ -11,6 +11,7 @@ symmetric, are unchanged, so the results are the plain path's within round-off.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -25,7 +26,7 @@ from ..case import Case, Configuration
 from ..conventions import CAPYTAINE_DOFS, RIGID_DOFS, heading_to_rad
 from ..errors import BEMError
 from ..versions import stage_version
-from .blocks import BEMSetup, assemble_blocks, block_of, block_problems, solve_problems
+from .blocks import BEMSetup, assemble_blocks, block_drift, block_of, block_problems, solve_problems
 from .bodies import RigidBody, body_matrices, configuration_bodies
 from .database import HydroDB
 from .meshing import PanelMesh, lid_mesh_for, owner_of_faces, symmetric_half
@@ -180,7 +181,9 @@ def prepare_bem(case: Case, configuration: str | None = None, *,
     setup = BEMSetup(path=str(case.path), body=model.body, dof_names=model.dof_names,
                      bodies=tuple(b.info() for b in bodies), mass=mass, stiffness=stiffness,
                      omega=omega, heading=heading_to_rad(spec.heading), water_depth=env.water_depth,
-                     rho=env.rho, g=env.g, infinite_frequency=bool(spec.infinite_frequency))
+                     rho=env.rho, g=env.g, infinite_frequency=bool(spec.infinite_frequency),
+                     mean_drift=bool(spec.mean_drift),
+                     reference_points=np.array([b.reference_point for b in bodies], dtype=float).reshape(-1, 3))
     return setup, bodies
 
 
@@ -227,16 +230,11 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     # the panel fields (sources, potential) are kept only for the drift operator
     results = solve_problems(problems, solver, progress=progress, n_jobs=n_jobs,
                              keep_details=bool(spec.mean_drift))
-    db = assemble_blocks(setup, [block_of(setup, omega, results)])
+    block = block_of(setup, omega, results)
+    if spec.mean_drift and not block.failed:
+        block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega))
+    db = assemble_blocks(setup, [block])
     env = case.environment
-    if spec.mean_drift:
-        from .drift import drift_operator
-
-        log.info("mean drift: panel fields of %d problems", len(results))
-        drift = drift_operator(solver, results, omega=omega, heading=heading,
-                               reference_points=np.array([b.reference_point for b in bodies]),
-                               rho=env.rho, g=env.g)
-        db = db.replace(drift=drift)
     if spec.mean_drift and spec.qtf_strip is not None:
         from .qtf import qtf_operator
 

@@ -18,6 +18,8 @@ the blocks give the one-block solve bit for bit.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -26,6 +28,7 @@ import numpy as np
 
 from ..errors import BEMError
 from .database import BodyInfo, HydroDB
+from .drift import DriftOperator
 
 log = logging.getLogger(__name__)
 
@@ -64,6 +67,10 @@ class BEMSetup:
         [m] (inf: deep water), [kg/m^3], [m/s^2].
     infinite_frequency : bool
         Solve the radiation at omega = inf too.
+    mean_drift : bool
+        Also build each block's mean drift operator (:func:`block_drift`).
+    reference_points : ndarray (N, 3) or None
+        [m] each body's reference point (global frame), for the drift's moments.
     """
 
     path: str
@@ -78,6 +85,8 @@ class BEMSetup:
     rho: float
     g: float
     infinite_frequency: bool
+    mean_drift: bool = False
+    reference_points: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -98,6 +107,8 @@ class BlockResult:
         The problems that returned non-finite values, named.
     n_problems : int
         Problems solved in the block.
+    drift : DriftOperator or None
+        The mean drift operator of the block's finite frequencies (:func:`block_drift`).
     """
 
     omega: np.ndarray
@@ -108,6 +119,7 @@ class BlockResult:
     added_mass_inf: np.ndarray | None
     failed: tuple[str, ...]
     n_problems: int
+    drift: DriftOperator | None = None
 
 
 def block_problems(setup: BEMSetup, omega: Sequence[float] | np.ndarray, *, infinite: bool = False) -> list:
@@ -209,18 +221,60 @@ def solve_block(setup: BEMSetup, omega: Sequence[float], *, infinite: bool = Fal
     Returns
     -------
     BlockResult
+        With the block's mean drift operator when ``setup.mean_drift`` (:func:`block_drift`).
     """
     from .green import bem_solver
 
     problems = block_problems(setup, omega, infinite=infinite)
-    if blas_threads is None:
-        results = solve_problems(problems, bem_solver())
-    else:
+    limits: contextlib.AbstractContextManager = contextlib.nullcontext()
+    if blas_threads is not None:
         from threadpoolctl import threadpool_limits
 
-        with threadpool_limits(limits=blas_threads):
-            results = solve_problems(problems, bem_solver())
-    return block_of(setup, omega, results)
+        limits = threadpool_limits(limits=blas_threads)
+    with limits:
+        solver = bem_solver()
+        results = solve_problems(problems, solver, keep_details=setup.mean_drift)
+        block = block_of(setup, omega, results)
+        if setup.mean_drift and len(omega) and not block.failed:
+            block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega))
+    return block
+
+
+def block_drift(setup: BEMSetup, solver: object, results: list, omega: Sequence[float] | np.ndarray
+                ) -> DriftOperator:
+    """The mean drift operator of a block's frequencies from its solved problems (with their
+    sources), its control surfaces panelled for the case's shortest wave (``setup.omega``): each
+    frequency's numbers are those of the one-block build."""
+    from .drift import drift_operator
+
+    if setup.reference_points is None:
+        raise ValueError(f"{setup.path}: the BEM setup has no reference points for the mean drift")
+    log.info("mean drift: panel fields of %d problems", len(results))
+    return drift_operator(solver, results, omega=np.asarray(omega, dtype=float), heading=setup.heading,
+                          reference_points=setup.reference_points, rho=setup.rho, g=setup.g,
+                          surface_omega=setup.omega)
+
+
+def _merged_drift(setup: BEMSetup, blocks: Sequence[BlockResult]) -> DriftOperator | None:
+    """The blocks' drift operators placed in the setup's frequency order (None without drift)."""
+    parts = [b for b in blocks if len(b.omega)]
+    if not setup.mean_drift or not parts:
+        return None
+    missing = [f"{w:.4g}" for b in parts if b.drift is None for w in b.omega]
+    if missing:
+        raise BEMError(f"{setup.path}: the BEM blocks of omega = {', '.join(missing)} rad/s have no mean drift")
+    w_index = {float(w): i for i, w in enumerate(setup.omega)}
+    order = np.argsort([w_index[float(w)] for b in parts for w in b.omega], kind="stable")
+    ops = [b.drift for b in parts if b.drift is not None]
+    surfaces = [op.control_surface for op in ops]
+    return DriftOperator(
+        quadratic=np.concatenate([op.quadratic for op in ops], axis=1)[:, order],
+        theta=ops[0].theta,
+        kochin_diffraction=np.concatenate([op.kochin_diffraction for op in ops], axis=1)[:, order],
+        kochin_radiation=np.concatenate([op.kochin_radiation for op in ops], axis=0)[order],
+        wavenumber=np.concatenate([op.wavenumber for op in ops])[order],
+        control_surface=None if any(c is None for c in surfaces)
+        else np.concatenate([c for c in surfaces if c is not None], axis=1)[:, order])
 
 
 def assemble_blocks(setup: BEMSetup, blocks: Sequence[BlockResult]) -> HydroDB:
@@ -257,8 +311,9 @@ def assemble_blocks(setup: BEMSetup, blocks: Sequence[BlockResult]) -> HydroDB:
     missing = [f"{w:.4g}" for w, s in zip(setup.omega, seen, strict=True) if not s]
     if missing or (setup.infinite_frequency and A_inf is None):
         raise BEMError(f"{setup.path}: the BEM blocks miss omega = {', '.join(missing) or 'inf'} rad/s")
+    drift = _merged_drift(setup, blocks)
     return HydroDB(dof_names=setup.dof_names, bodies=setup.bodies, omega=setup.omega,
                    heading=setup.heading, added_mass=A, radiation_damping=B, excitation_force=fk + diffraction,
                    froude_krylov_force=fk, diffraction_force=diffraction, added_mass_inf=A_inf,
                    hydrostatic_stiffness=setup.stiffness, mass_matrix=setup.mass,
-                   water_depth=setup.water_depth, rho=setup.rho, g=setup.g)
+                   water_depth=setup.water_depth, rho=setup.rho, g=setup.g, drift=drift)

@@ -47,9 +47,10 @@ distribution (Capytaine's Green function, ``early_dot_product=False``) plus the 
 sigma n / 2 of the panel's own source; the incident wave's own potential and velocity
 analytically. One evaluation of the Green function per frequency for the hull, waterline and
 control-surface points, from the reference part of a symmetric mesh only, applied to every
-problem of the frequency at once (:mod:`simcat.hydro.drift_fields`). The waterline term takes the potential at the midpoint of each hull panel edge
-lying on z = 0 (the source distribution's single layer is continuous there), times that
-edge's length, with the panel's normal. On a smooth hull (a hemisphere) every motion converges
+problem of the frequency at once (:mod:`simcat.hydro.drift_fields`). The waterline term takes
+the potential at the midpoint of each hull panel edge lying on z = 0 (the source
+distribution's single layer is continuous there), times that edge's length, with the panel's
+normal. On a smooth hull (a hemisphere) every motion converges
 as O(h). At a sharp bilge the velocity is singular (~ r^(-1/3) at a 270 deg edge): the
 |grad phi|^2 term at the panel centres converges as h^(1/3) only, worst for heave (whose flow
 turns round the bilge), so a box or a truncated cylinder needs panels graded towards its
@@ -191,7 +192,7 @@ def _fields_at_points(solver, results: list, points: np.ndarray):
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
                    reference_points: np.ndarray, rho: float, g: float,
-                   control_surface: bool = True) -> DriftOperator:
+                   control_surface: bool = True, surface_omega: np.ndarray | None = None) -> DriftOperator:
     """Build the :class:`DriftOperator` from solved Capytaine problems (with their sources).
 
     Parameters
@@ -212,6 +213,10 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         [kg/m^3], [m/s^2].
     control_surface : bool
         Also build the control-surface forms (:mod:`simcat.hydro.drift_control`).
+    surface_omega : ndarray, optional
+        [rad/s] the frequencies whose shortest wave sets the control surfaces' panel size
+        (default ``omega``): a block of a case's frequencies passes all of them, so that each
+        frequency's forms do not depend on the block it is built in.
 
     Returns
     -------
@@ -246,7 +251,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     n_bodies = n // 6
     verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
     # the surfaces' integrands oscillate with the waves: at most 1/12 of the shortest wave
-    k_max = float(np.max(dispersion(omega, body_depth(results[0]), g=g)))
+    k_max = float(np.max(dispersion(omega if surface_omega is None else np.asarray(surface_omega),
+                                    body_depth(results[0]), g=g)))
     panel = min(float(np.sqrt(np.median(areas))), 2 * np.pi / k_max / 12)
     surfaces = control_surfaces(verts, owner, n_bodies, panel_size=panel,
                                 water_depth=body_depth(results[0])) if control_surface else []
