@@ -25,6 +25,8 @@ control surfaces of a symmetric case) costs a quarter of the full evaluation on 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 CHUNK = 256
@@ -34,7 +36,7 @@ MATCH_TOLERANCE = 1e-9
 """A reflected point within this fraction of the mesh's extent of a given point is that point."""
 
 
-def symmetry_blocks(mesh) -> tuple[object, np.ndarray] | None:
+def symmetry_blocks(mesh: Any) -> tuple[Any, np.ndarray] | None:
     """The reference part of a mesh with planes of symmetry and the reflections of its blocks.
 
     Parameters
