@@ -80,10 +80,9 @@ def main(panel: float = 3.0, n_omega: int = 2) -> None:
         finally:
             drift_fields.green_fields = fast
     n_hull = int(setup.body.mesh.nb_faces)
-    per_freq = counted[0] if counted else 0
+    per_freq, hull_wl = counted[0], counted[len(omega)]    # the first build's, the one without surfaces
     print(f"2. drift operator from the same problems ({n_hull} hull panels, {per_freq} field points a "
-          f"frequency: {per_freq / n_hull:.1f} per hull panel, hull centres and waterline "
-          f"{counted[1] if len(counted) > 1 else 0})")
+          f"frequency: {per_freq / n_hull:.1f} per hull panel; hull centres and waterline {hull_wl})")
     print(f"   fields by symmetry: {t_sym:.1f} s ({t_sym_pi:.1f} s without the control surfaces); "
           f"on every panel: {t_plain:.1f} s ({t_plain_pi:.1f} s); speed-up {t_plain / t_sym:.1f}x")
     print(f"   BEM alone + drift operator without control surfaces: ratio {(t_bem + t_sym_pi) / t_bem:.2f}")

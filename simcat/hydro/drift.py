@@ -424,14 +424,12 @@ def _displacement(owner: np.ndarray, arm: np.ndarray, n: int) -> np.ndarray:
     """xi (p, 3, n + 1): displacement of points per unit motion of each DOF (column 0: none)."""
     p = len(owner)
     xi = np.zeros((p, 3, n + 1))
-    for q in range(p):
-        b = owner[q]
-        if b < 0:
-            continue
-        for k in range(3):
-            xi[q, k, 1 + 6 * b + k] = 1.0
-            e = np.eye(3)[k]
-            xi[q, :, 1 + 6 * b + 3 + k] = np.cross(e, arm[q])
+    rows = np.flatnonzero(owner >= 0)
+    first = 1 + 6 * np.asarray(owner)[rows]
+    for k in range(3):
+        xi[rows, k, first + k] = 1.0
+        # e_k x arm, exactly as the cross product of each row
+        xi[rows, :, first + 3 + k] = np.cross(np.eye(3)[k][None, :], arm[rows])
     return xi
 
 
