@@ -84,3 +84,18 @@ def test_drift_operator_by_symmetry_equals_the_plain_one(solved, monkeypatch):
     finite = np.isfinite(plain.control_surface)
     assert np.array_equal(finite, np.isfinite(fast.control_surface)) and finite.any()
     assert _rel(fast.control_surface[finite], plain.control_surface[finite]) < ROUND_OFF
+
+
+def test_kochin_functions_of_all_problems_equal_capytaines_one_by_one(solved):
+    """One product for every problem of the frequency against Capytaine's compute_kochin of
+    each (the same sum; 1e-12 of the largest value)."""
+    from capytaine.post_pro.kochin import compute_kochin
+
+    from simcat.hydro.drift import kochin_theta
+
+    _, _, _, results = solved
+    theta = kochin_theta()
+    ours = drift_fields.kochin_functions(results, theta)
+    ref = np.stack([compute_kochin(r, theta) for r in results])
+    assert ours.shape == (len(results), theta.size)
+    assert _rel(ours, ref) < 1e-12

@@ -223,7 +223,6 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     DriftOperator
     """
     from capytaine.bem.airy_waves import airy_waves_potential, airy_waves_velocity
-    from capytaine.post_pro.kochin import compute_kochin
 
     body = results[0].body
     cpt_dofs = list(body.dofs)
@@ -273,10 +272,9 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
         phi, vel, phi_wl, cs_phi, cs_vel = _frequency_fields(solver, rad + dif, mesh, wl_mid, n_hull, cs_all)
-        for j, r in enumerate(rad):
-            H_rad[k, j] = compute_kochin(r, theta)
+        kochin = drift_fields.kochin_functions(rad + dif, theta)     # every problem at once
+        H_rad[k], H_dif[:, k] = kochin[:n], kochin[n:]
         for m, r in enumerate(dif):
-            H_dif[m, k] = compute_kochin(r, theta)
             inc_phi = airy_waves_potential(centres, r)
             inc_vel = airy_waves_velocity(centres, r)
             inc_wl = airy_waves_potential(wl_mid, r) if len(wl_mid) else np.zeros(0, complex)

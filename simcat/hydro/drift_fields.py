@@ -171,3 +171,35 @@ def direct_fields(green, sigma: np.ndarray, points: np.ndarray, mesh, gf: dict
         potential[start:stop] = np.asarray(S) @ sigma
         gradient[start:stop] = np.moveaxis(np.asarray(G) @ sigma, 0, 1)
     return potential, gradient
+
+
+def kochin_functions(results: list, theta: np.ndarray) -> np.ndarray:
+    """Capytaine's Kochin function (``capytaine.post_pro.kochin.compute_kochin``, about the
+    origin) of problems of one frequency and body, all at once.
+
+    H(theta) = (1 / 4 pi) sum_j sigma_j A_j f(z_j) exp(-i k (x_j cos theta + y_j sin theta)),
+    f = cosh(k (z + h)) / cosh(k h) for 0 <= kh < 20, exp(k z) otherwise (panel centres).
+
+    Parameters
+    ----------
+    results : list
+        Solved problems with their sources, all at one frequency and on one body.
+    theta : ndarray (nt,)
+        Directions [rad].
+
+    Returns
+    -------
+    ndarray (r, nt) complex
+    """
+    first = results[0]
+    mesh = first.body.mesh_including_lid
+    k, h = float(first.wavenumber), float(first.water_depth)
+    centres = np.asarray(mesh.faces_centers)
+    along = centres[:, 0:2] @ np.array([np.cos(theta), np.sin(theta)])                 # (faces, nt)
+    if 0 <= k * h < 20:
+        depth = np.cosh(k * (centres[:, 2] + h)) / np.cosh(k * h)
+    else:
+        depth = np.exp(k * centres[:, 2])
+    weights = depth * np.exp(-1j * k * along.T) * np.asarray(mesh.faces_areas)           # (nt, faces)
+    sigma = np.stack([np.asarray(r.sources) for r in results], axis=-1)                 # (faces, r)
+    return (weights @ sigma).T / (4 * np.pi)
