@@ -190,6 +190,13 @@ def _fields_at_points(solver, results: list, points: np.ndarray):
     return drift_fields.green_fields(solver.engine.green_function, sigma, points, pb.body.mesh_including_lid, gf)
 
 
+def _surface_panel(areas: np.ndarray, omega: np.ndarray, depth: float, g: float) -> float:
+    """The control surfaces' panel size [m]: the hull's median panel side, at most 1/12 of the
+    shortest wave of ``omega`` [rad/s] (the surfaces' integrands oscillate with the waves)."""
+    k_max = float(np.max(dispersion(np.asarray(omega), depth, g=g)))
+    return min(float(np.sqrt(np.median(areas))), 2 * np.pi / k_max / 12)
+
+
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
                    reference_points: np.ndarray, rho: float, g: float,
                    control_surface: bool = True, surface_omega: np.ndarray | None = None) -> DriftOperator:
@@ -249,10 +256,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     # control surfaces around each body, panelled like the hull
     n_bodies = n // 6
     verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
-    # the surfaces' integrands oscillate with the waves: at most 1/12 of the shortest wave
-    k_max = float(np.max(dispersion(omega if surface_omega is None else np.asarray(surface_omega),
-                                    body_depth(results[0]), g=g)))
-    panel = min(float(np.sqrt(np.median(areas))), 2 * np.pi / k_max / 12)
+    panel = _surface_panel(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g)
     surfaces = control_surfaces(verts, owner, n_bodies, panel_size=panel,
                                 water_depth=body_depth(results[0])) if control_surface else []
     wl_owner = owner[wl_face]
