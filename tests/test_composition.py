@@ -41,6 +41,13 @@ REFUSED: dict[tuple[str, str], tuple[str, str, object]] = {
 }
 """Pair -> (the key the message is about, the other key it names, the value shown)."""
 
+_GROUP_IS_HULLS = ("the group solved with {} (direct method) has the rigid transform of its hulls "
+                   "solved apart with it: A, B, F, M, C")
+_PROBES_TOO = "; the probe's radiated elevation the hulls' combined, the diffracted the same"
+_HINGE_TOO = "; the hinge mode is the hulls' antisymmetric roll about the hinge axis"
+_GROUP_CONFIGURATION = ("a configuration `cat` of the group, derived from the pair's BEM without a solve, "
+                        "has the database and RAOs of the group solved alone")
+
 WORKS: dict[tuple[str, str], str] = {
     ("configurations", "mean_drift"): "the main configuration's mean drift equals the drift "
     "without the second configuration; the second's (box a alone) has its six DOFs, finite",
@@ -58,8 +65,18 @@ WORKS: dict[tuple[str, str], str] = {
     "without the second configuration, as do the base's",
     ("configurations", "moorings"): "the main configuration's motions (with the lines' stiffness) "
     "equal those without the second configuration; the second has its six DOFs, finite",
+    # tests/test_composition_bem.py: a group's database is the transform of its hulls'
+    ("group", "gap_lid"): _GROUP_IS_HULLS.format("the lid"),
+    ("group", "probes"): _GROUP_IS_HULLS.format("the probes") + _PROBES_TOO,
+    ("gap_lid", "hinge"): _GROUP_IS_HULLS.format("the lid") + _HINGE_TOO,
+    ("probes", "hinge"): _GROUP_IS_HULLS.format("the probes") + _PROBES_TOO + _HINGE_TOO,
+    ("configurations", "group"): _GROUP_CONFIGURATION,
+    ("configurations", "hinge"): _GROUP_CONFIGURATION + " (hinge mode included)",
+    ("group", "mean_drift"): "the group's near-field drift operator (all six rows) is its hulls' "
+    "summed, each hull's DOFs about the group's reference point",
 }
-"""Pairs that run and pass a physics check here (``test_*_compose*``)."""
+"""Pairs that run and pass a physics check here (``test_*_compose*``) or in
+tests/test_composition_bem.py and tests/test_composition_timedomain.py, on the same case."""
 
 ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
     ("newman", "sweeps"): ("tests/test_simulation_recipe.py::test_a_sweep_task_carries_the_newman_"
@@ -78,8 +95,10 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
 """Pairs that run and pass a physics check in another test file, on another case: (test, what
 it checks)."""
 
-SAME = {("mean_drift", "newman"): "newman", ("mean_drift", "qtf_own"): "qtf_own"}
-"""Pairs whose case is one feature's alone (both drift models need ``mean_drift = true``)."""
+SAME = {("mean_drift", "newman"): ("newman", "it sets `mean_drift = true`"),
+        ("mean_drift", "qtf_own"): ("qtf_own", "it sets `mean_drift = true`"),
+        ("group", "hinge"): ("hinge", "its group `cat` is the group with a hinge")}
+"""Pairs whose case is one feature's alone: (that feature, why)."""
 
 OPEN = "loads, each table as alone, reaches the BEM; no physics check yet"
 
@@ -94,7 +113,8 @@ def outcome(pair: tuple[str, str]) -> str:
     if pair in WORKS:
         return f"works: {WORKS[pair]}"
     if pair in SAME:
-        return f"works: the case is `{SAME[pair]}` alone (it sets `mean_drift = true`)"
+        feature, why = SAME[pair]
+        return f"works: the case is `{feature}` alone ({why})"
     if pair in ELSEWHERE:
         test, what = ELSEWHERE[pair]
         return f"works: {what} (`{test}`)"
@@ -114,7 +134,7 @@ def test_the_table_holds_known_pairs_only() -> None:
 
 @pytest.mark.parametrize("pair", sorted(SAME), ids="+".join)
 def test_a_pair_that_is_one_feature_alone(pair) -> None:
-    assert pair_raw(*pair) == pair_raw(SAME[pair])
+    assert pair_raw(*pair) == pair_raw(SAME[pair][0])
 
 
 @pytest.mark.parametrize("pair", sorted(ELSEWHERE), ids="+".join)
@@ -197,6 +217,10 @@ def test_pair_loads_and_reaches_the_bem(pair, tmp_path) -> None:
             continue
         if feature in ("configurations", "group", "hinge") and set(pair) & {"gap_lid"}:
             continue    # the lid's configurations: checked by test_gap_lid_case.py
+        if feature == "configurations" and set(pair) & {"group", "hinge"}:
+            # a configuration of the group is added after the two of the snippet
+            assert _declared(both, feature)[:2] == _declared(alone, feature), feature
+            continue
         assert _declared(both, feature) == _declared(alone, feature), feature
     results = tmp_path / "results" / "results.h5"
     with pytest.raises(AssertionError, match="the BEM started"):
