@@ -92,6 +92,9 @@ def pair_raw(*features: str) -> dict:
         raw["connectors"] = []
     if "group" in features and "hinge" in features:
         raw["groups"] = copy.deepcopy(FEATURES["hinge"]["groups"])
+    if "contacts" in features or "moorings" in features:
+        for sim in raw.get("simulations", []):    # the fast path takes neither
+            sim["integrator"] = "general"
     if "configurations" in features and ("group" in features or "hinge" in features):
         raw["configurations"].append({"name": "cat", "members": ["cat"]})   # the group in one
     return raw
