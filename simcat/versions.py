@@ -19,7 +19,7 @@ STAGE_VERSIONS: dict[str, int] = {
     "freqdomain": 2,
     "radiation": 1,
     "waves": 1,
-    "timedomain": 2,
+    "timedomain": 3,
     "post": 1,
     "io": 3,
 }

@@ -1,4 +1,5 @@
-"""Features compose, the BEM's pairs (tests/test_composition.py holds the table): a group of
+"""Features compose, the BEM's and the frequency domain's pairs (tests/test_composition.py holds
+the table): a group of
 hulls (rigid, or with a hinge between them) with the gap lid, the wave probes, a second
 configuration and the mean drift.
 
@@ -168,3 +169,34 @@ def test_a_groups_mean_drift_is_its_hulls_about_the_groups_point(solved) -> None
     mapped = np.einsum("ip,hwiab,ac,bd->hwpcd", T, hulls.drift.quadratic, Tx, Tx)
     for i, dof in enumerate(grouped.dof_names):
         _close(grouped.drift.quadratic[:, :, i], mapped[:, :, i], f"group x mean_drift: {dof}")
+
+
+@pytest.mark.parametrize("feature", ["gap_lid", "probes"])
+def test_the_lines_act_on_the_lid_and_probe_database(feature, tmp_path) -> None:
+    """gap_lid x moorings, probes x moorings (frequency domain; the time domain refuses probe
+    records with lines, and runs the lid's database like any other): the moored RAOs are the
+    lid's (probes') database solved with the spring tie plus the lines' linearised stiffness at
+    their equilibrium, to round-off, and the lines move them (sway by more than 5 % of its peak:
+    nearly taut lines); the elevation at the probes is the incident + diffracted wave plus the wave
+    radiated by the moored motions."""
+    from simcat.app.moorings import mooring_statics, with_mooring_stiffness
+    from simcat.freqdomain import extra_damping, solve_rao
+
+    p = Pipeline(case_from_dict(pair_raw(feature, "moorings"), path=tmp_path / "pair.toml"),
+                 tmp_path / "results.h5")
+    rao = p.raos().raos["main"]
+    db, conn = p.database(), p.connectors()
+    assert db.water_depth == 60.0 and db.probe_positions is not None
+    if feature == "gap_lid":
+        assert db.gap_lid_epsilon == 0.02
+    _, k_lines = mooring_statics(p)
+    damping = extra_damping(p.case, db, conn)
+    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping)
+    free = solve_rao(db, conn, extra_damping=damping)
+    _close(rao.motion, moored.motion, f"{feature} x moorings: motions", tol=1e-9)
+    sway = [db.dof_names.index("a.sway"), db.dof_names.index("b.sway")]
+    change = np.abs(rao.motion[..., sway] - free.motion[..., sway]).max()
+    assert change > 0.05 * np.abs(free.motion[..., sway]).max()      # measured 6.6 % (lid)
+    radiated = np.einsum("wdp,bwd->bwp", db.radiation_elevation, rao.motion)
+    _close(rao.wave_elevation, db.diffraction_elevation + radiated, f"{feature} x moorings: probes",
+           tol=1e-9)

@@ -193,3 +193,131 @@ def test_a_fender_that_never_closes_leaves_the_run_of_a_feature(feature, simulat
         assert np.all(run["element_force"][:, 0] == 0.0)
         if run["impacts"] is not None:
             assert run["impacts"].size == 0
+
+
+# -- the drift models in a regular wave ----------------------------------------------------------
+OMEGA = 0.9
+"""[rad/s], a frequency of the database's grid (0.3 to 1.7 by 0.2)."""
+
+HEIGHT = 1.0
+"""[m]: amplitude 0.5 m."""
+
+
+def _regular(name: str, drift: str) -> dict:
+    return {"name": name, "waves": "regular", "height": HEIGHT, "period": 2 * np.pi / OMEGA,
+            "heading": 90.0, "duration": 60.0, "dt": 0.1, "ramp": 20.0, "drift_force": drift}
+
+
+def _frequency_domain(raw: dict, memo: Memo, folder: Path):
+    """The pair's RAOs (the same database and connectors as its simulations)."""
+    folder.mkdir()
+    p = Pipeline(case_from_dict(raw, path=folder / "pair.toml"), folder / "results.h5",
+                 solvers=memo.solvers())
+    db = p.database()
+    rao = p.raos().raos["main"]
+    w = int(np.flatnonzero(np.isclose(db.omega, OMEGA))[0])
+    b = int(np.flatnonzero(np.isclose(np.rad2deg(db.heading), 90.0))[0])
+    return rao, (b, w)
+
+
+DRIFT_IN_REGULAR = {"newman": "mean_drift", "qtf": "mean_drift_pressure"}
+"""A model's mean force in a regular wave of amplitude a is a^2 times the frequency domain's
+mean drift at its frequency: Newman's from the design drift (``mean_drift``), the QTF's
+diagonal from the near-field pressure integration (``mean_drift_pressure``, the QTF's own)."""
+
+
+@pytest.mark.parametrize("drift", ["newman", "qtf"])
+def test_a_groups_drift_force_in_a_regular_wave_is_its_mean_drift(drift, simulate, memo, tmp_path) -> None:
+    """group x newman, group x qtf_own: in a regular beam sea at a grid frequency, the group's
+    slow drift force after the ramp is constant and equals (H/2)^2 times the mean drift of the
+    group's own RAOs (the frequency domain of the same case) on every DOF, to round-off
+    (measured 1e-16 relative): the drift is built for the group's six DOFs, not its hulls'."""
+    raw = raw_of("group", "newman" if drift == "newman" else "qtf_own")
+    raw["simulations"] = [_regular("reg", drift)]
+    run = simulate(raw)["reg"]
+    rao, (b, w) = _frequency_domain(raw, memo, tmp_path / "fd")
+    assert rao.dof_names[:6] == ("cat.surge", "cat.sway", "cat.heave", "cat.roll", "cat.pitch", "cat.yaw")
+    expected = (HEIGHT / 2) ** 2 * getattr(rao, DRIFT_IN_REGULAR[drift])[b, w]
+    assert np.abs(expected[[1, 2]]).min() > 10.0            # sway and heave drift of some N
+    np.testing.assert_allclose(run["mean_drift_force"], expected, rtol=0,
+                               atol=1e-9 * np.abs(expected).max())
+
+
+def test_newman_and_the_qtf_in_one_case_each_run_as_alone(simulate, memo, tmp_path) -> None:
+    """newman x qtf_own: two simulations of one case, one with each model: each run equals
+    the run of its feature alone; in a regular wave each model's force is a^2 times its own
+    mean drift (Newman's the design drift, the QTF's the pressure integration), and the two
+    differ here by the difference of those two methods on this 4 m mesh."""
+    both = simulate(raw_of("newman", "qtf_own"))
+    assert sorted(both) == ["sea", "sea_qtf"]
+    _same_runs({"sea": both["sea"]}, simulate(raw_of("newman")), "newman in newman+qtf_own")
+    _same_runs({"sea_qtf": both["sea_qtf"]}, simulate(raw_of("qtf_own")), "qtf in newman+qtf_own")
+    raw = raw_of("newman", "qtf_own")
+    raw["simulations"] = [_regular("reg", "newman"), _regular("reg_qtf", "qtf")]
+    runs = simulate(raw)
+    rao, (b, w) = _frequency_domain(raw, memo, tmp_path / "fd")
+    for name, drift in (("reg", "newman"), ("reg_qtf", "qtf")):
+        expected = (HEIGHT / 2) ** 2 * getattr(rao, DRIFT_IN_REGULAR[drift])[b, w]
+        np.testing.assert_allclose(runs[name]["mean_drift_force"], expected, rtol=0,
+                                   atol=1e-9 * np.abs(expected).max(), err_msg=name)
+
+
+# -- a sweep's task is its base simulation ---------------------------------------------------------
+SWEPT = ["configurations", "group", "gap_lid", "probes", "mean_drift", "qtf_own", "hinge"]
+
+
+@pytest.mark.parametrize("feature", SWEPT)
+def test_a_sweeps_task_is_its_base_simulation(feature, memo, tmp_path) -> None:
+    """sweeps x a feature: the sweep's one task (the base simulation's sea: its Hs, Tp,
+    heading and seed) has the statistics of the base simulation run by ``simcat simulate`` on
+    the same case (mean and standard deviation of every DOF and connector force after the
+    ramp, to round-off): the sweep runs the feature's system (the group's DOFs, the lid's or
+    the probes' database, the QTF's drift force) as the simulation does."""
+    from simcat.app.sweep import run_sweep
+
+    raw = raw_of(feature, "sweeps")
+    if feature == "qtf_own":
+        raw["sweeps"][0]["simulation"] = "sea_qtf"       # the run with the QTF's drift force
+    p = Pipeline(case_from_dict(raw, path=tmp_path / "pair.toml"), tmp_path / "results.h5",
+                 solvers=memo.solvers())
+    base = raw["sweeps"][0]["simulation"]
+    p.simulate(only=base)
+    spec = p.case.stages.sweeps[0]
+    assert len(spec.tasks()) == 1
+    run_sweep(p, spec, workers=0)
+    with h5py.File(p.path, "r") as f:
+        stats = {k: f[f"simulations/{base}/statistics/{k}"][()] for k in ("mean", "std")}
+        names = _names(f[f"simulations/{base}/statistics/names"][()])
+        tasks = {k: f[f"sweeps/ops/tasks/{k}"][()] for k in ("mean", "std")}
+        dofs = _names(f[f"simulations/{base}/dof_names"][()])
+        drift = f"simulations/{base}/drift_force" in f
+    assert drift == (feature == "qtf_own")
+    assert dofs[0] == ("cat.surge" if feature in ("group", "hinge") else "a.surge")
+    assert ("cat.hinge" in dofs) == (feature == "hinge")
+    for k in ("mean", "std"):
+        m = len(names)
+        np.testing.assert_allclose(tasks[k][0, :m], stats[k], rtol=1e-9,
+                                   atol=1e-12 * np.abs(stats[k]).max(), err_msg=f"{feature}: {k}")
+
+
+@pytest.mark.parametrize("drift", ["qtf", "newman"])
+def test_a_moored_runs_drift_is_that_of_the_moored_motions(drift, simulate, memo, tmp_path) -> None:
+    """qtf_own x moorings (and Newman's drift with the lines): the drift is quadratic in the
+    first-order motions, which the lines change (here by 2 to 60 % on sway and heave at
+    0.9 rad/s: nearly taut lines): in a regular beam sea the moored run's drift force is
+    (H/2)^2 times the mean drift of the frequency domain's moored RAOs (the lines' linearised
+    stiffness at their equilibrium), to round-off. Before, the drift took the RAOs without
+    the lines (the QTF's sway force 93 % off)."""
+    feature = "qtf_own" if drift == "qtf" else "newman"
+    raw = raw_of(feature, "moorings")
+    raw["simulations"] = [dict(_regular("reg", drift), duration=30.0, ramp=10.0, integrator="general")]
+    run = simulate(raw)["reg"]
+    rao, (b, w) = _frequency_domain(raw, memo, tmp_path / "fd")
+    expected = (HEIGHT / 2) ** 2 * getattr(rao, DRIFT_IN_REGULAR[drift])[b, w]
+    np.testing.assert_allclose(run["mean_drift_force"], expected, rtol=0,
+                               atol=1e-9 * np.abs(expected).max())
+    free = raw_of(feature, "moorings")
+    del free["moorings"]
+    free_rao, _ = _frequency_domain(free, memo, tmp_path / "free")
+    unmoored = (HEIGHT / 2) ** 2 * getattr(free_rao, DRIFT_IN_REGULAR[drift])[b, w]
+    assert np.abs(unmoored - expected)[[1, 2]].max() > 0.02 * np.abs(expected)[[1, 2]].max()

@@ -58,7 +58,7 @@ from ..timedomain.system import CoupledSystem, coupled_system
 from . import bem_error, freqstage, guards, store
 from .freqstage import FrequencyDomainRun
 from .loader import LoadedCase, Variant
-from .moorings import mooring_statics
+from .moorings import mooring_statics, with_mooring_stiffness
 from .preflight import check_attachments, check_configuration, check_database
 from .results.connectors import read_connectors, write_connectors
 from .results.file import update
@@ -527,8 +527,11 @@ class Pipeline:
             system = self.system(spec.configuration)
             elements: Any = build_elements(element_specs, system.db) if element_specs else None
             if mooring_specs:
-                elements = moored_elements(case, system, mooring_specs, elements,
-                                           statics=mooring_statics(self, spec.configuration))
+                statics = mooring_statics(self, spec.configuration)
+                elements = moored_elements(case, system, mooring_specs, elements, statics=statics)
+                if statics is not None:    # the drift of the moored motions (the FD's RAOs)
+                    system = dataclasses.replace(system, drift_connectors=with_mooring_stiffness(
+                        system.connectors, statics[1], tuple(system.dof_names)))
             t0 = time.perf_counter()
             try:
                 stats = self.solvers.simulate(system, spec, self.path, nonlinear_force=elements,

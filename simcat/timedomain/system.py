@@ -71,6 +71,11 @@ class CoupledSystem:
     model : CumminsModel
     radiation : object or None
         The radiation fit the model was built from.
+    drift_connectors : Connectors or None
+        The connectors the drift's RAOs are solved with (:meth:`mean_drift`, :meth:`qtf`) when
+        they are not ``connectors``: a moored run's add the lines' linearised stiffness at
+        their equilibrium (the lines act in the run as elements, not through K_c, but the
+        first-order motions the drift is quadratic in are the moored ones); None: ``connectors``.
     """
 
     db: Any
@@ -78,6 +83,14 @@ class CoupledSystem:
     extra_damping: np.ndarray
     model: CumminsModel
     radiation: Any = None
+    drift_connectors: Any = None
+
+    def _drift_rao(self) -> Any:
+        """The RAOs the drift is built from (:attr:`drift_connectors`)."""
+        from ..freqdomain import solve_rao
+
+        conn = self.connectors if self.drift_connectors is None else self.drift_connectors
+        return solve_rao(self.db, conn, extra_damping=self.extra_damping)
 
     @property
     def dof_names(self) -> tuple[str, ...]:
@@ -124,7 +137,7 @@ class CoupledSystem:
 
     def mean_drift(self) -> np.ndarray:
         """Mean drift T_ii (nb, nw, n) [N/m^2, N m/m^2] on the database's grid, from these
-        bodies' RAOs with these connectors and extra damping (:func:`simcat.hydro.drift.
+        bodies' RAOs with these connectors (:attr:`drift_connectors`) and extra damping (:func:`simcat.hydro.drift.
         mean_drift`): the RAO stage's ``rao/mean_drift`` (:func:`simcat.hydro.drift.
         design_drift`): surge, sway and yaw by control surface for the bodies that have one,
         the rest by hull pressure integration.
@@ -144,18 +157,17 @@ class CoupledSystem:
             raise ValueError("the database has no mean drift: simcat's BEM builds it with "
                              "[hydrodynamics] mean_drift = true; an imported WAMIT run needs its "
                              ".7, .8 or .9 file beside it (same stem)")
-        from ..freqdomain import solve_rao
-
-        rao = solve_rao(self.db, self.connectors, extra_damping=self.extra_damping)
-        if rao.mean_drift is None:
+        drift = self._drift_rao().mean_drift
+        if drift is None:
             raise ValueError("the RAOs of a database with mean drift hold none")
-        return rao.mean_drift         # the one answer per body and DOF (design_drift)
+        return drift                  # the one answer per body and DOF (design_drift)
 
     def qtf(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The difference-frequency QTF (T (nh, nq, nq, n) [N/m^2, N m/m^2], NaN outside its
         strip; its omega [rad/s]; its headings [rad]): the imported one (``hydro/qtf``) as it
         stands, else the quadratic part of simcat's own (``hydro/qtf_operator``) with these
-        bodies' RAOs, connectors and extra damping (:func:`simcat.hydro.qtf.qtf_matrix`).
+        bodies' RAOs, connectors (:attr:`drift_connectors`) and extra damping
+        (:func:`simcat.hydro.qtf.qtf_matrix`).
 
         Raises
         ------
@@ -169,12 +181,10 @@ class CoupledSystem:
             raise ValueError("drift_force = 'qtf' needs a difference-frequency QTF in the database "
                              "(simcat's BEM builds it with [hydrodynamics] qtf = {strip = ...}; an "
                              "imported WAMIT run needs its .12d file)")
-        from ..freqdomain import solve_rao
         from ..hydro.qtf import qtf_matrix
 
-        rao = solve_rao(db, self.connectors, extra_damping=self.extra_damping)
         op = db.qtf_operator
-        return qtf_matrix(op, rao.motion), op.omega, op.heading
+        return qtf_matrix(op, self._drift_rao().motion), op.omega, op.heading
 
     def drift_force(self, waves: WaveComponents, timepts: np.ndarray, *, model: str = "newman",
                     ramp_duration: float = 0.0, mean_drift: np.ndarray | None = None
