@@ -195,7 +195,8 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
     for i, g in enumerate(groups):
         if g.modes and hydro.source is not None:
             raise CaseError(file, f"groups[{i}].modes", "hinge modes of a group are solved by simcat's BEM; "
-                            "an imported database's modes take [[bodies.modes]]", [m.name for m in g.modes])
+                            "an imported database's modes (hydrodynamics.source) take [[bodies.modes]]",
+                            [m.name for m in g.modes])
     for i, b in enumerate(bodies):
         if b.modes and hydro.source is None:
             raise CaseError(file, f"bodies[{i}].modes", "generalised modes need a database that has them "

@@ -337,6 +337,10 @@ def _first_repeat(values: np.ndarray) -> float | None:
     return None
 
 
+BEM_ONLY_KEYS = ("qtf", "mean_drift", "omega", "headings", "infinite_frequency")
+"""``[hydrodynamics]`` keys of simcat's BEM, refused beside ``source`` (in this order)."""
+
+
 def _read_hydrodynamics(t: Table, folder: Path) -> HydroSpec:
     source = t.str("source", None)
     if source is not None:
@@ -345,6 +349,12 @@ def _read_hydrodynamics(t: Table, folder: Path) -> HydroSpec:
             raise t.error("source", "no such file or folder", str(src))
         spec = HydroSpec(omega=np.zeros(0), heading=np.zeros(0), source=src,
                          source_format=t.str("source_format", None))
+        for key in BEM_ONLY_KEYS:    # what simcat's BEM computes: the file holds what it holds
+            if t.has(key):
+                raise t.error(key, f"is an input of simcat's BEM, which hydrodynamics.source ({source!r}) "
+                              "replaces: the imported database brings its own frequencies, headings, "
+                              "mean drift (WAMIT .7/.8/.9) and QTF (.12d); drop the key or the source",
+                              t.raw(key))
         t.finish()
         return spec
     omega = _read_frequencies(t)

@@ -5,6 +5,9 @@ into the base to build a pair with :func:`simcat.app.loader.case_from_dict`."""
 from __future__ import annotations
 
 import copy
+import shutil
+import tempfile
+from pathlib import Path
 from typing import Any
 
 
@@ -63,6 +66,46 @@ FEATURES: dict[str, dict[str, Any]] = {
 would join two members of one rigid body."""
 
 
+IMPORTED: dict[str, dict[str, Any]] = {
+    "imported": {},
+    "imported_qtf": {"simulations": [dict(SEA, name="sea_12d", drift_force="qtf")]},
+}
+"""The imported databases, paired with each feature above: ``[hydrodynamics] source`` = WAMIT
+files of the base case (written by simcat's export from its BEM with the mean drift, so with
+its ``.7`` and ``.9``), without (``imported``) or with (``imported_qtf``) its ``.12d`` QTF and a
+simulation that uses it (:func:`imported_source`)."""
+
+_SOURCES: dict[tuple[object, bool], Path] = {}
+
+
+def imported_source(depth: float | str = "infinite", qtf: bool = False) -> Path:
+    """The ``.1`` file of the base case's database as WAMIT files (made once a session): a
+    BEM with the mean drift and a 0.5 rad/s QTF strip, its RAOs (the spring tie), exported by
+    :func:`simcat.app.export.export_results`; ``qtf=False`` leaves the ``.12d`` out."""
+    key = (depth, qtf)
+    if key not in _SOURCES:
+        from simcat.app.export import export_results
+        from simcat.app.loader import case_from_dict
+        from simcat.app.pipeline import Pipeline
+
+        root = Path(tempfile.mkdtemp(prefix="simcat-composition-"))
+        raw = pair_raw("qtf_own")
+        raw["environment"]["water_depth"] = depth
+        folder = root / "src"
+        folder.mkdir()
+        p = Pipeline(case_from_dict(raw, path=folder / "src.toml"), folder / "results.h5")
+        p.raos()
+        files = export_results(p.path, "wamit", root / "wamit")
+        for q in (True, False):
+            out = root / ("qtf" if q else "plain")
+            out.mkdir()
+            for f in files:
+                if q or f.suffix != ".12d":
+                    shutil.copy(f, out / f.name)
+            _SOURCES[(depth, q)] = out / "src.1"
+    return _SOURCES[key]
+
+
 def _merge(raw: dict, snippet: dict) -> dict:
     """``snippet`` into ``raw``: tables merged key by key; ``[[simulations]]`` and
     ``[[configurations]]`` entries of the same name merged key by key (the simulation ``sea``
@@ -83,11 +126,23 @@ def _merge(raw: dict, snippet: dict) -> dict:
     return raw
 
 
-def pair_raw(*features: str) -> dict:
-    """The base case with the features' snippets merged in, in the order given."""
+def pair_raw(*features: str, source: Path | None = None) -> dict:
+    """The base case with the features' snippets merged in, in the order given; an imported
+    database's file is made by :func:`imported_source` unless ``source`` is given (a case
+    refused on load never reads it)."""
     raw = copy.deepcopy(BASE)
     for name in features:
-        _merge(raw, FEATURES[name])
+        _merge(raw, FEATURES[name] if name in FEATURES else IMPORTED[name])
+    imported = [f for f in features if f in IMPORTED]
+    if imported:
+        # the file's database replaces the BEM's inputs; the drift of simcat's own BEM stays
+        # asked for by the features that ask for it (mean_drift, qtf_own), not by newman
+        depth = raw["environment"]["water_depth"]
+        own = {k: v for k, v in raw["hydrodynamics"].items() if k in ("mean_drift", "qtf")
+               and {"mean_drift", "qtf_own"} & set(features)}
+        if source is None:
+            source = imported_source(depth, "imported_qtf" in imported)
+        raw["hydrodynamics"] = {**own, "source": str(source)}
     if "group" in features or "hinge" in features:
         raw["connectors"] = []
     if "group" in features and "hinge" in features:

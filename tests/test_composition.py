@@ -15,8 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from composition_fixtures import FEATURES, pair_raw
+from composition_fixtures import FEATURES, IMPORTED, pair_raw
 from conftest import ROOT, refusing_solvers
+from test_composition_imported import REFUSED_WITH_SOURCE
 
 from simcat.app.loader import case_from_dict
 from simcat.app.pipeline import Pipeline
@@ -48,6 +49,17 @@ _HINGE_TOO = "; the hinge mode is the hulls' antisymmetric roll about the hinge 
 _GROUP_CONFIGURATION = ("a configuration `cat` of the group, derived from the pair's BEM without a solve, "
                         "has the database and RAOs of the group solved alone")
 
+_LINES = ("the moored RAOs are the {} database's with the spring tie and the lines' K_lin at "
+          "equilibrium, which moves sway; the probe elevation the diffracted wave plus the wave "
+          "radiated by the moored motions")
+_UNSEEN = "the simulations equal those of `{}` alone, record by record ({})"
+_VARIANT = "a variant acts in the frequency domain and in sweeps, not in `[[simulations]]`"
+_FENDER = ("the fender never closes its 6 m gap: the run equals the same case's without it on the "
+           "general path, zero force, no impact")
+_GROUP_DRIFT = ("in a regular wave {} drift force is (H/2)^2 x the group's frequency-domain {} on its "
+                "six DOFs")
+_SWEPT = "the sweep's one task has the mean and std of its base simulation run by `simcat simulate`"
+
 WORKS: dict[tuple[str, str], str] = {
     ("configurations", "mean_drift"): "the main configuration's mean drift equals the drift "
     "without the second configuration; the second's (box a alone) has its six DOFs, finite",
@@ -74,6 +86,28 @@ WORKS: dict[tuple[str, str], str] = {
     ("configurations", "hinge"): _GROUP_CONFIGURATION + " (hinge mode included)",
     ("group", "mean_drift"): "the group's near-field drift operator (all six rows) is its hulls' "
     "summed, each hull's DOFs about the group's reference point",
+    ("gap_lid", "moorings"): _LINES.format("lid"),
+    ("probes", "moorings"): _LINES.format("probes'"),
+    # tests/test_composition_timedomain.py
+    ("configurations", "newman"): _UNSEEN.format("newman", "a second configuration has its own database"),
+    ("configurations", "qtf_own"): _UNSEEN.format("qtf_own", "a second configuration has its own database"),
+    ("configurations", "contacts"): _UNSEEN.format("contacts", "a second configuration has its own database"),
+    ("variants", "newman"): _UNSEEN.format("newman", _VARIANT),
+    ("variants", "qtf_own"): _UNSEEN.format("qtf_own", _VARIANT),
+    ("variants", "contacts"): _UNSEEN.format("contacts", _VARIANT),
+    ("mean_drift", "contacts"): _UNSEEN.format("contacts", "without a `drift_force` the mean drift is "
+                                               "a frequency-domain output"),
+    ("gap_lid", "contacts"): _FENDER, ("probes", "contacts"): _FENDER, ("newman", "contacts"): _FENDER,
+    ("qtf_own", "contacts"): _FENDER, ("contacts", "moorings"): _FENDER,
+    ("group", "newman"): _GROUP_DRIFT.format("Newman's", "design drift"),
+    ("group", "qtf_own"): _GROUP_DRIFT.format("the QTF's", "pressure-integrated drift"),
+    ("newman", "qtf_own"): "each of the two simulations equals its feature's alone; in a regular wave "
+    "Newman's force is (H/2)^2 x the design drift, the QTF's (H/2)^2 x the pressure-integrated drift",
+    ("qtf_own", "moorings"): "in a regular wave the moored run's QTF drift force is (H/2)^2 x the mean "
+    "drift of the moored RAOs (the lines' K_lin), every DOF (it took the unmoored RAOs before)",
+    **{(a, "sweeps"): _SWEPT for a in ("configurations", "group", "gap_lid", "probes", "mean_drift",
+                                       "hinge")},
+    ("qtf_own", "sweeps"): _SWEPT + " (the base: the QTF's run; its drift force acts in the task)",
 }
 """Pairs that run and pass a physics check here (``test_*_compose*``) or in
 tests/test_composition_bem.py and tests/test_composition_timedomain.py, on the same case."""
@@ -97,12 +131,33 @@ it checks)."""
 
 SAME = {("mean_drift", "newman"): ("newman", "it sets `mean_drift = true`"),
         ("mean_drift", "qtf_own"): ("qtf_own", "it sets `mean_drift = true`"),
-        ("group", "hinge"): ("hinge", "its group `cat` is the group with a hinge")}
+        ("group", "hinge"): ("hinge", "its group `cat` is the group with a hinge"),
+        ("imported", "imported_qtf"): ("imported_qtf", "the same files with the `.12d` beside them")}
 """Pairs whose case is one feature's alone: (that feature, why)."""
 
 OPEN = "loads, each table as alone, reaches the BEM; no physics check yet"
 
-PAIRS = list(itertools.combinations(FEATURES, 2))
+FEATURE_PAIRS = list(itertools.combinations(FEATURES, 2))
+IMPORTED_PAIRS = [(i, f) for i in IMPORTED for f in FEATURES] + [("imported", "imported_qtf")]
+"""An imported database (tests/test_composition_imported.py) against every feature."""
+PAIRS = FEATURE_PAIRS + IMPORTED_PAIRS
+
+_IMPORTED_VARIANT = ("the variant's RAOs on the imported database equal those of its set applied "
+                     "directly and move roll; the base's are the imported case's alone")
+_IMPORTED_LINES = ("the moored RAOs are the imported database's (the files at 60 m) with the spring "
+                   "tie and the lines' K_lin at equilibrium, which moves sway")
+IMPORTED_WORKS: dict[tuple[str, str], str] = {
+    ("imported", "variants"): _IMPORTED_VARIANT, ("imported_qtf", "variants"): _IMPORTED_VARIANT,
+    ("imported", "newman"): "in a regular wave Newman's force is (H/2)^2 x the file's mean drift "
+    "table (its .7/.9 as read), every DOF",
+    ("imported_qtf", "newman"): "in a regular wave Newman's force is (H/2)^2 x the file's mean drift "
+    "table, the imported QTF's (H/2)^2 x the real part of the .12d's diagonal, every DOF",
+    ("imported", "contacts"): _FENDER, ("imported_qtf", "contacts"): _FENDER,
+    ("imported", "moorings"): _IMPORTED_LINES, ("imported_qtf", "moorings"): _IMPORTED_LINES,
+    ("imported", "sweeps"): _SWEPT,
+    ("imported_qtf", "sweeps"): _SWEPT + " (the base: the imported QTF's run)",
+}
+"""Imported pairs that run and pass a physics check in tests/test_composition_imported.py."""
 
 
 def outcome(pair: tuple[str, str]) -> str:
@@ -110,6 +165,10 @@ def outcome(pair: tuple[str, str]) -> str:
     if pair in REFUSED:
         key, other, _ = REFUSED[pair]
         return f"refused: `{key}` / `{other}`"
+    if pair[0] in IMPORTED and pair[1] in REFUSED_WITH_SOURCE:
+        return f"refused: `{REFUSED_WITH_SOURCE[pair[1]][0]}` / `hydrodynamics.source`"
+    if pair in IMPORTED_WORKS:
+        return f"works: {IMPORTED_WORKS[pair]}"
     if pair in WORKS:
         return f"works: {WORKS[pair]}"
     if pair in SAME:
@@ -127,6 +186,8 @@ def _load(tmp_path: Path, *features: str):
 
 def test_the_table_holds_known_pairs_only() -> None:
     assert set(REFUSED) <= set(PAIRS) and set(WORKS) <= set(PAIRS) and set(ELSEWHERE) <= set(PAIRS)
+    assert set(IMPORTED_WORKS) <= set(IMPORTED_PAIRS)
+    assert not [p for p in IMPORTED_PAIRS if outcome(p).startswith("open")]     # none left open
     assert not set(REFUSED) & set(WORKS) and not set(REFUSED) & set(ELSEWHERE)
     assert not set(WORKS) & set(ELSEWHERE)
     assert len({*REFUSED, *WORKS, *ELSEWHERE, *SAME}) == len(REFUSED) + len(WORKS) + len(ELSEWHERE) + len(SAME)
@@ -134,7 +195,8 @@ def test_the_table_holds_known_pairs_only() -> None:
 
 @pytest.mark.parametrize("pair", sorted(SAME), ids="+".join)
 def test_a_pair_that_is_one_feature_alone(pair) -> None:
-    assert pair_raw(*pair) == pair_raw(SAME[pair][0])
+    stub = Path("src.1")        # an imported database's file: not made, not read
+    assert pair_raw(*pair, source=stub) == pair_raw(SAME[pair][0], source=stub)
 
 
 @pytest.mark.parametrize("pair", sorted(ELSEWHERE), ids="+".join)
@@ -203,7 +265,7 @@ def _declared(case, feature: str) -> object:
     }[feature]()
 
 
-@pytest.mark.parametrize("pair", [p for p in PAIRS if p not in REFUSED], ids="+".join)
+@pytest.mark.parametrize("pair", [p for p in FEATURE_PAIRS if p not in REFUSED], ids="+".join)
 def test_pair_loads_and_reaches_the_bem(pair, tmp_path) -> None:
     """Each feature reads in the pair as it reads alone (a merge that dropped or changed a
     table fails), and the pipeline's preflight lets the pair through to the BEM (a refusing
@@ -325,3 +387,23 @@ def test_configurations_compose_with_variants(stored, tmp_path) -> None:
     _close(both.variants["damped"].motion, alone.variants["damped"].motion, "variant motion")
     _close(both.raos["pair"].motion, alone.raos["main"].motion, "base motion")
     assert np.isfinite(both.raos["single"].motion).all()
+
+
+def test_the_works_rows_name_the_pairs_the_composition_modules_check() -> None:
+    """The rows whose check is in tests/test_composition_bem.py or
+    tests/test_composition_timedomain.py are those modules' parametrised pairs (a row that
+    claims a check nobody runs fails)."""
+    from test_composition_timedomain import OPEN_FENDER, SWEPT, UNSEEN
+
+    def pair(a: str, b: str) -> tuple[str, str]:
+        order = list(FEATURES)
+        return (a, b) if order.index(a) < order.index(b) else (b, a)
+
+    td = {*UNSEEN, *(pair(f, "contacts") for f in OPEN_FENDER), *(pair(f, "sweeps") for f in SWEPT),
+          ("group", "newman"), ("group", "qtf_own"), ("newman", "qtf_own"), ("qtf_own", "moorings")}
+    bem = {pair(g, f) for g in ("group", "hinge") for f in ("gap_lid", "probes")} | {
+        ("configurations", "group"), ("configurations", "hinge"), ("group", "mean_drift"),
+        ("gap_lid", "moorings"), ("probes", "moorings")}
+    here = {("configurations", f) for f in ("mean_drift", "gap_lid", "moorings", "variants")} | {
+        ("variants", f) for f in ("mean_drift", "probes", "gap_lid", "moorings")}
+    assert {*td, *bem, *here} == set(WORKS) and not td & bem

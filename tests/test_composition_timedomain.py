@@ -109,7 +109,11 @@ def memo() -> Memo:
 @pytest.fixture(scope="module")
 def simulate(memo, tmp_path_factory):
     """raw case -> its simulations' records (run once per distinct case)."""
-    root = tmp_path_factory.mktemp("composition_td")
+    return simulator(memo, tmp_path_factory.mktemp("composition_td"))
+
+
+def simulator(memo: Memo, root: Path):
+    """The function of the ``simulate`` fixture: each case run in a folder of ``root``."""
     done: dict[str, dict] = {}
 
     def run(raw: dict) -> dict[str, dict[str, np.ndarray]]:
@@ -208,16 +212,22 @@ def _regular(name: str, drift: str) -> dict:
             "heading": 90.0, "duration": 60.0, "dt": 0.1, "ramp": 20.0, "drift_force": drift}
 
 
-def _frequency_domain(raw: dict, memo: Memo, folder: Path):
-    """The pair's RAOs (the same database and connectors as its simulations)."""
+def fd_run(raw: dict, memo: Memo, folder: Path):
+    """The pair's frequency domain (the same database and connectors as its simulations): the
+    run, its pipeline and the indices (heading, frequency) of the beam sea at ``OMEGA``."""
     folder.mkdir()
     p = Pipeline(case_from_dict(raw, path=folder / "pair.toml"), folder / "results.h5",
                  solvers=memo.solvers())
     db = p.database()
-    rao = p.raos().raos["main"]
     w = int(np.flatnonzero(np.isclose(db.omega, OMEGA))[0])
     b = int(np.flatnonzero(np.isclose(np.rad2deg(db.heading), 90.0))[0])
-    return rao, (b, w)
+    return p.raos(), p, (b, w)
+
+
+def _frequency_domain(raw: dict, memo: Memo, folder: Path):
+    """The pair's main RAOs and (heading, frequency) indices of :func:`fd_run`."""
+    run, _, index = fd_run(raw, memo, folder)
+    return run.raos["main"], index
 
 
 DRIFT_IN_REGULAR = {"newman": "mean_drift", "qtf": "mean_drift_pressure"}
@@ -273,12 +283,21 @@ def test_a_sweeps_task_is_its_base_simulation(feature, memo, tmp_path) -> None:
     the same case (mean and standard deviation of every DOF and connector force after the
     ramp, to round-off): the sweep runs the feature's system (the group's DOFs, the lid's or
     the probes' database, the QTF's drift force) as the simulation does."""
-    from simcat.app.sweep import run_sweep
-
     raw = raw_of(feature, "sweeps")
     if feature == "qtf_own":
         raw["sweeps"][0]["simulation"] = "sea_qtf"       # the run with the QTF's drift force
-    p = Pipeline(case_from_dict(raw, path=tmp_path / "pair.toml"), tmp_path / "results.h5",
+    sweep_against_simulation(raw, memo, tmp_path, drift=feature == "qtf_own",
+                             first="cat.surge" if feature in ("group", "hinge") else "a.surge",
+                             hinge=feature == "hinge")
+
+
+def sweep_against_simulation(raw: dict, memo: Memo, folder: Path, *, drift: bool, first: str,
+                             hinge: bool = False) -> None:
+    """Run the base simulation of the case's sweep and the sweep (one task); the task's mean
+    and std of every DOF and connector force equal the simulation's."""
+    from simcat.app.sweep import run_sweep
+
+    p = Pipeline(case_from_dict(raw, path=folder / "pair.toml"), folder / "results.h5",
                  solvers=memo.solvers())
     base = raw["sweeps"][0]["simulation"]
     p.simulate(only=base)
@@ -290,14 +309,13 @@ def test_a_sweeps_task_is_its_base_simulation(feature, memo, tmp_path) -> None:
         names = _names(f[f"simulations/{base}/statistics/names"][()])
         tasks = {k: f[f"sweeps/ops/tasks/{k}"][()] for k in ("mean", "std")}
         dofs = _names(f[f"simulations/{base}/dof_names"][()])
-        drift = f"simulations/{base}/drift_force" in f
-    assert drift == (feature == "qtf_own")
-    assert dofs[0] == ("cat.surge" if feature in ("group", "hinge") else "a.surge")
-    assert ("cat.hinge" in dofs) == (feature == "hinge")
+        has_drift = f"simulations/{base}/drift_force" in f
+    assert has_drift == drift
+    assert dofs[0] == first and ("cat.hinge" in dofs) == hinge
     for k in ("mean", "std"):
         m = len(names)
         np.testing.assert_allclose(tasks[k][0, :m], stats[k], rtol=1e-9,
-                                   atol=1e-12 * np.abs(stats[k]).max(), err_msg=f"{feature}: {k}")
+                                   atol=1e-12 * np.abs(stats[k]).max(), err_msg=f"{folder}: {k}")
 
 
 @pytest.mark.parametrize("drift", ["qtf", "newman"])

@@ -177,6 +177,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
     case, top = read_foundation(raw, path=path, text=text)
     case = expand_gap_lid(case)
     check_drift_solvable(case)
+    check_imported_arrangement(case)
     check_member_damping(case)
     check_on_load(case)    # mesh files: readable, closed, normals outward (docs/checks.md)
     stages: dict[str, Any] = {}
@@ -230,6 +231,39 @@ def check_drift_solvable(case: Case[Any]) -> None:
             raise CaseError(file, "hydrodynamics.mean_drift", f"= true with groups[{i}].modes: "
                             "the mean drift is built for rigid bodies (six DOFs each) and group "
                             f"{g.name!r} has hinge modes; drop one of them", True)
+
+
+def check_imported_arrangement(case: Case[Any]) -> None:
+    """Refuse, when the case is read, what an imported database (``[hydrodynamics] source``)
+    cannot be: its bodies and coefficients are the file's, one arrangement, solved without a
+    lid or probes. So a second configuration, a group of its bodies, a gap lid or wave
+    probes would be given the file's database as it stands (a configuration of one body the
+    two-body coefficients, a group or a lid nothing). The message names both keys.
+
+    Raises
+    ------
+    CaseError
+    """
+    source = case.hydrodynamics.source
+    if source is None:
+        return
+    file, why = str(case.path), f"the imported database (hydrodynamics.source {str(source)!r}) is "
+    given = [c for c in case.configurations if c.base is None]
+    if len(given) > 1:
+        raise CaseError(file, "configurations", why + "one arrangement of its bodies, the file's; "
+                        f"each configuration would get it as it stands: import each configuration's "
+                        "database in a case of its own", [c.name for c in given])
+    if case.groups:
+        raise CaseError(file, "groups[0].members", why + "solved for its bodies apart; a group of "
+                        "them would move them as they are (list the bodies without [[groups]], or "
+                        "import the group's own database)", list(case.groups[0].members))
+    if case.mesh.gap_lid is not None:
+        raise CaseError(file, "mesh.gap_lid", why + "solved without simcat's gap lid, which would "
+                        "not act: drop the lid or solve the case with simcat's BEM", True)
+    if case.wave_probes:
+        raise CaseError(file, "wave_probes", why + "without simcat's wave probes, whose elevations it "
+                        "does not hold: drop [[wave_probes]] or solve the case with simcat's BEM",
+                        [w.name for w in case.wave_probes])
 
 
 def check_fit_grid(case: LoadedCase) -> None:
