@@ -35,6 +35,13 @@ SAME_RUN = dict(rtol=1e-12, atol=0.0)
 """The same system, sea and integrator: equal to round-off."""
 
 
+def default_and_slow(values, default, ids=None):
+    """``values`` as parameters, those outside ``default`` marked slow (the default suite runs
+    one or more of each kind; ``-m slow`` the rest)."""
+    return [v if v in default else pytest.param(v, marks=pytest.mark.slow, id=ids(v) if ids else None)
+            for v in values]
+
+
 class Memo:
     """The BEM and the fit, each computed once for the same inputs (counted)."""
 
@@ -155,7 +162,9 @@ UNSEEN = [("configurations", "newman"), ("configurations", "qtf_own"), ("configu
 """(a feature that does not act in ``simcat simulate``, a feature that does)."""
 
 
-@pytest.mark.parametrize("pair", UNSEEN, ids="+".join)
+@pytest.mark.parametrize("pair", default_and_slow(UNSEEN, [("variants", "contacts"),
+                                                          ("configurations", "contacts")], "+".join),
+                         ids="+".join)
 def test_a_feature_the_simulation_does_not_see_leaves_its_run_as_it_is(pair, simulate) -> None:
     """configurations, variants and mean_drift (without a drift_force) x a simulation feature:
     the simulations run the main configuration's system, as the case without the feature runs
@@ -181,7 +190,7 @@ def _short(raw: dict) -> dict:
     return raw
 
 
-@pytest.mark.parametrize("feature", OPEN_FENDER)
+@pytest.mark.parametrize("feature", default_and_slow(OPEN_FENDER, ["gap_lid"]))
 def test_a_fender_that_never_closes_leaves_the_run_of_a_feature(feature, simulate) -> None:
     """contacts x a feature: the fender between the boxes (6 m apart) never closes in this sea,
     so the run equals the same case's without the fender, on the same general path, to
@@ -236,7 +245,7 @@ mean drift at its frequency: Newman's from the design drift (``mean_drift``), th
 diagonal from the near-field pressure integration (``mean_drift_pressure``, the QTF's own)."""
 
 
-@pytest.mark.parametrize("drift", ["newman", "qtf"])
+@pytest.mark.parametrize("drift", default_and_slow(["newman", "qtf"], ["qtf"]))
 def test_a_groups_drift_force_in_a_regular_wave_is_its_mean_drift(drift, simulate, memo, tmp_path) -> None:
     """group x newman, group x qtf_own: in a regular beam sea at a grid frequency, the group's
     slow drift force after the ramp is constant and equals (H/2)^2 times the mean drift of the
@@ -253,6 +262,7 @@ def test_a_groups_drift_force_in_a_regular_wave_is_its_mean_drift(drift, simulat
                                atol=1e-9 * np.abs(expected).max())
 
 
+@pytest.mark.slow
 def test_newman_and_the_qtf_in_one_case_each_run_as_alone(simulate, memo, tmp_path) -> None:
     """newman x qtf_own: two simulations of one case, one with each model: each run equals
     the run of its feature alone; in a regular wave each model's force is a^2 times its own
@@ -276,7 +286,7 @@ def test_newman_and_the_qtf_in_one_case_each_run_as_alone(simulate, memo, tmp_pa
 SWEPT = ["configurations", "group", "gap_lid", "probes", "mean_drift", "qtf_own", "hinge"]
 
 
-@pytest.mark.parametrize("feature", SWEPT)
+@pytest.mark.parametrize("feature", default_and_slow(SWEPT, ["group", "hinge"]))
 def test_a_sweeps_task_is_its_base_simulation(feature, memo, tmp_path) -> None:
     """sweeps x a feature: the sweep's one task (the base simulation's sea: its Hs, Tp,
     heading and seed) has the statistics of the base simulation run by ``simcat simulate`` on
@@ -318,6 +328,7 @@ def sweep_against_simulation(raw: dict, memo: Memo, folder: Path, *, drift: bool
                                    atol=1e-12 * np.abs(stats[k]).max(), err_msg=f"{folder}: {k}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("drift", ["qtf", "newman"])
 def test_a_moored_runs_drift_is_that_of_the_moored_motions(drift, simulate, memo, tmp_path) -> None:
     """qtf_own x moorings (and Newman's drift with the lines): the drift is quadratic in the
