@@ -75,7 +75,82 @@ files of the base case (written by simcat's export from its BEM with the mean dr
 its ``.7`` and ``.9``), without (``imported``) or with (``imported_qtf``) its ``.12d`` QTF and a
 simulation that uses it (:func:`imported_source`)."""
 
-_SOURCES: dict[tuple[object, bool], Path] = {}
+_SOURCES: dict[tuple[object, object], Path] = {}
+
+MODES_SNIPPETS: dict[str, dict[str, Any]] = {
+    "configurations": {"configurations": [{"name": "one", "members": ["cat"]},
+                                          {"name": "two", "members": ["cat"]}]},
+    "group": {"groups": [{"name": "g", "members": ["cat", "spare"]}]},
+    "probes": {"wave_probes": [{"name": "p1", "position": [0.0, 20.0]}]},
+    "hinge": {"groups": [{"name": "g", "members": ["cat", "spare"],
+                          "modes": [dict(HINGE, body="cat", body_b="spare")]}]},
+    "contacts": {"simulations": [dict(SEA, integrator="general")],
+                 "nonlinear_forces": [{"name": "fender", "type": "contact", "body": "cat",
+                                       "point": [0.0, 11.0, 0.0], "body_b": "earth",
+                                       "point_b": [0.0, 61.0, 0.0], "normal": [0.0, 1.0, 0.0],
+                                       "stiffness": 1.0e6, "damping": 1.0e5}]},
+    "moorings": {"environment": {"water_depth": 60.0}, "simulations": [dict(SEA, integrator="general")],
+                 "moorings": [_line("fwd_a", "cat", -7.0, 1.0), _line("aft_a", "cat", -7.0, -1.0),
+                              _line("fwd_b", "cat", 7.0, 1.0), _line("aft_b", "cat", 7.0, -1.0)]},
+}
+"""The features' snippets on the imported-modes case, whose one body is ``cat`` (the others'
+as they are); a group (with or without a hinge) takes a second box ``spare`` 40 m off."""
+
+
+def imported_modes_source(depth: float | str = "infinite") -> Path:
+    """The ``.1`` file of the hinged group's database (``hinge``: body ``cat``, its six DOFs and
+    the hinge mode, WAMIT's NEWMDS = 1) as simcat's export writes it (made once a session)."""
+    key = ("modes", depth)
+    if key not in _SOURCES:
+        from simcat.app.export import export_results
+        from simcat.app.loader import case_from_dict
+        from simcat.app.pipeline import Pipeline
+
+        root = Path(tempfile.mkdtemp(prefix="simcat-composition-modes-"))
+        raw = pair_raw("hinge")
+        raw["environment"]["water_depth"] = depth
+        (root / "src").mkdir()
+        p = Pipeline(case_from_dict(raw, path=root / "src" / "src.toml"), root / "src" / "results.h5")
+        p.raos()
+        export_results(p.path, "wamit", root / "wamit")
+        _SOURCES[key] = root / "wamit" / "src.1"
+    return _SOURCES[key]
+
+
+def modes_raw(feature: str | None = None, *, source: Path | None = None) -> dict:
+    """The imported-modes case: one body ``cat`` (a box hull spanning both boxes and the gap, for
+    the checks; its mass and 6x6 inertia those of the hinged group, its hinge mode's mass
+    from the group's), ``[hydrodynamics] source`` = :func:`imported_modes_source`, and a
+    feature's snippet (:data:`MODES_SNIPPETS`, else the feature's own)."""
+    from simcat.app.loader import case_from_dict
+
+    group = case_from_dict(pair_raw("hinge"), path=Path("hinge.toml"))
+    from simcat.hydro.bodies import body_matrices, configuration_bodies
+
+    env = group.environment
+    mass, _ = body_matrices(configuration_bodies(group, None), rho=env.rho, g=env.g)
+    raw = copy.deepcopy(BASE)
+    raw["connectors"] = []
+    raw["bodies"] = [{"name": "cat", "hull": {"type": "box", "length": 20.0, "beam": 22.0, "draft": 2.0},
+                      "position": [0.0, 0.0, 0.0], "center_of_gravity": [0.0, 0.0, -0.5],
+                      "mass": float(mass[0, 0]), "allow_mass_mismatch": True,
+                      "inertia_matrix": mass[:6, :6].tolist(),
+                      "modes": [{"name": "hinge", "mass": float(mass[6, 6]),
+                                 "coupling_mass": mass[:6, 6].tolist(), "stiffness": 0.0}],
+                      "extra_damping": {"fraction_of_critical": [0.0] * 6}}]
+    if feature in ("group", "hinge"):
+        raw["bodies"].append(_box("spare", 40.0))
+    if feature is not None:
+        _merge(raw, MODES_SNIPPETS.get(feature, FEATURES[feature]))
+    if feature in ("contacts", "moorings"):
+        for sim in raw.get("simulations", []):
+            sim["integrator"] = "general"
+    own = {k: v for k, v in raw["hydrodynamics"].items() if k in ("mean_drift", "qtf")
+           and feature in ("mean_drift", "qtf_own")}
+    if source is None:
+        source = imported_modes_source(raw["environment"]["water_depth"])
+    raw["hydrodynamics"] = {**own, "source": str(source)}
+    return raw
 
 
 def imported_source(depth: float | str = "infinite", qtf: bool = False) -> Path:

@@ -138,7 +138,10 @@ SAME = {("mean_drift", "newman"): ("newman", "it sets `mean_drift = true`"),
 OPEN = "loads, each table as alone, reaches the BEM; no physics check yet"
 
 FEATURE_PAIRS = list(itertools.combinations(FEATURES, 2))
-IMPORTED_PAIRS = [(i, f) for i in IMPORTED for f in FEATURES] + [("imported", "imported_qtf")]
+IMPORT_KINDS = (*IMPORTED, "imported_modes")
+"""The imported databases: the composition case's WAMIT files (without and with the ``.12d``)
+and its hinged group's (a generalised mode, ``[[bodies.modes]]``)."""
+IMPORTED_PAIRS = [(i, f) for i in IMPORT_KINDS for f in FEATURES] + [("imported", "imported_qtf")]
 """An imported database (tests/test_composition_imported.py) against every feature."""
 PAIRS = FEATURE_PAIRS + IMPORTED_PAIRS
 
@@ -156,6 +159,16 @@ IMPORTED_WORKS: dict[tuple[str, str], str] = {
     ("imported", "moorings"): _IMPORTED_LINES, ("imported_qtf", "moorings"): _IMPORTED_LINES,
     ("imported", "sweeps"): _SWEPT,
     ("imported_qtf", "sweeps"): _SWEPT + " (the base: the imported QTF's run)",
+    ("imported_modes", "variants"): "the hinged group's files imported with `[[bodies.modes]]` give the "
+    "group's own RAOs, hinge included (to the files' digits); the variant's equal its set applied "
+    "directly and move roll",
+    ("imported_modes", "newman"): "refused when its database is read, before any fit: "
+    "`simulations[0].drift_force` / the source file (no `.7`/`.8`/`.9`: a hinged group has no mean drift)",
+    ("imported_modes", "contacts"): "a fender from the group to the earth 50 m off never closes: the run "
+    "equals the same case's without it, zero force",
+    ("imported_modes", "moorings"): "the moored RAOs (hinge included) are the imported database's (the "
+    "files at 60 m) with the lines' K_lin at equilibrium, which moves sway",
+    ("imported_modes", "sweeps"): _SWEPT + " (hinge included)",
 }
 """Imported pairs that run and pass a physics check in tests/test_composition_imported.py."""
 
@@ -165,7 +178,9 @@ def outcome(pair: tuple[str, str]) -> str:
     if pair in REFUSED:
         key, other, _ = REFUSED[pair]
         return f"refused: `{key}` / `{other}`"
-    if pair[0] in IMPORTED and pair[1] in REFUSED_WITH_SOURCE:
+    if pair in IMPORTED_WORKS and IMPORTED_WORKS[pair].startswith("refused"):
+        return IMPORTED_WORKS[pair]
+    if pair[0] in IMPORT_KINDS and pair[1] in REFUSED_WITH_SOURCE:
         return f"refused: `{REFUSED_WITH_SOURCE[pair[1]][0]}` / `hydrodynamics.source`"
     if pair in IMPORTED_WORKS:
         return f"works: {IMPORTED_WORKS[pair]}"

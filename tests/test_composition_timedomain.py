@@ -151,6 +151,9 @@ def _same_runs(a: dict, b: dict, what: str) -> None:
         assert list(a[name]["dof_names"]) == list(b[name]["dof_names"]), (what, name)
         for k in sorted(keys):
             x, y = np.asarray(a[name][k]), np.asarray(b[name][k])
+            if y.size == 0:              # no connectors: no connector forces
+                assert x.size == 0, (what, name, k)
+                continue
             np.testing.assert_allclose(x, y, rtol=0.0, atol=1e-12 * max(np.abs(y).max(), 1e-300),
                                        err_msg=f"{what}: {name}.{k}")
 

@@ -175,9 +175,9 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
     """
     file = str(path)
     case, top = read_foundation(raw, path=path, text=text)
+    check_imported_arrangement(case)     # before the lid's eps sweep adds configurations
     case = expand_gap_lid(case)
     check_drift_solvable(case)
-    check_imported_arrangement(case)
     check_member_damping(case)
     check_on_load(case)    # mesh files: readable, closed, normals outward (docs/checks.md)
     stages: dict[str, Any] = {}
@@ -248,11 +248,10 @@ def check_imported_arrangement(case: Case[Any]) -> None:
     if source is None:
         return
     file, why = str(case.path), f"the imported database (hydrodynamics.source {str(source)!r}) is "
-    given = [c for c in case.configurations if c.base is None]
-    if len(given) > 1:
+    if len(case.configurations) > 1:
         raise CaseError(file, "configurations", why + "one arrangement of its bodies, the file's; "
-                        f"each configuration would get it as it stands: import each configuration's "
-                        "database in a case of its own", [c.name for c in given])
+                        "each configuration would get it as it stands: import each configuration's "
+                        "database in a case of its own", [c.name for c in case.configurations])
     if case.groups:
         raise CaseError(file, "groups[0].members", why + "solved for its bodies apart; a group of "
                         "them would move them as they are (list the bodies without [[groups]], or "
