@@ -337,7 +337,7 @@ def _first_repeat(values: np.ndarray) -> float | None:
     return None
 
 
-BEM_ONLY_KEYS = ("qtf", "mean_drift", "omega", "headings", "infinite_frequency")
+_BEM_ONLY_KEYS = ("qtf", "mean_drift", "omega", "headings", "infinite_frequency")
 """``[hydrodynamics]`` keys of simcat's BEM, refused beside ``source`` (in this order)."""
 
 
@@ -349,7 +349,7 @@ def _read_hydrodynamics(t: Table, folder: Path) -> HydroSpec:
             raise t.error("source", "no such file or folder", str(src))
         spec = HydroSpec(omega=np.zeros(0), heading=np.zeros(0), source=src,
                          source_format=t.str("source_format", None))
-        for key in BEM_ONLY_KEYS:    # what simcat's BEM computes: the file holds what it holds
+        for key in _BEM_ONLY_KEYS:    # what simcat's BEM computes: the file holds what it holds
             if t.has(key):
                 raise t.error(key, f"is an input of simcat's BEM, which hydrodynamics.source ({source!r}) "
                               "replaces: the imported database brings its own frequencies, headings, "
