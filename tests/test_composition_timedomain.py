@@ -335,11 +335,12 @@ def sweep_against_simulation(raw: dict, memo: Memo, folder: Path, *, drift: bool
 @pytest.mark.parametrize("drift", ["qtf", "newman"])
 def test_a_moored_runs_drift_is_that_of_the_moored_motions(drift, simulate, memo, tmp_path) -> None:
     """qtf_own x moorings (and Newman's drift with the lines): the drift is quadratic in the
-    first-order motions, which the lines change (here by 2 to 60 % on sway and heave at
-    0.9 rad/s: nearly taut lines): in a regular beam sea the moored run's drift force is
-    (H/2)^2 times the mean drift of the frequency domain's moored RAOs (the lines' linearised
-    stiffness at their equilibrium), to round-off. Before, the drift took the RAOs without
-    the lines (the QTF's sway force 93 % off)."""
+    first-order motions, which the nearly taut lines change: in a regular beam sea the moored
+    run's drift force is (H/2)^2 times the mean drift of the frequency domain's moored RAOs
+    (the lines' linearised stiffness at their equilibrium), to round-off, and differs from the
+    unmoored RAOs' by more than 2 % of its sway/heave peak. Before, the drift took the RAOs
+    without the lines (box a at 0.9 rad/s: the QTF's sway drift 93 % off, its heave 300 %;
+    Newman's sway 4 %, heave 37 %)."""
     feature = "qtf_own" if drift == "qtf" else "newman"
     raw = raw_of(feature, "moorings")
     raw["simulations"] = [dict(_regular("reg", drift), duration=30.0, ramp=10.0, integrator="general")]
