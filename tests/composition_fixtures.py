@@ -4,6 +4,7 @@ into the base to build a pair with :func:`simcat.app.loader.case_from_dict`."""
 
 from __future__ import annotations
 
+import atexit
 import copy
 import shutil
 import tempfile
@@ -107,6 +108,7 @@ def imported_modes_source(depth: float | str = "infinite") -> Path:
         from simcat.app.pipeline import Pipeline
 
         root = Path(tempfile.mkdtemp(prefix="simcat-composition-modes-"))
+        atexit.register(shutil.rmtree, root, ignore_errors=True)
         raw = pair_raw("hinge")
         raw["environment"]["water_depth"] = depth
         (root / "src").mkdir()
@@ -164,6 +166,7 @@ def imported_source(depth: float | str = "infinite", qtf: bool = False) -> Path:
         from simcat.app.pipeline import Pipeline
 
         root = Path(tempfile.mkdtemp(prefix="simcat-composition-"))
+        atexit.register(shutil.rmtree, root, ignore_errors=True)
         raw = pair_raw("qtf_own")
         raw["environment"]["water_depth"] = depth
         folder = root / "src"
