@@ -75,3 +75,15 @@ def with_mooring_stiffness(conn: Connectors | None, stiffness: np.ndarray | None
                           force_from_motion=np.zeros((0, n)), force_from_acceleration=np.zeros((0, n)),
                           force_from_velocity=np.zeros((0, n)), node_transform=np.zeros((0, n)))
     return dataclasses.replace(conn, stiffness=conn.stiffness + stiffness)
+
+
+def with_moored_drift(system: Any, statics: tuple[np.ndarray, np.ndarray] | None) -> Any:
+    """The coupled system of a moored run with its drift built from the moored RAOs: its
+    ``drift_connectors`` are its connectors plus the lines' linearised stiffness at their
+    equilibrium (``statics`` of :func:`mooring_statics`; the system as it is when None). The
+    lines act in the run as MoorDyn's elements; the drift (Newman's T, simcat's own QTF) is
+    quadratic in the first-order motions, which they change (docs/drift.md)."""
+    if statics is None:
+        return system
+    return dataclasses.replace(system, drift_connectors=with_mooring_stiffness(
+        system.connectors, statics[1], tuple(system.dof_names)))

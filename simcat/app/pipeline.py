@@ -58,7 +58,7 @@ from ..timedomain.system import CoupledSystem, coupled_system
 from . import bem_error, freqstage, guards, store
 from .freqstage import FrequencyDomainRun
 from .loader import LoadedCase, Variant
-from .moorings import mooring_statics, with_mooring_stiffness
+from .moorings import mooring_statics, with_moored_drift
 from .preflight import check_attachments, check_configuration, check_database
 from .results.connectors import read_connectors, write_connectors
 from .results.file import update
@@ -529,9 +529,7 @@ class Pipeline:
             if mooring_specs:
                 statics = mooring_statics(self, spec.configuration)
                 elements = moored_elements(case, system, mooring_specs, elements, statics=statics)
-                if statics is not None:    # the drift of the moored motions (the FD's RAOs)
-                    system = dataclasses.replace(system, drift_connectors=with_mooring_stiffness(
-                        system.connectors, statics[1], tuple(system.dof_names)))
+                system = with_moored_drift(system, statics)    # the drift of the moored RAOs
             t0 = time.perf_counter()
             try:
                 stats = self.solvers.simulate(system, spec, self.path, nonlinear_force=elements,
