@@ -7,7 +7,10 @@ Every case runs through :class:`simcat.app.pipeline.Pipeline` as ``simcat simula
 (:func:`simcat.hydro.bem.bem_input_hash`, as a stored database is reused) and the radiation fit
 by its inputs (the database's omega, A, B, A_inf, the system matrices and ``[radiation]``), so
 the cases of a pair share them; the fit is coarse (``FAST_FIT``: the comparisons hold any
-model, the same on both sides). The simulations are 100-s JONSWAP records at dt = 0.2 s.
+model, the same on both sides). The simulations are 100-s JONSWAP records at dt = 0.2 s (the
+regular waves of the drift checks 60 s at 0.1 s; the moored runs shorter). Two runs of the same
+system, sea and integrator are compared to 1e-12 of each record's largest value (round-off:
+the general path's element sums differ in the last bits, measured 5e-14).
 """
 
 from __future__ import annotations
@@ -30,10 +33,6 @@ from simcat.hydro.bodies import with_body_matrices
 
 FAST_FIT = {"accuracy": 0.1, "max_order": 8, "passivity_points": 300}
 """A coarse radiation fit (2 s instead of 6 s here); both sides of a comparison share it."""
-
-SAME_RUN = dict(rtol=1e-12, atol=0.0)
-"""The same system, sea and integrator: equal to round-off."""
-
 
 def default_and_slow(values, default, ids=None):
     """``values`` as parameters, those outside ``default`` marked slow (the default suite runs
