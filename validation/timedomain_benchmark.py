@@ -101,7 +101,11 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--coarse", action="store_true", help="6 m mesh, 12 BEM frequencies")
     p.add_argument("--out", default=None, help="results folder (BEM database cache)")
+    p.add_argument("--duration", type=float, default=DURATION,
+                   help=f"record length [s] (default {DURATION:.0f}: 3 h); a shorter one on a "
+                        "loaded machine keeps the ratios")
     args = p.parse_args(argv)
+    duration = args.duration
     path = ROOT / "cases" / "twin_barges_beams_timedomain.toml"
     raw = resolve_extends(tomllib.loads(path.read_text()), path.parent, file=str(path))
     if args.coarse:
@@ -113,7 +117,7 @@ def main(argv=None) -> int:
     t_build = time.perf_counter() - t0
     model = system.model
     sea = SeaSpec(kind="jonswap", heading=np.pi / 2, hs=2.0, tp=9.0, gamma=3.3, seed=1)
-    t = np.arange(0.0, DURATION, DT)
+    t = np.arange(0.0, duration, DT)
 
     t0 = time.perf_counter()
     disc = discretise(model, DT)
@@ -122,7 +126,7 @@ def main(argv=None) -> int:
     fast_times = []
     for _ in range(3):
         t0 = time.perf_counter()
-        waves = sea.components(duration=DURATION, dt=DT)
+        waves = sea.components(duration=duration, dt=DT)
         force = excitation_force(system.db, waves, t, ramp_duration=200.0)
         fast = simulate_linear(model, t, force, discretisation=disc)
         fast_times.append(time.perf_counter() - t0)
@@ -154,7 +158,7 @@ def main(argv=None) -> int:
 
     print(f"twin barges with beams ({'coarse' if args.coarse else 'as shipped'}): "
           f"{model.n_dof} DOFs, {model.n_radiation_states} radiation states, "
-          f"{model.n_states} states; 3 h JONSWAP Hs 2 m Tp 9 s beam sea, dt = {DT} s, "
+          f"{model.n_states} states; {duration / 3600:.2g} h JONSWAP Hs 2 m Tp 9 s beam sea, dt = {DT} s, "
           f"{len(t)} steps, {len(waves.omega)} wave components")
     k_r = fitted_kernel(model, DT, KERNEL_LENGTH)
     decay = np.abs(k_r[-1]).max() / np.abs(k_r).max()
@@ -174,7 +178,7 @@ def main(argv=None) -> int:
          f"NRMS = {d_fd:.1e} (BEM vs fitted radiation)"),
     ]
     for name, wall, _, note in rows:
-        print(f"{name:<46} {wall:>9.3f} {DURATION / wall:>12,.0f} {wall / t_fast:>9.1f}  {note}")
+        print(f"{name:<46} {wall:>9.3f} {duration / wall:>12,.0f} {wall / t_fast:>9.1f}  {note}")
     print(f"fast path vs convolution: {t_conv / t_fast:,.0f}x faster; "
           f"general path vs convolution: {t_conv / t_general:,.1f}x faster")
     # multiply-adds per step, what bounds the ratio: the convolution's memory sum n^2 N_k against

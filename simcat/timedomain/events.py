@@ -11,10 +11,12 @@ excitation (second order in dt) and the location of the events, found to h / 2**
   contact, +1 for a line: the gap closed and the force pushing, or the line taut and pulling);
 - an event is a sign change of some h_i against A inside a step: it is bracketed on a sub-grid
   of :func:`substeps` per step (fine enough that no contact can open and close inside one
-  sub-step) and its time found by a dyadic search, each trial an exact first-order-hold step of
-  the linear part over h / 2**j (the operators of each set A and level j made once); the state
-  is advanced exactly to it, A switched, and the rest of the sub-step integrated with the new
-  law;
+  sub-step) and its time found by scanning (:mod:`simcat.timedomain.piecewise`): the
+  separations and the forces' rates at 32 points of the sub-step in one matrix product, then
+  at 32 points of the bracketing interval, down to h / 2**20, the state moved between them by
+  exact first-order-hold steps of the linear part over h / 2**j (the operators of each set A
+  and level j made once); the state is advanced exactly to the event, A switched, and the rest
+  of the sub-step integrated with the new law;
 - where no element is engaged or near (the gap's cubic Hermite bound over each step stays
   open), whole blocks of steps are advanced by the fast path's block operators.
 
@@ -25,7 +27,6 @@ separation), duration and closing speed (:class:`ImpactRecords`).
 
 from __future__ import annotations
 
-import bisect
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -42,13 +43,13 @@ from .integrate import (
     _full_state,
     _initial_state,
     _output_matrix,
-    _phi_functions,
     _response,
     _uniform,
     discretise,
 )
 from .model import CumminsModel
 from .nonlinear import UnilateralElements
+from .piecewise import LEVELS, _advance, _engaged_steps, _PiecewiseLTI
 
 log = logging.getLogger(__name__)
 
@@ -56,11 +57,6 @@ SUBSTEPS_PER_PERIOD = 16
 """Sub-steps per contact period 2 pi sqrt(m_eff / k) in a step near or in contact: an
 engagement lasts at least half a period, so it spans >= 8 sub-steps and its onset, peak and
 release are each bracketed alone."""
-
-LEVELS = 20
-"""An event is located to h / 2**LEVELS (h the sub-step): ~1e-6 h."""
-
-MAX_EVENTS_PER_SUBSTEP = 50
 
 SPAN = 128
 """Blocks advanced at once on the free recursion before their steps are checked for an
@@ -146,106 +142,6 @@ def substeps(model: CumminsModel, elements: UnilateralElements, dt: float) -> in
     return max(1, int(np.ceil(dt * SUBSTEPS_PER_PERIOD * np.max(rate) / (2 * np.pi))))
 
 
-class _PiecewiseLTI:
-    """The model with the engaged elements' forces in the loop, per law A.
-
-    A law is a tuple of ints, one an element: 0 disengaged, j + 1 engaged on segment j of its
-    force-deflection law (one segment for a linear spring).
-    """
-
-    def __init__(self, model: CumminsModel, el: UnilateralElements) -> None:
-        self.n, self.ns, self.ne = model.n_dof, model.n_states, len(el.names)
-        n, ns, ne = self.n, self.ns, self.ne
-        self.el = el
-        self.sigma = np.where(np.array(el.kinds) == "contact", -1.0, 1.0)
-        self.segs = [el.segments(i) for i in range(ne)]
-        big_l, big_g = model.state_space()
-        self.big_l = np.zeros((ns + ne, ns + ne))
-        self.big_l[:ns, :ns] = big_l
-        self.big_l[ns:, :n] = el.relative            # q' = R x (impulse integrator)
-        self.big_g = np.zeros((ns + ne, n))
-        self.big_g[:ns] = big_g
-        self.obs = np.zeros((2 * ne, ns + ne))       # [R x; R v]
-        self.obs[:ne, :n] = el.relative
-        self.obs[ne:, n:2 * n] = el.relative
-        self._cache: dict = {}
-
-    def values(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Deflection sigma s, its rate, and the engagement function h (each (e,))."""
-        o = self.obs[:, :len(y)] @ y
-        delta = self.sigma * (self.el.offset + o[:self.ne])
-        rate = self.sigma * o[self.ne:]
-        g = self.el.spring_force(delta) + self.el.damping * rate
-        return delta, rate, np.minimum(delta, g)
-
-    def law(self, y: np.ndarray) -> tuple[int, ...]:
-        """The law the state is in."""
-        return self.law_and_force(y)[0]
-
-    def law_and_force(self, y: np.ndarray) -> tuple[tuple[int, ...], np.ndarray]:
-        """The law the state is in, and the force magnitudes F(delta) + c delta' (e,)."""
-        o = self.obs[:, :len(y)] @ y
-        delta = self.sigma * (self.el.offset + o[:self.ne])
-        g = self.el.spring_force(delta) + self.el.damping * (self.sigma * o[self.ne:])
-        law = [int(v) for v in (delta > 0) & (g > 0)]
-        for i in self.el._curved:  # the elements with a curve
-            if law[i]:
-                d = self.segs[i][0]
-                law[i] = max(1, min(bisect.bisect_right(d, float(delta[i])), len(d)))
-        return tuple(law), g
-
-    def slope(self, i: int, law: int) -> tuple[float, float]:
-        """k_j [N/m] and b_j = f_j - k_j d_j [N] of element i's segment in ``law``."""
-        d, f, k = self.segs[i]
-        j = law - 1
-        return float(k[j]), float(f[j] - k[j] * d[j])
-
-    def force_rate(self, y: np.ndarray, law: tuple[int, ...], u: np.ndarray) -> np.ndarray:
-        """d/dt of the force magnitude k_j delta + b_j + c delta' while engaged (e,): linear in
-        the state and the input, its matrices made once per law."""
-        key = ("rate", law)
-        if key not in self._cache:
-            big_l, big_g, c_a = self.system(law)
-            n = self.n
-            sr = self.sigma[:, None] * self.el.relative            # delta' = sigma R v
-            k = np.array([self.slope(i, v)[0] if v else 0.0 for i, v in enumerate(law)])
-            c = self.el.damping[:, None]
-            ry = c * (sr @ big_l[n:2 * n])
-            ry[:, n:2 * n] += k[:, None] * sr
-            self._cache[key] = (ry, c * (sr @ big_g[n:2 * n]), c_a)
-        ry, ru, c_a = self._cache[key]
-        return ry[:, :len(y)] @ y + ru @ (u + c_a)
-
-    def system(self, law: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """L_A (N+e, N+e), G (N+e, n) and the constant force c_A (n,) of the law."""
-        key = ("sys", law)
-        if key not in self._cache:
-            n = self.n
-            on = np.array(law) > 0
-            r = self.el.relative[on]
-            kb = np.array([self.slope(i, v) for i, v in enumerate(law) if v]).reshape(-1, 2)
-            k, b, c = kb[:, 0], kb[:, 1], self.el.damping[on]
-            big_l = self.big_l.copy()
-            big_l[:, :n] -= self.big_g @ (r.T * k) @ r
-            big_l[:, n:2 * n] -= self.big_g @ (r.T * c) @ r
-            # F = -R^T (k (s0 + R x) + sigma b + c R v)
-            c_a = -(r.T @ (k * self.el.offset[on] + self.sigma[on] * b))
-            self._cache[key] = (big_l, self.big_g, c_a)
-        return self._cache[key]
-
-    def piece(self, y: np.ndarray, law: tuple[int, ...], level: int, ua: np.ndarray,
-              ub: np.ndarray, h: float) -> np.ndarray:
-        """The exact state after h / 2**level from y, the input linear from ua to ub over it."""
-        key = ("step", law, level)
-        if key not in self._cache:
-            big_l, big_g, c_a = self.system(law)
-            d = h / 2**level
-            e, p1, p2 = _phi_functions(big_l, big_g, d, 2)
-            self._cache[key] = (e, d * (p1 - p2), d * p2, c_a)
-        phi, g0, g1, c_a = self._cache[key]
-        return phi @ y + g0 @ (ua + c_a) + g1 @ (ub + c_a)
-
-
 class _Tracker:
     """The open engagements and the finished records.
 
@@ -299,66 +195,16 @@ class _Tracker:
                               impulse)))
         return tuple(out)
 
-    def peaks(self, y: np.ndarray, g: np.ndarray | None = None) -> None:
+    def peaks(self, y: np.ndarray | None, g: np.ndarray | None = None) -> None:
         """Raise the open engagements' peaks to the forces at y (``g`` when known)."""
         if not self.open:
             return
         if g is None:
+            if y is None:
+                raise ValueError("the peaks need the state or the forces")
             g = self.sys.law_and_force(y)[1]
         for i, rec in self.open.items():
             rec[6] = max(rec[6], float(g[i]))
-
-
-def _advance(sys: _PiecewiseLTI, tr: _Tracker, y: np.ndarray, law: tuple[int, ...],
-             t0: float, ua: np.ndarray, ub: np.ndarray, h: float
-             ) -> tuple[np.ndarray, tuple[int, ...]]:
-    """One sub-step [t0, t0 + h] with its events; returns the state and the law.
-
-    Positions are counted in units of h / 2**:data:`LEVELS`; from the current one the largest
-    aligned dyadic piece is tried, and halved when it holds an event (a state out of its
-    law: an element engaging, releasing or crossing a point of its curve; or an engaged
-    element's force passing a maximum), so that an event is located to one unit with
-    ~2 LEVELS exact piece steps.
-    """
-    full = 1 << LEVELS
-    slope = ub - ua
-
-    def u(p: int) -> np.ndarray:
-        return ub if p == full else ua + slope * (p / full)
-
-    pos, events = 0, 0
-    while pos < full:
-        on = np.array(law) > 0
-        rising = on & (sys.force_rate(y, law, u(pos)) > 0) if on.any() else on
-        watch = rising.any()
-        limit, found = full, None
-        while pos < full:
-            size = min(pos & -pos if pos else full, limit, full - pos)
-            size = 1 << (size.bit_length() - 1)
-            end = u(pos + size)
-            y_try = sys.piece(y, law, LEVELS - size.bit_length() + 1, u(pos), end, h)
-            now, g = sys.law_and_force(y_try)
-            # a state out of its law, or a rising force that stopped rising (its peak)
-            if now != law or (watch and np.any(rising & (sys.force_rate(y_try, law, end) <= 0))):
-                if size > 1:
-                    limit = size // 2
-                    continue
-                found = now
-            pos, y, limit = pos + size, y_try, full
-            tr.peaks(y, g)
-            if found is not None:
-                break
-        if found is None:
-            return y, law
-        for i in np.flatnonzero(np.array(found) != np.array(law)):
-            tr.switch(int(i), law[i], found[i], t0 + h * pos / full, y)
-            events += 1
-        law = found
-        if events > MAX_EVENTS_PER_SUBSTEP:
-            raise RuntimeError(f"more than {MAX_EVENTS_PER_SUBSTEP} contact events in one "
-                               f"sub-step at t = {t0:.6g} s: an element chatters (add damping "
-                               "or refine dt)")
-    return y, law
 
 
 def _near(s0: np.ndarray, s1: np.ndarray, sd0: np.ndarray, sd1: np.ndarray, sigma: np.ndarray,
@@ -461,6 +307,22 @@ def simulate_events(model: CumminsModel, timepts: np.ndarray, force: np.ndarray 
             yq, active = _advance(sys, tr, yq, active, float(t[k] + j * h), ua, ub, h)
         return yq, active
 
+    def advance(k: int, count: int, yq: np.ndarray, active: tuple[int, ...]
+                ) -> tuple[np.ndarray, tuple[int, ...]]:
+        # steps k .. k + count - 1, their outputs written: SCAN sub-steps scanned at once while
+        # the law holds at their ends, the step where it does not by _advance
+        end = k + count
+        while k < end:
+            states, done, held = _engaged_steps(sys, tr, yq, active, f, k, end - k, m_sub, h)
+            out[k:k + done] = states[:done, :ns] @ output.T
+            yq, k = states[done], k + done
+            if held or k >= end:
+                continue
+            out[k] = output @ yq[:ns]
+            yq, active = plain_or_events(k, yq, active)
+            k += 1
+        return yq, active
+
     k, b = 0, 0
     while b < nb:
         if not any(active):
@@ -475,17 +337,12 @@ def simulate_events(model: CumminsModel, timepts: np.ndarray, force: np.ndarray 
             if good == len(st) - 1:
                 continue
         starts[b] = yq[:ns]
-        for _ in range(big_l):
-            out[k] = output @ yq[:ns]
-            yq, active = plain_or_events(k, yq, active)
-            k += 1
+        yq, active = advance(k, big_l, yq, active)
+        k += big_l
         b += 1
         if progress is not None and b % 64 == 0:
             progress(k, nt - 1)
-    while k < nt - 1:
-        out[k] = output @ yq[:ns]
-        yq, active = plain_or_events(k, yq, active)
-        k += 1
+    yq, active = advance(k, nt - 1 - k, yq, active)
     out[nt - 1] = output @ yq[:ns]
     if fast.any():
         idx = np.flatnonzero(fast)
