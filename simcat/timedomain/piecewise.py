@@ -109,7 +109,8 @@ class _PiecewiseLTI:
             big_l, big_g, c_a = self.system(law)
             n = self.n
             sr = self.sigma[:, None] * self.el.relative            # delta' = sigma R v
-            k = np.array([self.slope(i, v)[0] if v else 0.0 for i, v in enumerate(law)])
+            # (a disengaged element: the rate of its first segment's law, for the search)
+            k = np.array([self.slope(i, max(v, 1))[0] for i, v in enumerate(law)])
             c = self.el.damping[:, None]
             ry = c * (sr @ big_l[n:2 * n])
             ry[:, n:2 * n] += k[:, None] * sr
@@ -121,6 +122,12 @@ class _PiecewiseLTI:
         the state and the input, its matrices made once per law."""
         ry, ru, c_a = self._rate_rows(law)
         return ry[:, :len(y)] @ y + ru @ (u + c_a)
+
+    def observe(self, y: np.ndarray, law: tuple[int, ...], u: np.ndarray) -> np.ndarray:
+        """[R x; R v; force rate] (3, e) at the state y, input u (as one scanned point)."""
+        ry, ru, c_a = self._rate_rows(law)
+        o = self.obs[:, :len(y)] @ y
+        return np.concatenate((o, ry[:, :len(y)] @ y + ru @ (u + c_a))).reshape(3, self.ne)
 
     def system(self, law: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """L_A (N+e, N+e), G (N+e, n) and the constant force c_A (n,) of the law."""
@@ -144,14 +151,18 @@ class _PiecewiseLTI:
         """(Phi, Gamma_0, Gamma_1, c_A) of the law's first-order-hold step over h / 2**level."""
         key = ("step", law, level)
         if key not in self._cache:
-            finer = next((j for j in range(level + 1, LEVELS + 1)
+            # from the nearest finer level within SCAN_BITS doublings, else made at the next
+            # multiple of SCAN_BITS (the levels the scans use) and doubled up from there
+            top = min(LEVELS, -(-level // SCAN_BITS) * SCAN_BITS)
+            finer = next((j for j in range(level + 1, top + 1)
                           if ("step", law, j) in self._cache), None)
             if finer is None:
+                finer = top
                 big_l, big_g, c_a = self.system(law)
-                d = h / 2**level
+                d = h / 2**top
                 e, p1, p2 = _phi_functions(big_l, big_g, d, 2)
-                self._cache[key] = (e, d * (p1 - p2), d * p2, c_a)
-            for j in range(finer - 1, level - 1, -1) if finer is not None else ():
+                self._cache[("step", law, top)] = (e, d * (p1 - p2), d * p2, c_a)
+            for j in range(finer - 1, level - 1, -1):
                 # two steps of the finer level, the input's midpoint v1 = (v0 + v2) / 2:
                 # Phi^2 y + Phi G0 v0 + (Phi G1 + G0) v1 + G1 v2
                 phi, g0, g1, c_a = self._cache[("step", law, j + 1)]
@@ -168,6 +179,14 @@ class _PiecewiseLTI:
             self._cache[key] = (np.hstack((phi, g0, g1)), (g0 + g1) @ c_a)
         w, const = self._cache[key]
         return w @ np.concatenate((y, ua, ub)) + const
+
+    def drives(self, law: tuple[int, ...], h: float, u: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """(Phi, the input's part of each step Gamma_0 (u_j + c_A) + Gamma_1 (u_(j+1) + c_A)
+        (m, N+e)) of m steps of h, the input ``u`` (m + 1, n) at their bounds."""
+        phi, g0, g1, c_a = self._step(law, 0, h)
+        v = u + c_a
+        return phi, v[:-1] @ g0.T + v[1:] @ g1.T
 
     def _powers(self, law: tuple[int, ...], level: int, h: float
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -287,17 +306,27 @@ def _advance(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[int, ..
         return ub if p == full else ua + slope * (p / full)
 
     def move(y: np.ndarray, pos: int, units: int) -> np.ndarray:
+        start = u(pos)
         while units:                       # exact dyadic steps, the largest first
             size = 1 << (units.bit_length() - 1)
-            y = sys.piece(y, law, LEVELS - size.bit_length() + 1, u(pos), u(pos + size), h)
-            pos, units = pos + size, units - size
+            end = u(pos + size)
+            y = sys.piece(y, law, LEVELS - size.bit_length() + 1, start, end, h)
+            pos, units, start = pos + size, units - size, end
         return y
+
+    def rising(y: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return (lawv > 0) & (sys.force_rate(y, law, u) > 0)
 
     pos, events, depth = 0, 0, 0
     lawv = np.array(law)
     while pos < full:
         spacing = 1 << (LEVELS - SCAN_BITS * (depth + 1))
         count = min(SCAN, (full - pos) // spacing)
+        if count == 0 and depth == 0:      # a tail after an event: its end in the law?
+            y_end = move(y, pos, full - pos)
+            if _holds(sys, law, y_end, ub, rising(y, u(pos))):
+                tr.peaks(y_end)
+                return y_end, law
         if count == 0:
             depth += 1
             continue
@@ -312,11 +341,26 @@ def _advance(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[int, ..
             depth = 0
             continue
         if spacing > 1:
-            depth += 1
+            z0 = z[good - 1] if good else sys.observe(y, law, u(pos))
+            unit = _predict(sys, law, z0, z[good], spacing * h / full) if depth == 0 else 0
+            y_try = move(y, pos, unit - 1) if unit > 1 else y
+            if unit and _holds(sys, law, y_try, u(pos + unit - 1), rising(y, u(pos))):
+                y, pos = y_try, pos + unit - 1          # the unit before the predicted event
+            else:
+                depth += 1
+                continue
+        going_up = rising(y, u(pos)) if spacing > 1 else None
+        for _ in range(2 if spacing > 1 else 1):
+            y_prev = y
+            y = move(y, pos, 1)            # the event, located to one unit
+            pos += 1
+            found, g1 = sys.law_and_force(y)
+            if going_up is None or found != law or np.any(
+                    going_up & (sys.force_rate(y, law, u(pos)) <= 0)):
+                break
+        else:
+            y, pos, depth = y_prev, pos - 1, 1         # predicted early: scan on from there
             continue
-        y = move(y, pos, 1)                # the event, located to one unit
-        pos += 1
-        found, g1 = sys.law_and_force(y)
         tr.peaks(y, g1)
         for i in np.flatnonzero(np.array(found) != lawv):
             tr.switch(int(i), law[i], found[i], t0 + h * pos / full, y)
@@ -357,8 +401,73 @@ def _engaged_steps(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[i
     states[0] = y
     if done:
         tr.peaks(None, g[:done * m_sub].max(axis=0))
+        phi, drive = sys.drives(law, h, u[:done * m_sub + 1])
         for j in range(done * m_sub):
-            y = sys.piece(y, law, 0, u[j], u[j + 1], h)
+            y = phi @ y + drive[j]
             if (j + 1) % m_sub == 0:
                 states[(j + 1) // m_sub] = y
     return states, done, done == steps
+
+
+def _hermite_root(f0: np.ndarray, f1: np.ndarray, d0: np.ndarray, d1: np.ndarray
+                  ) -> np.ndarray:
+    """The root in [0, 1] of the cubic Hermite through f0, f1 with slopes d0, d1 (per unit
+    interval), each (m,) with f0 f1 < 0: Newton from the secant, kept inside the bracket."""
+    s = np.clip(f0 / (f0 - f1), 0.0, 1.0)
+    for _ in range(4):
+        s2, s3 = s * s, s * s * s
+        val = ((2 * s3 - 3 * s2 + 1) * f0 + (s3 - 2 * s2 + s) * d0 + (-2 * s3 + 3 * s2) * f1
+               + (s3 - s2) * d1)
+        der = ((6 * s2 - 6 * s) * f0 + (3 * s2 - 4 * s + 1) * d0 + (-6 * s2 + 6 * s) * f1
+               + (3 * s2 - 2 * s) * d1)
+        s = np.clip(s - val / np.where(der == 0, np.inf, der), 0.0, 1.0)
+    return s
+
+
+def _predict(sys: _PiecewiseLTI, law: tuple[int, ...], z0: np.ndarray, z1: np.ndarray,
+             span: float) -> int:
+    """The first unit (1..units in the bracket) predicted out of the law between two scanned
+    points z0 (in the law) and z1 (out of it), ``span`` [s] apart (0: none).
+
+    Each function that changed sign (an element's deflection and force against 0 and its
+    segment's bounds, by the cubic Hermite of their values and rates; an engaged force's rate,
+    linearly) has its root; an engaged element leaves its law at the first of its roots, a
+    disengaged one that engages at the last; the earliest element counts; the unit is the
+    first after it."""
+    k, b, lo, hi, on = sys._bounds(law)
+    c, ne = sys.el.damping, sys.ne
+    vals, ders = [], []
+    for z in (z0, z1):
+        delta = sys.sigma * (sys.el.offset + z[0])
+        rate = sys.sigma * z[1]
+        g = k * delta + b + c * rate
+        vals.append(np.concatenate((delta, g, delta - lo, hi - delta, z[2])))
+        ders.append(np.concatenate((rate, z[2], rate, -rate)) * span)
+    (f0, f1), (d0, d1) = vals, ders
+    d_rate = f1[4 * ne:] - f0[4 * ne:]                      # the rate: linear
+    d0, d1 = np.concatenate((d0, d_rate)), np.concatenate((d1, d_rate))
+    changed = ((f0 > 0) != (f1 > 0)) & np.isfinite(f0) & np.isfinite(f1)
+    changed[4 * ne:] &= on & (f0[4 * ne:] > 0)              # the peaks of engaged forces
+    engages = ~on & (f1[:ne] > 0) & (f1[ne:2 * ne] > 0)
+    if not (changed.reshape(5, ne) & (on | engages)).any():
+        return 0
+    roots = np.full(5 * ne, np.nan)
+    roots[changed] = _hermite_root(f0[changed], f1[changed], d0[changed], d1[changed])
+    r = roots.reshape(5, ne)
+    with np.errstate(all="ignore"):
+        first = np.where(on, np.nanmin(np.where(np.isnan(r), np.inf, r), axis=0), np.inf)
+        last = np.where(engages, np.nanmax(np.where(np.isnan(r[:2]), -np.inf, r[:2]), axis=0),
+                        np.inf)
+    t = float(min(first.min(), last.min()))
+    if not np.isfinite(t) or t < 0:
+        return 0
+    units = 1 << (LEVELS - SCAN_BITS)
+    return int(min(units, np.floor(t * units) + 1))
+
+
+def _holds(sys: _PiecewiseLTI, law: tuple[int, ...], y: np.ndarray, u: np.ndarray,
+           rising: np.ndarray) -> bool:
+    """Whether the state y (input u) is in the law, no ``rising`` force having stopped."""
+    if sys.law_and_force(y)[0] != law:
+        return False
+    return not np.any(rising & (sys.force_rate(y, law, u) <= 0))
