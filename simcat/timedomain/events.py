@@ -267,21 +267,14 @@ def simulate_events(model: CumminsModel, timepts: np.ndarray, force: np.ndarray 
     t, dt = _uniform(timepts)
     n, ns, nt = model.n_dof, model.n_states, len(t)
     f = np.ascontiguousarray(_check_force(force, nt, n))
-    d = discretisation if discretisation is not None else discretise(model, dt)
-    _check_step(d, dt)
-    if d.phi.shape[0] != ns:
-        raise ValueError("the discretisation was made for another number of states")
+    d = _checked(model, dt, discretisation)
     y = _initial_state(model, motion0, velocity0) if state0 is None else _full_state(state0, ns)
     sys = _PiecewiseLTI(model, elements)
     ne, sigma = sys.ne, sys.sigma
     m_sub = substeps(model, elements, dt)
     h = dt / m_sub
     log.debug("events path: %d sub-steps per step, events to %.2g s", m_sub, h / 2**LEVELS)
-    output = _output_matrix(model)
-    if keep_radiation_state:
-        z_rows = np.zeros((model.n_radiation_states, ns))
-        z_rows[:, 2 * n:] = np.eye(model.n_radiation_states)
-        output = np.vstack((output, z_rows))
+    output = _outputs(model, keep_radiation_state)
     obs = sys.obs[:, :ns]
     big_l = BLOCK
     nb = (nt - 1) // big_l
@@ -344,20 +337,45 @@ def simulate_events(model: CumminsModel, timepts: np.ndarray, force: np.ndarray 
             progress(k, nt - 1)
     yq, active = advance(k, nt - 1 - k, yq, active)
     out[nt - 1] = output @ yq[:ns]
-    if fast.any():
-        idx = np.flatnonzero(fast)
-        block_out = starts[idx] @ bd.ops.free.T + bd.u_blocks[idx] @ bd.ops.forced.T
-        out[(idx[:, None] * big_l + np.arange(big_l)).ravel()] = block_out.reshape(
-            len(idx) * big_l, -1)
+    _fill_blocks(out, bd, np.flatnonzero(fast), starts)
     if progress is not None:
         progress(nt - 1, nt - 1)
     x, v, mu = out[:, :n], out[:, n:2 * n], out[:, 2 * n:3 * n]
     r = _response(model, t, x, v, mu, f, elements(0.0, x, v),
                   radiation_state=out[:, 3 * n:] if keep_radiation_state else None,
                   final_state=yq[:ns].copy())
-    impacts = ImpactRecords(**{**ImpactRecords.of_rows(elements.names, tr.rows).__dict__,
-                               "pending": tr.pending(active, float(t[-1]), yq)})
+    pending = tr.pending(active, float(t[-1]), yq)
+    impacts = ImpactRecords(**{**ImpactRecords.of_rows(elements.names, tr.rows).__dict__, "pending": pending})
     return TimeResponse(**{**r.__dict__, "impacts": impacts})
+
+
+def _checked(model: CumminsModel, dt: float, d: Discretisation | None) -> Discretisation:
+    """The run's discretisation (made when not given), checked against the step and states."""
+    d = d if d is not None else discretise(model, dt)
+    _check_step(d, dt)
+    if d.phi.shape[0] != model.n_states:
+        raise ValueError("the discretisation was made for another number of states")
+    return d
+
+
+def _outputs(model: CumminsModel, keep_radiation_state: bool) -> np.ndarray:
+    """The rows [x; v; mu] (and z with ``keep_radiation_state``) of the model's state."""
+    output = _output_matrix(model)
+    if keep_radiation_state:
+        ns, n = model.n_states, model.n_dof
+        z_rows = np.zeros((model.n_radiation_states, ns))
+        z_rows[:, 2 * n:] = np.eye(model.n_radiation_states)
+        output = np.vstack((output, z_rows))
+    return output
+
+
+def _fill_blocks(out: np.ndarray, bd: _BlockData, idx: np.ndarray, starts: np.ndarray) -> None:
+    """The outputs of the blocks ``idx`` advanced on the free recursion, from their starts."""
+    if len(idx):
+        big_l = BLOCK
+        block_out = starts[idx] @ bd.ops.free.T + bd.u_blocks[idx] @ bd.ops.forced.T
+        out[(idx[:, None] * big_l + np.arange(big_l)).ravel()] = block_out.reshape(
+            len(idx) * big_l, -1)
 
 
 def _free_span(bd: _BlockData, y: np.ndarray, b: int, span: int, obs: np.ndarray,

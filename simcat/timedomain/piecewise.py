@@ -412,15 +412,19 @@ def _engaged_steps(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[i
 def _hermite_root(f0: np.ndarray, f1: np.ndarray, d0: np.ndarray, d1: np.ndarray
                   ) -> np.ndarray:
     """The root in [0, 1] of the cubic Hermite through f0, f1 with slopes d0, d1 (per unit
-    interval), each (m,) with f0 f1 < 0: Newton from the secant, kept inside the bracket."""
+    interval), each (m,) with f0 f1 < 0: Newton from the secant (to 1e-13 or 8 iterations),
+    kept inside the bracket."""
     s = np.clip(f0 / (f0 - f1), 0.0, 1.0)
-    for _ in range(4):
+    for _ in range(8):
         s2, s3 = s * s, s * s * s
         val = ((2 * s3 - 3 * s2 + 1) * f0 + (s3 - 2 * s2 + s) * d0 + (-2 * s3 + 3 * s2) * f1
                + (s3 - s2) * d1)
         der = ((6 * s2 - 6 * s) * f0 + (3 * s2 - 4 * s + 1) * d0 + (-6 * s2 + 6 * s) * f1
                + (3 * s2 - 2 * s) * d1)
-        s = np.clip(s - val / np.where(der == 0, np.inf, der), 0.0, 1.0)
+        s_new = np.clip(s - val / np.where(der == 0, np.inf, der), 0.0, 1.0)
+        if np.abs(s_new - s).max() < 1e-13:
+            return s_new
+        s = s_new
     return s
 
 
