@@ -19,9 +19,25 @@ worker over its time in-process, the cluster's start, and whether the
 numbers of every run equal the direct ones bit for bit. The machine is shared: the numbers
 are medians of ``--repeats`` runs.
 
+Then the figures that decide whether 2 workers reach 1.8x on 2 idle cores (``--scaling``,
+default on; the lead's run on an idle machine is the one that counts):
+
+- the load average before and after each run (another job on the cores caps the speed-up);
+- the CPU time of one task (``time.process_time`` around :func:`~simcat.app.sweep.run_task`)
+  in this process and on a worker of the 2-worker cluster: equal when a worker has no cost
+  of its own (allocator, threads), whatever the load;
+- the BLAS threads of each worker (``threadpoolctl``), and inside a task (``run_task`` limits
+  them to 1): above 1 outside a task is harmless, inside one it would oversubscribe;
+- 2 workers with tasks batched ``--batch`` seeds a submit against one a submit: the same
+  rate means the tasks are not too small for Dask (its overhead per task is also printed);
+- the ceiling without Dask: the same tasks on a pool of 2 plain processes against a loop in
+  one, wall-clock ratio and CPU per task (memory bandwidth and the cores' shared caches:
+  what no scheduler can beat).
+
 Usage::
 
-    python validation/sweep_benchmark.py [--seeds 4] [--repeats 3] [--out DIR]
+    python validation/sweep_benchmark.py [--seeds 4] [--repeats 3] [--batch 4] [--no-scaling]
+                                         [--out DIR]
 """
 
 from __future__ import annotations
@@ -56,6 +72,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=4, help="seeds per sea state (4 sea states)")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--batch", type=int, default=4, help="seeds a submit in the batched run")
+    ap.add_argument("--no-scaling", action="store_true", help="skip the scaling figures")
     ap.add_argument("--out", default=str(ROOT / "results" / "sweep_benchmark"))
     args = ap.parse_args()
     logging.basicConfig(level=logging.WARNING)
@@ -164,6 +182,115 @@ def main() -> None:
     print("task [s]: the mean time of one task where it ran (its worker's clock); overhead/task: "
           "(the run's wall time - the model build) / tasks - the direct call's time per task: "
           "scattering the model, scheduling, side files and the merge into the results file")
+    if not args.no_scaling:
+        scaling(model, spec, tasks, args.batch, args.repeats)
+
+
+def timed_task(model, task, sea) -> tuple[float, float, np.ndarray]:
+    """(CPU [s], wall [s], absolute maxima) of one :func:`run_task` where it runs."""
+    c, w = time.process_time(), time.perf_counter()
+    res = run_task(model, task, sea).absolute_maximum
+    return time.process_time() - c, time.perf_counter() - w, res
+
+
+def timed_batch(model, batch, seas) -> list[tuple[float, float, np.ndarray]]:
+    """:func:`timed_task` on several tasks in one call (one submit)."""
+    return [timed_task(model, task, sea) for task, sea in zip(batch, seas, strict=True)]
+
+
+def blas_threads() -> dict[str, int]:
+    """The BLAS libraries' thread counts here, and inside a task's limit (as run_task sets)."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    out = {f"{i['internal_api']}": int(i["num_threads"]) for i in threadpool_info()}
+    with threadpool_limits(limits=1):
+        out.update({f"{i['internal_api']} in a task": int(i["num_threads"])
+                    for i in threadpool_info()})
+    return out
+
+
+_POOL_MODEL = None
+"""The model in a plain pool process (set by its initializer)."""
+
+
+def _pool_init(model) -> None:
+    global _POOL_MODEL
+    _POOL_MODEL = model
+
+
+def _pool_task(item):
+    task, sea = item
+    return timed_task(_POOL_MODEL, task, sea)
+
+
+def scaling(model, spec, tasks, batch: int, repeats: int) -> None:
+    """The figures that decide the 2-worker speed-up (see the module's docstring)."""
+    import concurrent.futures
+    import multiprocessing
+
+    from distributed import Client
+
+    seas = [spec.sea(task) for task in tasks]
+    n = len(tasks)
+    lines: dict[str, list[tuple[float, float, float, tuple]]] = {}
+
+    def record(name, wall, cpus, load0):
+        lines.setdefault(name, []).append((wall, statistics.median(cpus), load0[0],
+                                           os.getloadavg()))
+
+    print(f"\nscaling: {n} tasks a run, medians of {repeats} runs")
+    for _ in range(repeats):
+        load0 = os.getloadavg()
+        t = time.perf_counter()
+        cpus = [timed_task(model, task, sea)[0] for task, sea in zip(tasks, seas, strict=True)]
+        record("in-process loop", time.perf_counter() - t, cpus, load0)
+        cluster = local_cluster(2, silence_logs=logging.ERROR)
+        client = Client(cluster)
+        try:
+            threads = client.run(blas_threads)
+            shipped = client.scatter(model, broadcast=True, hash=False)
+            for size in (1, batch):
+                load0 = os.getloadavg()
+                t = time.perf_counter()
+                futs = [client.submit(timed_batch, shipped, tasks[i:i + size], seas[i:i + size],
+                                      pure=False) for i in range(0, n, size)]
+                got = [r for f in futs for r in f.result()]
+                name = f"2 workers, {size} task{'s' if size > 1 else ''} a submit"
+                record(name, time.perf_counter() - t, [g[0] for g in got], load0)
+                lines.setdefault(name + " (worker wall)", []).append(
+                    (sum(g[1] for g in got), 0.0, 0.0, ()))
+        finally:
+            client.close()
+            cluster.close()
+        ctx = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(2, mp_context=ctx, initializer=_pool_init,
+                                                    initargs=(model,)) as pool:
+            list(pool.map(_pool_task, [(tasks[0], seas[0])] * 2))      # started and warm
+            load0 = os.getloadavg()
+            t = time.perf_counter()
+            got = list(pool.map(_pool_task, zip(tasks, seas, strict=True)))
+            record("2 plain processes (no Dask)", time.perf_counter() - t, [g[0] for g in got],
+                   load0)
+    base = statistics.median(w for w, *_ in lines["in-process loop"])
+    base_cpu = statistics.median(c for _, c, *_ in lines["in-process loop"])
+    print(f"{'run':<34} {'wall [s]':>9} {'vs loop':>8} {'CPU/task [s]':>13} {'vs loop':>8} "
+          f"{'load before -> after (1 min)':>29}")
+    for name, rows in lines.items():
+        if name.endswith("(worker wall)"):
+            continue
+        wall = statistics.median(r[0] for r in rows)
+        cpu = statistics.median(r[1] for r in rows)
+        loads = ", ".join(f"{r[2]:.1f} -> {r[3][0]:.1f}" for r in rows)
+        print(f"{name:<34} {wall:>9.2f} {base / wall:>8.2f} {cpu:>13.3f} {cpu / base_cpu:>8.2f} "
+              f"{loads:>29}")
+    one = lines["2 workers, 1 task a submit"]
+    busy = statistics.median(r[0] for r in lines["2 workers, 1 task a submit (worker wall)"])
+    print(f"Dask's cost per task (2 workers x the run's wall - the tasks' wall on the workers) / "
+          f"tasks: {1e3 * (2 * statistics.median(r[0] for r in one) - busy) / n:.0f} ms "
+          f"(a task takes {base / n:.2f} s in the loop)")
+    print(f"BLAS threads per worker: {threads}")
+    print("2 workers reach 1.8x only where '2 plain processes' does: its ratio is the machine's; "
+          "CPU/task on a worker equal to the loop's means no cost of the worker's own")
 
 if __name__ == "__main__":
     main()

@@ -286,14 +286,8 @@ def simulate_events(model: CumminsModel, timepts: np.ndarray, force: np.ndarray 
     active = sys.law(yq)
     tr = _Tracker(sys, active, float(t[0]), yq, carry)
 
-    def plain_or_events(k: int, yq: np.ndarray, active: tuple[int, ...]
-                        ) -> tuple[np.ndarray, tuple[int, ...]]:
-        if not any(active):
-            y1 = d.phi @ yq[:ns] + d.gamma0 @ f[k] + d.gamma1 @ f[k + 1]
-            o0, o1 = obs @ yq[:ns], obs @ y1
-            if not _near(o0[:ne] + elements.offset, o1[:ne] + elements.offset, o0[ne:], o1[ne:],
-                         sigma, dt).any():
-                return np.concatenate((y1, yq[ns:])), active
+    def events(k: int, yq: np.ndarray, active: tuple[int, ...]
+               ) -> tuple[np.ndarray, tuple[int, ...]]:
         for j in range(m_sub):
             ua = f[k] + (f[k + 1] - f[k]) * (j / m_sub)
             ub = f[k] + (f[k + 1] - f[k]) * ((j + 1) / m_sub)
@@ -302,17 +296,22 @@ def simulate_events(model: CumminsModel, timepts: np.ndarray, force: np.ndarray 
 
     def advance(k: int, count: int, yq: np.ndarray, active: tuple[int, ...]
                 ) -> tuple[np.ndarray, tuple[int, ...]]:
-        # steps k .. k + count - 1, their outputs written: SCAN sub-steps scanned at once while
-        # the law holds at their ends, the step where it does not by _advance
+        # steps k .. k + count - 1, their outputs written: a free step plain; else SCAN
+        # sub-steps scanned at once while the law holds at their ends, the step where it does
+        # not by _advance
         end = k + count
         while k < end:
+            y1 = None if any(active) else _free_step(d, f, k, yq, obs, elements, dt)
+            if y1 is not None:
+                out[k], yq, k = output @ yq[:ns], y1, k + 1
+                continue
             states, done, held = _engaged_steps(sys, tr, yq, active, f, k, end - k, m_sub, h)
             out[k:k + done] = states[:done, :ns] @ output.T
             yq, k = states[done], k + done
             if held or k >= end:
                 continue
             out[k] = output @ yq[:ns]
-            yq, active = plain_or_events(k, yq, active)
+            yq, active = events(k, yq, active)
             k += 1
         return yq, active
 
@@ -356,6 +355,18 @@ def _checked(model: CumminsModel, dt: float, d: Discretisation | None) -> Discre
     if d.phi.shape[0] != model.n_states:
         raise ValueError("the discretisation was made for another number of states")
     return d
+
+
+def _free_step(d: Discretisation, f: np.ndarray, k: int, yq: np.ndarray, obs: np.ndarray,
+               elements: UnilateralElements, dt: float) -> np.ndarray | None:
+    """Step k on the free model when no element is engaged or near in it (None when one is)."""
+    ns, ne = d.phi.shape[0], len(elements.names)
+    y1 = d.phi @ yq[:ns] + d.gamma0 @ f[k] + d.gamma1 @ f[k + 1]
+    o0, o1 = obs @ yq[:ns], obs @ y1
+    sigma = np.where(np.array(elements.kinds) == "contact", -1.0, 1.0)
+    near = _near(o0[:ne] + elements.offset, o1[:ne] + elements.offset, o0[ne:], o1[ne:],
+                 sigma, dt).any()
+    return None if near else np.concatenate((y1, yq[ns:]))
 
 
 def _outputs(model: CumminsModel, keep_radiation_state: bool) -> np.ndarray:
