@@ -18,6 +18,7 @@ results file when it is there).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 import tomllib
@@ -92,6 +93,13 @@ def gap_fenders(system):
     return build_elements(specs, system.db)
 
 
+def timed(fn, *args, **kwargs):
+    """(fn's result, wall [s], CPU of this process [s])."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn(*args, **kwargs)
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
 def nrms(a, b, keep):
     return float(np.max(np.sqrt(np.mean((a[:, keep] - b[:, keep]) ** 2, axis=0)
                                 / np.mean(b[:, keep] ** 2, axis=0))))
@@ -123,31 +131,26 @@ def main(argv=None) -> int:
     disc = discretise(model, DT)
     t_disc = time.perf_counter() - t0
 
-    fast_times = []
+    fast_times, fast_cpu = [], []
     for _ in range(3):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         waves = sea.components(duration=duration, dt=DT)
         force = excitation_force(system.db, waves, t, ramp_duration=200.0)
         fast = simulate_linear(model, t, force, discretisation=disc)
         fast_times.append(time.perf_counter() - t0)
-    t_fast = float(np.median(fast_times))
-    t0 = time.perf_counter()
-    excitation_force(system.db, waves, t, ramp_duration=200.0)
-    t_exc = time.perf_counter() - t0
+        fast_cpu.append(time.process_time() - c0)
+    t_fast, c_fast = float(np.median(fast_times)), float(np.median(fast_cpu))
+    (_, t_exc, c_exc) = timed(excitation_force, system.db, waves, t, ramp_duration=200.0)
 
     fenders = gap_fenders(system)
-    t0 = time.perf_counter()
-    disc_g = discretise(model, DT)
-    general = simulate_general(model, t, force, nonlinear_force=fenders, discretisation=disc_g)
-    t_general = time.perf_counter() - t0
 
-    t0 = time.perf_counter()
-    x_conv, _, nk = convolution_baseline(model, t, force)
-    t_conv = time.perf_counter() - t0
+    def general_path():
+        disc_g = discretise(model, DT)          # its discretisation counted
+        return simulate_general(model, t, force, nonlinear_force=fenders, discretisation=disc_g)
 
-    t0 = time.perf_counter()
-    fd = system.synthesise(waves, t)
-    t_fft = time.perf_counter() - t0
+    general, t_general, c_general = timed(general_path)
+    (x_conv, _, nk), t_conv, c_conv = timed(convolution_baseline, model, t, force)
+    fd, t_fft, c_fft = timed(system.synthesise, waves, t)
 
     tail = t >= 600.0
     keep = significant(model.dof_names, fast.motion[tail].std(axis=0), 0.02)
@@ -164,23 +167,27 @@ def main(argv=None) -> int:
     decay = np.abs(k_r[-1]).max() / np.abs(k_r).max()
     print(f"model built in {t_build:.1f} s (BEM/fit), discretised once in {t_disc * 1e3:.0f} ms; "
           f"|K({KERNEL_LENGTH:.0f} s)| / max |K| = {decay:.1e}")
-    head = f"{'method':<46} {'wall [s]':>9} {'x real time':>12} {'vs fast':>9}  difference from the fast path"
+    head = (f"{'method':<46} {'wall [s]':>9} {'CPU [s]':>8} {'x real time':>12} {'vs fast':>9}"
+            "  difference from the fast path")
     print(head)
     print("-" * len(head))
     rows = [
-        ("fast path (synthesis + exact LTI, blocks)", t_fast, 1.0, "reference"),
-        ("  of which excitation synthesis (FFT)", t_exc, None, ""),
-        ("general path (events, 2 fenders)", t_general, None,
+        ("fast path (synthesis + exact LTI, blocks)", t_fast, c_fast, "reference"),
+        ("  of which excitation synthesis (FFT)", t_exc, c_exc, ""),
+        ("general path (events, 2 fenders)", t_general, c_general,
          f"max |dx| / max |x| = {d_general:.1e}"),
-        (f"direct convolution (Newmark, K(t) {nk} lags)", t_conv, None,
+        (f"direct convolution (Newmark, K(t) {nk} lags)", t_conv, c_conv,
          f"NRMS = {d_conv:.1e} (same model; Newmark's 2nd order)"),
-        ("FFT synthesis of FD realisation (check (c))", t_fft, None,
+        ("FFT synthesis of FD realisation (check (c))", t_fft, c_fft,
          f"NRMS = {d_fd:.1e} (BEM vs fitted radiation)"),
     ]
-    for name, wall, _, note in rows:
-        print(f"{name:<46} {wall:>9.3f} {duration / wall:>12,.0f} {wall / t_fast:>9.1f}  {note}")
-    print(f"fast path vs convolution: {t_conv / t_fast:,.0f}x faster; "
-          f"general path vs convolution: {t_conv / t_general:,.1f}x faster")
+    for name, wall, cpu, note in rows:
+        print(f"{name:<46} {wall:>9.3f} {cpu:>8.3f} {duration / wall:>12,.0f} {wall / t_fast:>9.1f}"
+              f"  {note}")
+    print(f"fast path vs convolution: {t_conv / t_fast:,.0f}x faster (CPU {c_conv / c_fast:,.0f}x); "
+          f"general path vs convolution: {t_conv / t_general:,.1f}x faster "
+          f"(CPU {c_conv / c_general:,.1f}x); load average {os.getloadavg()[0]:.1f} on "
+          f"{os.cpu_count()} cores (wall times stretch under load, CPU times much less)")
     # multiply-adds per step, what bounds the ratio: the convolution's memory sum n^2 N_k against
     # the fast path's block products (free response N p, forced response L n p / 2 on average,
     # block drive N n (L + 1) / L, block step N^2 / L; p = 3n outputs)
