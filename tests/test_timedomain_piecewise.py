@@ -144,3 +144,33 @@ def test_predicted_events_are_those_the_scans_find(monkeypatch, curve) -> None:
         scale = np.abs(base.motion).max()
         np.testing.assert_allclose(r.motion, base.motion, rtol=0, atol=1e-10 * scale,
                                    err_msg=name)
+
+
+def test_a_near_miss_is_the_etdrk4_path(monkeypatch) -> None:
+    """A contact that comes within 1 mm of closing and never does: its steps go by the scans
+    and the sub-step search (no event), and the run equals ETDRK4's (whose linear part is
+    exact; its documented tolerance 1e-6 of the largest motion)."""
+    from simcat.timedomain.integrate import simulate_general, simulate_linear
+
+    model = _model()
+    t, f = _excitation(0.1)
+    lin = simulate_linear(model, t, f)
+    rel = np.array([[1.0, -1.0]])
+    s = lin.motion @ rel.T
+    el = UnilateralElements(names=("c0",), kinds=("contact",), relative=rel,
+                            offset=np.array([1e-3 - s.min()]), stiffness=np.array([2e7]),
+                            damping=np.array([2e5]))
+    scans = {"n": 0}
+    scan = pw._PiecewiseLTI.scan_steps
+
+    def counted(self, *a):
+        scans["n"] += 1
+        return scan(self, *a)
+
+    monkeypatch.setattr(pw._PiecewiseLTI, "scan_steps", counted)
+    ev = simulate_general(model, t, f, nonlinear_force=el, method="events")
+    rk = simulate_general(model, t, f, nonlinear_force=el, method="etdrk4")
+    assert len(ev.impacts) == 0 and scans["n"] > 0
+    scale = np.abs(rk.motion).max()
+    np.testing.assert_allclose(ev.motion, rk.motion, rtol=0, atol=1e-6 * scale)
+    np.testing.assert_allclose(ev.motion, lin.motion, rtol=0, atol=1e-12 * scale)
