@@ -12,6 +12,7 @@ import functools
 import io
 import os
 import shutil
+import time
 
 import h5py
 import numpy as np
@@ -575,3 +576,21 @@ def test_local_cluster_unsets_the_trim_threshold_this_process_carries(monkeypatc
         env = c.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
     assert list(env.values()) == [None]
     assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"      # this process's, given back
+
+
+def _busy(seconds: float) -> float:
+    t0 = time.process_time()
+    x = 0.0
+    while time.process_time() - t0 < seconds:
+        x += float(np.sum(np.ones(1000)))
+    return x
+
+
+def test_local_cluster_workers_do_not_profile(client) -> None:
+    # Dask's statistical profiler samples a task's stack every 10 ms from a thread of its own
+    # (13 % of a task's CPU time measured); simcat's local cluster starts its workers without
+    enabled = client.run(lambda: __import__("dask").config.get("distributed.worker.profile.enabled"))
+    assert len(enabled) == 2 and set(enabled.values()) == {False}
+    client.submit(_busy, 0.3, pure=False).result()
+    # 0.3 s of work: ~30 samples with the profiler on, none with it off
+    assert client.profile()["count"] == 0

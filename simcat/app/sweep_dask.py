@@ -5,7 +5,8 @@ The workers of :func:`local_cluster` run with glibc's default allocator settings
 nannies set ``MALLOC_TRIM_THRESHOLD_`` in their workers (``distributed.nanny.pre-spawn-environ``),
 which fixes glibc's mmap threshold at 128 KiB, so that each of a task's large arrays (records
 of ~10 MB) is mapped, faulted in page by page and unmapped again: a task ran 1.8x slower on
-such a worker than in the submitting process (docs/sweeps.md, "Speed").
+such a worker than in the submitting process (docs/sweeps.md, "Speed"). They run without
+Dask's statistical profiler, whose sampling thread took 13 % of a task's CPU time.
 """
 
 from __future__ import annotations
@@ -30,10 +31,18 @@ unmapped each time, and its pages faulted in again, which made a task 1.8x slowe
 than in this process."""
 
 
+WORKER_CONFIG: dict[str, Any] = {"distributed.worker.profile.enabled": False}
+"""Dask settings of :func:`local_cluster`'s workers: no statistical profiler. Dask's samples
+the task's stack every 10 ms from a thread of its own: 0.09 s of CPU a 0.68-s task beside the
+task's own thread (process against thread CPU time, one worker, load 12), CPU the two cores
+then lack for the two tasks; off, a task takes the CPU time it takes in this process."""
+
+
 def local_cluster(workers: int, **kwargs: Any) -> Any:
     """A ``distributed.LocalCluster`` of ``workers`` single-threaded worker processes, started
     with glibc's default memory allocator settings (:data:`WORKER_UNSET_ENVIRON` unset in
-    their environment, whether Dask's config or this process's environment sets them).
+    their environment, whether Dask's config or this process's environment sets them) and
+    without Dask's statistical profiler (:data:`WORKER_CONFIG`).
 
     Parameters
     ----------
@@ -53,7 +62,9 @@ def local_cluster(workers: int, **kwargs: Any) -> Any:
     # the nannies take the variables from Dask's config when they are made (None: not set)
     # and the workers inherit this process's environment when they are spawned (a nanny
     # started here before has put Dask's values in it): neither, while the workers start
-    unset = {f"distributed.nanny.pre-spawn-environ.{k}": None for k in WORKER_UNSET_ENVIRON}
+    unset: dict[str, Any] = {f"distributed.nanny.pre-spawn-environ.{k}": None
+                             for k in WORKER_UNSET_ENVIRON}
+    unset.update(WORKER_CONFIG)
     saved = {k: os.environ.pop(k) for k in WORKER_UNSET_ENVIRON if k in os.environ}
     try:
         with dask.config.set(unset):
