@@ -589,8 +589,12 @@ def _busy(seconds: float) -> float:
 def test_local_cluster_workers_do_not_profile(client) -> None:
     # Dask's statistical profiler samples a task's stack every 10 ms from a thread of its own
     # (13 % of a task's CPU time measured); simcat's local cluster starts its workers without
-    enabled = client.run(lambda: __import__("dask").config.get("distributed.worker.profile.enabled"))
-    assert len(enabled) == 2 and set(enabled.values()) == {False}
+    # it, and with the loop's tick and system monitor woken less often
+    from simcat.app.sweep_dask import WORKER_CONFIG
+
+    seen = client.run(lambda: {k: __import__("dask").config.get(k) for k in WORKER_CONFIG})
+    assert len(seen) == 2 and all(v == WORKER_CONFIG for v in seen.values())
+    assert WORKER_CONFIG["distributed.worker.profile.enabled"] is False
     client.submit(_busy, 0.3, pure=False).result()
     # 0.3 s of work: ~30 samples with the profiler on, none with it off
     assert client.profile()["count"] == 0

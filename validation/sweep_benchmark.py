@@ -23,9 +23,10 @@ Then the figures that decide whether 2 workers reach 1.8x on 2 idle cores (``--s
 default on; the lead's run on an idle machine is the one that counts):
 
 - the load average before and after each run (another job on the cores caps the speed-up);
-- the CPU time of one task (``time.process_time`` around :func:`~simcat.app.sweep.run_task`)
-  in this process and on a worker of the 2-worker cluster: equal when a worker has no cost
-  of its own (allocator, threads), whatever the load;
+- the CPU time of one task (``time.process_time`` around :func:`~simcat.app.sweep.run_task`,
+  the process's: a worker's own threads count) in this process and on a worker of the
+  2-worker cluster, and that of the task's thread alone (``time.thread_time``): equal when a
+  worker has no cost of its own (allocator, profiler, threads), whatever the load;
 - the BLAS threads of each worker (``threadpoolctl``), and inside a task (``run_task`` limits
   them to 1): above 1 outside a task is harmless, inside one it would oversubscribe;
 - 2 workers with tasks batched ``--batch`` seeds a submit against one a submit: the same
@@ -36,8 +37,8 @@ default on; the lead's run on an idle machine is the one that counts):
 
 Usage::
 
-    python validation/sweep_benchmark.py [--seeds 4] [--repeats 3] [--batch 4] [--no-scaling]
-                                         [--out DIR]
+    python validation/sweep_benchmark.py [--seeds 4] [--repeats 3] [--batch 4]
+                                         [--no-scaling | --scaling-only] [--out DIR]
 """
 
 from __future__ import annotations
@@ -74,6 +75,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--batch", type=int, default=4, help="seeds a submit in the batched run")
     ap.add_argument("--no-scaling", action="store_true", help="skip the scaling figures")
+    ap.add_argument("--scaling-only", action="store_true", help="the scaling figures alone")
     ap.add_argument("--out", default=str(ROOT / "results" / "sweep_benchmark"))
     args = ap.parse_args()
     logging.basicConfig(level=logging.WARNING)
@@ -102,6 +104,10 @@ def main() -> None:
     build = time.perf_counter() - t0
     print(f"model build (discretisation of {model.system.model.n_states} states, once a run): "
           f"{build:.2f} s")
+
+    if args.scaling_only:
+        scaling(model, spec, tasks, args.batch, args.repeats)
+        return
 
     def direct() -> tuple[float, np.ndarray]:
         t = time.perf_counter()
@@ -186,11 +192,12 @@ def main() -> None:
         scaling(model, spec, tasks, args.batch, args.repeats)
 
 
-def timed_task(model, task, sea) -> tuple[float, float, np.ndarray]:
-    """(CPU [s], wall [s], absolute maxima) of one :func:`run_task` where it runs."""
-    c, w = time.process_time(), time.perf_counter()
+def timed_task(model, task, sea) -> tuple[float, float, np.ndarray, float]:
+    """(CPU of the process [s], wall [s], absolute maxima, CPU of the task's thread [s]) of
+    one :func:`run_task` where it runs (the process's CPU counts a worker's own threads)."""
+    c, w, th = time.process_time(), time.perf_counter(), time.thread_time()
     res = run_task(model, task, sea).absolute_maximum
-    return time.process_time() - c, time.perf_counter() - w, res
+    return time.process_time() - c, time.perf_counter() - w, res, time.thread_time() - th
 
 
 def timed_batch(model, batch, seas) -> list[tuple[float, float, np.ndarray]]:
@@ -234,21 +241,27 @@ def scaling(model, spec, tasks, batch: int, repeats: int) -> None:
     n = len(tasks)
     lines: dict[str, list[tuple[float, float, float, tuple]]] = {}
 
-    def record(name, wall, cpus, load0):
-        lines.setdefault(name, []).append((wall, statistics.median(cpus), load0[0],
-                                           os.getloadavg()))
+    def record(name, wall, got, load0):
+        lines.setdefault(name, []).append((wall, statistics.median(g[0] for g in got), load0[0],
+                                           os.getloadavg(), statistics.median(g[3] for g in got)))
 
     print(f"\nscaling: {n} tasks a run, medians of {repeats} runs")
+    timed_task(model, tasks[0], seas[0])                 # warm, as the workers are below
     for _ in range(repeats):
         load0 = os.getloadavg()
         t = time.perf_counter()
-        cpus = [timed_task(model, task, sea)[0] for task, sea in zip(tasks, seas, strict=True)]
-        record("in-process loop", time.perf_counter() - t, cpus, load0)
+        got = [timed_task(model, task, sea) for task, sea in zip(tasks, seas, strict=True)]
+        record("in-process loop", time.perf_counter() - t, got, load0)
         cluster = local_cluster(2, silence_logs=logging.ERROR)
         client = Client(cluster)
         try:
             threads = client.run(blas_threads)
             shipped = client.scatter(model, broadcast=True, hash=False)
+            # one task on each worker first: its imports and first allocations, not timed
+            # (the loop above and the plain pool below are warm too)
+            for address in threads:
+                client.submit(timed_task, shipped, tasks[0], seas[0], workers=[address],
+                              pure=False).result()
             for size in (1, batch):
                 load0 = os.getloadavg()
                 t = time.perf_counter()
@@ -256,9 +269,9 @@ def scaling(model, spec, tasks, batch: int, repeats: int) -> None:
                                       pure=False) for i in range(0, n, size)]
                 got = [r for f in futs for r in f.result()]
                 name = f"2 workers, {size} task{'s' if size > 1 else ''} a submit"
-                record(name, time.perf_counter() - t, [g[0] for g in got], load0)
+                record(name, time.perf_counter() - t, got, load0)
                 lines.setdefault(name + " (worker wall)", []).append(
-                    (sum(g[1] for g in got), 0.0, 0.0, ()))
+                    (sum(g[1] for g in got), 0.0, 0.0, (), 0.0))
         finally:
             client.close()
             cluster.close()
@@ -269,20 +282,20 @@ def scaling(model, spec, tasks, batch: int, repeats: int) -> None:
             load0 = os.getloadavg()
             t = time.perf_counter()
             got = list(pool.map(_pool_task, zip(tasks, seas, strict=True)))
-            record("2 plain processes (no Dask)", time.perf_counter() - t, [g[0] for g in got],
-                   load0)
+            record("2 plain processes (no Dask)", time.perf_counter() - t, got, load0)
     base = statistics.median(w for w, *_ in lines["in-process loop"])
     base_cpu = statistics.median(c for _, c, *_ in lines["in-process loop"])
     print(f"{'run':<34} {'wall [s]':>9} {'vs loop':>8} {'CPU/task [s]':>13} {'vs loop':>8} "
-          f"{'load before -> after (1 min)':>29}")
+          f"{'task thread':>12} {'load before -> after (1 min)':>29}")
     for name, rows in lines.items():
         if name.endswith("(worker wall)"):
             continue
         wall = statistics.median(r[0] for r in rows)
         cpu = statistics.median(r[1] for r in rows)
+        thread = statistics.median(r[4] for r in rows)
         loads = ", ".join(f"{r[2]:.1f} -> {r[3][0]:.1f}" for r in rows)
         print(f"{name:<34} {wall:>9.2f} {base / wall:>8.2f} {cpu:>13.3f} {cpu / base_cpu:>8.2f} "
-              f"{loads:>29}")
+              f"{thread:>12.3f} {loads:>29}")
     one = lines["2 workers, 1 task a submit"]
     busy = statistics.median(r[0] for r in lines["2 workers, 1 task a submit (worker wall)"])
     print(f"Dask's cost per task (2 workers x the run's wall - the tasks' wall on the workers) / "
@@ -290,7 +303,8 @@ def scaling(model, spec, tasks, batch: int, repeats: int) -> None:
           f"(a task takes {base / n:.2f} s in the loop)")
     print(f"BLAS threads per worker: {threads}")
     print("2 workers reach 1.8x only where '2 plain processes' does: its ratio is the machine's; "
-          "CPU/task on a worker equal to the loop's means no cost of the worker's own")
+          "CPU/task (the process's, a worker's own threads included) equal to the loop's means no "
+          "cost of the worker's own; 'task thread' is the task's thread alone")
 
 if __name__ == "__main__":
     main()

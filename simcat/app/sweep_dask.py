@@ -6,7 +6,8 @@ nannies set ``MALLOC_TRIM_THRESHOLD_`` in their workers (``distributed.nanny.pre
 which fixes glibc's mmap threshold at 128 KiB, so that each of a task's large arrays (records
 of ~10 MB) is mapped, faulted in page by page and unmapped again: a task ran 1.8x slower on
 such a worker than in the submitting process (docs/sweeps.md, "Speed"). They run without
-Dask's statistical profiler, whose sampling thread took 13 % of a task's CPU time.
+Dask's statistical profiler and with its loop's diagnostics woken less often
+(:data:`WORKER_CONFIG`): CPU time the worker's own threads took beside its task's.
 """
 
 from __future__ import annotations
@@ -31,18 +32,25 @@ unmapped each time, and its pages faulted in again, which made a task 1.8x slowe
 than in this process."""
 
 
-WORKER_CONFIG: dict[str, Any] = {"distributed.worker.profile.enabled": False}
-"""Dask settings of :func:`local_cluster`'s workers: no statistical profiler. Dask's samples
-the task's stack every 10 ms from a thread of its own: 0.09 s of CPU a 0.68-s task beside the
-task's own thread (process against thread CPU time, one worker, load 12), CPU the two cores
-then lack for the two tasks; off, a task takes the CPU time it takes in this process."""
+WORKER_CONFIG: dict[str, Any] = {"distributed.worker.profile.enabled": False,
+                                 "distributed.admin.tick.interval": "1s",
+                                 "distributed.admin.system-monitor.interval": "5s"}
+"""Dask settings of :func:`local_cluster`'s workers: no statistical profiler, and its event
+loop's diagnostics woken less often (the tick that measures the loop's latency, 20 ms by
+default, and the system monitor's CPU and memory samples, 500 ms: neither limits nor schedules
+anything; the memory limits keep their own monitor). Dask's profiler samples the task's stack
+every 10 ms from a thread of its own: a worker's process spent 0.09 s of CPU beside its task's
+thread on a 0.68-s task, CPU that two workers on two cores take from their tasks; without it
+0.04 s, and with the quieter loop 0.007 s (process against thread CPU time of a task, one
+worker, a shared machine at load 7-12; docs/sweeps.md)."""
 
 
 def local_cluster(workers: int, **kwargs: Any) -> Any:
     """A ``distributed.LocalCluster`` of ``workers`` single-threaded worker processes, started
     with glibc's default memory allocator settings (:data:`WORKER_UNSET_ENVIRON` unset in
     their environment, whether Dask's config or this process's environment sets them) and
-    without Dask's statistical profiler (:data:`WORKER_CONFIG`).
+    without Dask's statistical profiler, its loop's diagnostics woken less often
+    (:data:`WORKER_CONFIG`).
 
     Parameters
     ----------
