@@ -41,8 +41,9 @@ default, and the system monitor's CPU and memory samples, 500 ms: neither limits
 anything; the memory limits keep their own monitor). Dask's profiler samples the task's stack
 every 10 ms from a thread of its own: a worker's process spent 0.09 s of CPU beside its task's
 thread on a 0.68-s task, CPU that two workers on two cores take from their tasks; without it
-0.04 s, and with the quieter loop 0.007 s (process against thread CPU time of a task, one
-worker, a shared machine at load 7-12; docs/sweeps.md)."""
+0.04 s; with the tick and the monitor slowed too, 0.05 s against 0.16 s in a noisier run
+(process against thread CPU time of a task, one worker, a shared machine at load 7-12;
+docs/sweeps.md)."""
 
 
 def local_cluster(workers: int, **kwargs: Any) -> Any:
