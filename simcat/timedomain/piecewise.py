@@ -10,9 +10,11 @@ engaging, releasing or crossing a point of its curve, or an engaged element's fo
 maximum) is bracketed by scanning: the separations, their rates and the forces' rates at the
 :data:`SCAN` points of the sub-step are one matrix product of the state and the two ends of
 the input; the first point out of the law narrows the interval to one spacing, scanned again,
-down to h / 2**:data:`LEVELS` after :data:`SCAN_DEPTH` scans. The state is moved between the
-points by exact dyadic steps (at most :data:`SCAN_BITS` a scan). A sub-step without an event
-costs one scan and one step.
+down to h / 2**:data:`LEVELS` after :data:`SCAN_DEPTH` scans; after the first scan the
+event's time is predicted inside the bracket from the cubic Hermite of the scanned values and
+rates and checked on the exact states, which spares the finer scans for most events. The
+state is moved between the points by exact dyadic steps h / 2**j. While the law holds, whole
+steps are checked :data:`SCAN` sub-steps at once (:func:`_engaged_steps`).
 """
 
 from __future__ import annotations
@@ -295,9 +297,12 @@ def _advance(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[int, ..
     of h / SCAN**depth is scanned (depth 0 first, the points beyond the sub-step left out); at
     the first point out of the law (an element engaging, releasing or crossing a point of its
     curve; or a rising force that stopped rising: its peak) the state is moved to the point
-    before it and the spacing scanned one depth finer, until it is one unit: there the law
-    switches (or the peak is recorded). A scan without such a point moves the state to its
-    last point.
+    before it. At depth 0 the event's unit is then predicted inside the bracket
+    (:func:`_predict`) and taken when the exact states say so (the unit before it in the law,
+    it or the next one out); else the spacing is scanned one depth finer, until it is one
+    unit. There the law switches (or the peak is recorded). A scan without such a point moves
+    the state to its last point; a tail shorter than one spacing of depth 0 is taken whole
+    when its end is in the law.
     """
     full = 1 << LEVELS
     slope = ub - ua
