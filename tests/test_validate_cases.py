@@ -23,3 +23,32 @@ def test_quarter_sphere_hinge_radiates_nothing_and_an_offset_hinge_does(tmp_path
     assert offset["C77"] != pytest.approx(offset["C77_closed"], rel=0.05)
     assert centre["M77"] == pytest.approx(centre["M77_closed"], rel=1e-12)
     assert not list(tmp_path.glob("*.gdf"))
+
+
+class _Body:
+    def __init__(self, y: float) -> None:
+        self.reference_point = np.array([0.0, y, -0.95])
+
+
+class _DB:
+    bodies = (_Body(-34.215), _Body(34.215))
+
+
+def test_twin_beam_linkage_holds_the_rigid_motions_and_the_relative_roll_about_the_joint_line():
+    from simcat.app.validate.twin_beams import JOINT_Z, linkage_basis, rigid_basis
+    from simcat.conventions import point_transform
+
+    n, t = linkage_basis(_DB), rigid_basis(_DB)
+    assert n.shape == (12, 7) and np.allclose(n.T @ n, np.eye(7), atol=1e-12)
+    # every rigid motion of the pair is allowed by the linkage
+    assert np.abs(t - n @ (n.T @ t)).max() < 1e-12
+    # the one relative motion: barge2 turning about the joint line (y = 0, z = 2.1) against barge1
+    about = np.array([0.0, 0.0, JOINT_Z])
+    rel = np.zeros(12)
+    rel[6:] = point_transform(_DB.bodies[1].reference_point - about) @ np.array([0, 0, 0, 1.0, 0, 0])
+    assert np.abs(rel - n @ (n.T @ rel)).max() < 1e-12
+    # a relative heave or a relative roll about the barge's own centre is not allowed
+    for k in (2, 3):
+        bad = np.zeros(12)
+        bad[6 + k] = 1.0
+        assert np.linalg.norm(bad - n @ (n.T @ bad)) > 0.1
