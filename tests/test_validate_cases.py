@@ -47,8 +47,8 @@ def test_twin_beam_linkage_holds_the_rigid_motions_and_the_relative_roll_about_t
     rel = np.zeros(12)
     rel[6:] = point_transform(_DB.bodies[1].reference_point - about) @ np.array([0, 0, 0, 1.0, 0, 0])
     assert np.abs(rel - n @ (n.T @ rel)).max() < 1e-12
-    # a relative heave or a relative roll about the barge's own centre is not allowed
-    for k in (2, 3):
-        bad = np.zeros(12)
-        bad[6 + k] = 1.0
-        assert np.linalg.norm(bad - n @ (n.T @ bad)) > 0.1
+    # with barge1 held, that relative roll is the only motion barge2 has left
+    _, sv, vt = np.linalg.svd(n[:6])
+    held = n @ vt[int(np.sum(sv > 1e-9)):].T
+    assert held.shape == (12, 1)
+    assert abs(abs(held[:, 0] @ rel) / np.linalg.norm(rel) - 1) < 1e-12
