@@ -49,7 +49,7 @@ log = logging.getLogger(__name__)
 RAO_FORMAT = 1
 """Bumped when the RAO solve changes, to invalidate stored RAOs."""
 
-FIGURES_FORMAT = 1
+FIGURES_FORMAT = 2   # 2: the BEM error bands
 """Bumped when the figures or the gap-resonance table change, to draw them again."""
 
 FIGURES_GROUP = "figures/frequency_domain"
@@ -232,11 +232,42 @@ def _case_tables(case: Any) -> dict[str, Any]:
 
 
 def figures_key(p: Pipeline, run: FrequencyDomainRun, spec: FrequencyDomainSpec) -> str:
-    """The key of the stage's figures (see the module docstring)."""
+    """The key of the stage's figures (see the module docstring), with the keys of the error
+    estimates they draw as bands."""
     return store.artefact_key("rao_figures", format=FIGURES_FORMAT, raos=run.keys,
                               databases={n: database_identity(p, n) for n in run.databases},
                               case=_case_tables(p.case),
-                              spec=dataclasses.replace(spec, gap_resonance=None))
+                              spec=dataclasses.replace(spec, gap_resonance=None),
+                              errors=figure_errors(p, run)[1])
+
+
+def figure_errors(p: Pipeline, run: FrequencyDomainRun) -> tuple[dict[str, dict[str, np.ndarray]],
+                                                                  dict[str, list[str]]]:
+    """The error estimates the figures draw as bands, per configuration of ``run`` that has
+    them stored (``[mesh] error_estimate``): ``added_mass``, ``radiation_damping``
+    (``hydro/*_error``) and ``motion`` (``rao/motion_error``); and the keys they were stored
+    under (for the figures' key)."""
+    from .pipeline import configuration_group
+    from .results.hydro import read_errors
+
+    errors: dict[str, dict[str, np.ndarray]] = {}
+    keys: dict[str, list[str]] = {}
+    if not Path(p.path).is_file():
+        return errors, keys
+    with h5py.File(p.path, "r") as f:
+        for name in run.databases:
+            group = configuration_group(p.case, name)
+            if group not in f:
+                continue
+            found: dict[str, np.ndarray] = dict(read_errors(f[group]) or {})
+            ident = [str(f[group]["hydro"].attrs.get("error_input_hash", ""))] if found else []
+            rao = f[group].get("rao")
+            if rao is not None and "motion_error" in rao:
+                found["motion"] = rao["motion_error"][()]
+                ident.append(str(rao["motion_error"].attrs.get("input_hash", "")))
+            if found:
+                errors[name], keys[name] = found, ident
+    return errors, keys
 
 
 def gap_key(p: Pipeline, run: FrequencyDomainRun, spec: FrequencyDomainSpec) -> str:
@@ -279,7 +310,8 @@ def write_figures(p: Pipeline, run: FrequencyDomainRun, spec: FrequencyDomainSpe
     if files is None:
         from ..freqdomain.figures import write_figures as draw  # matplotlib: only to draw
 
-        files = draw(p.case, run, folder, spec=dataclasses.replace(spec, gap_resonance=None))
+        files = draw(p.case, run, folder, spec=dataclasses.replace(spec, gap_resonance=None),
+                     errors=figure_errors(p, run)[0])
         _mark_files(p, FIGURES_GROUP, key, folder, files)
     out += files
     if spec.gap_resonance is not None:

@@ -18,6 +18,11 @@ What a reader of the seed expects (Ch. 3-4):
   relative elevation |r/a| = |eta - u_z|/a (solid) beside the elevation |eta/a| (dashed) and
   the body point's vertical motion |u_z/a| (dotted), a line colour per configuration.
 
+With ``[mesh] error_estimate = true`` the coefficient and RAO figures draw each curve with its
+BEM error band, value +- the estimated error (``hydro/<quantity>_error``, ``rao/motion_error``,
+:mod:`simcat.app.bem_error`), shaded in the curve's colour; for a hull inside a rigid or hinged
+group the motion error is moved to the hull like the motion (the map is linear).
+
 Each eps of a gap-lid sweep is a configuration of its own (``twin_eps0p02``), so the
 coefficient and RAO figures draw one line per eps beside the other configurations.
 
@@ -120,6 +125,17 @@ def hull_motion(result: RAOResult, db: HydroDB, case: Case, hull: str) -> np.nda
     return None
 
 
+def hull_motion_error(result: RAOResult, error: np.ndarray, db: HydroDB, case: Case, hull: str) -> np.ndarray:
+    """The estimated error (nb, nw, 6) of :func:`hull_motion`: the configuration's motion error
+    ``error`` (nb, nw, n) through the same linear map."""
+    import dataclasses
+
+    moved = hull_motion(dataclasses.replace(result, motion=np.asarray(error)), db, case, hull)
+    if moved is None:
+        raise ValueError(f"hull {hull!r} is not in the configuration whose motion error is drawn")
+    return moved
+
+
 def _degrees(motion: np.ndarray, arm: float = 1.0) -> np.ndarray:
     out = np.abs(motion).astype(float)
     # A DOF the heading does not excite (surge in beam seas) is round-off: draw it as zero.
@@ -140,8 +156,19 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def plot_coefficients(dbs: dict[str, HydroDB], hull: str, quantity: str, path: Path) -> Path | None:
-    """Diagonal and coupling terms of ``added_mass`` or ``radiation_damping`` of ``hull``."""
+def _band(ax: Any, x: np.ndarray, curve: np.ndarray, error: np.ndarray | None, line: Any) -> None:
+    """Shade curve +- |error| in the colour of ``line`` (nothing when ``error`` is None)."""
+    if error is None:
+        return
+    e = np.abs(error)
+    ax.fill_between(x, curve - e, curve + e, color=line.get_color(), alpha=0.25, lw=0)
+
+
+def plot_coefficients(dbs: dict[str, HydroDB], hull: str, quantity: str, path: Path, *,
+                      errors: dict[str, np.ndarray] | None = None) -> Path | None:
+    """Diagonal and coupling terms of ``added_mass`` or ``radiation_damping`` of ``hull``;
+    ``errors[configuration]`` (nw, n, n), in the quantity's unit, draws each term's error
+    band."""
     own = {k: db for k, db in dbs.items() if hull in db.body_names}
     if not own:
         return None
@@ -155,7 +182,9 @@ def plot_coefficients(dbs: dict[str, HydroDB], hull: str, quantity: str, path: P
             values = getattr(db, quantity)
             diag = np.abs(values[:, s:s + 6, s:s + 6].diagonal(axis1=1, axis2=2)).max(axis=0)
             curve = zero_by_symmetry(values[:, s + i, s + j][:, None], np.sqrt(diag[i] * diag[j]))[:, 0]
-            ax.plot(db.omega, curve, label=label)
+            (line,) = ax.plot(db.omega, curve, label=label)
+            err = (errors or {}).get(label)
+            _band(ax, db.omega, curve, None if err is None else err[:, s + i, s + j], line)
         ax.set_title(f"{RIGID_DOFS[i]}-{RIGID_DOFS[j]}")
         ax.set_xlabel("omega [rad/s]")
         ax.set_ylabel(f"{sym}{i + 1}{j + 1} [{_coefficient_unit(quantity, i, j)}]")
@@ -189,16 +218,26 @@ def plot_excitation(dbs: dict[str, HydroDB], hull: str, heading_index: int, path
     return _save(fig, path)
 
 
+def band_amplitude(error: np.ndarray) -> np.ndarray:
+    """|error| of a motion (..., 6) in the RAO figures' units: m/m, rotations in deg/m."""
+    out = np.abs(error).astype(float)
+    out[..., 3:] = np.rad2deg(out[..., 3:])
+    return out
+
+
 def plot_raos(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path: Path, *,
-              arm: float = 1.0) -> Path:
+              arm: float = 1.0, bands: dict[str, np.ndarray] | None = None) -> Path:
     """RAOs of one hull, one line per label: ``curves[label] = (omega (nw,), motion (nw, 6))``;
-    ``arm`` [m] weighs rotations against translations in the zero-by-symmetry test."""
+    ``arm`` [m] weighs rotations against translations in the zero-by-symmetry test;
+    ``bands[label]`` (nw, 6), the motion's estimated error [m/m, rad/m], is drawn as a band."""
     fig = Figure(figsize=(12, 6.5))
     axes = fig.subplots(2, 3).ravel()
     for label, (omega, motion) in curves.items():
         amp = _degrees(motion, arm)
+        band = None if bands is None or label not in bands else band_amplitude(bands[label])
         for k, ax in enumerate(axes):
-            ax.plot(2 * np.pi / omega, amp[:, k], label=label)
+            (line,) = ax.plot(2 * np.pi / omega, amp[:, k], label=label)
+            _band(ax, 2 * np.pi / omega, amp[:, k], None if band is None else band[:, k], line)
     for k, ax in enumerate(axes):
         ax.set_title(RIGID_DOFS[k])
         ax.set_xlabel("T [s]")
@@ -231,9 +270,17 @@ def plot_variants(curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]], t
     return _save(fig, path)
 
 
-def write_figures(case: Case, run: Any, folder: Path, *,
-                  spec: FrequencyDomainSpec | None = None) -> list[Path]:
-    """Every figure of the module docstring for one stage run; returns the files written."""
+def write_figures(case: Case, run: Any, folder: Path, *, spec: FrequencyDomainSpec | None = None,
+                  errors: dict[str, dict[str, np.ndarray]] | None = None) -> list[Path]:
+    """Every figure of the module docstring for one stage run; returns the files written.
+
+    ``errors[configuration]`` holds that configuration's error estimates, any of
+    ``added_mass``, ``radiation_damping`` (nw, n, n) and ``motion`` (nb, nw, n), drawn as bands
+    (module docstring)."""
+    errors = errors or {}
+
+    def of(quantity: str) -> dict[str, np.ndarray]:
+        return {name: e[quantity] for name, e in errors.items() if quantity in e}
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     main = case.configurations[0].name
@@ -243,23 +290,26 @@ def write_figures(case: Case, run: Any, folder: Path, *,
     written: list[Path | None] = []
     for hull in hulls:
         written.append(plot_coefficients(run.databases, hull, "added_mass",
-                                         folder / f"added_mass_{hull}.png"))
+                                         folder / f"added_mass_{hull}.png", errors=of("added_mass")))
         written.append(plot_coefficients(run.databases, hull, "radiation_damping",
-                                         folder / f"radiation_damping_{hull}.png"))
+                                         folder / f"radiation_damping_{hull}.png",
+                                         errors=of("radiation_damping")))
         for ib, beta in enumerate(db_main.heading):
             tag = _heading_label(beta)
             written.append(plot_excitation(run.databases, hull, ib,
                                            folder / f"excitation_{hull}_{tag}deg.png"))
-            curves = {}
+            curves, bands = {}, {}
             for name, result in run.raos.items():
                 db = run.databases[name]
                 jb = int(np.argmin(np.abs(np.angle(np.exp(1j * (db.heading - beta))))))
                 motion = hull_motion(result, db, case, hull)
                 if motion is not None:
                     curves[name] = (result.omega, motion[jb])
+                    if "motion" in errors.get(name, {}):
+                        bands[name] = hull_motion_error(result, errors[name]["motion"], db, case, hull)[jb]
             written.append(plot_raos(curves, f"RAOs of {hull}, heading {tag} deg",
                                      folder / f"rao_{hull}_{tag}deg.png",
-                                     arm=_hull_arm(run.databases, hull)))
+                                     arm=_hull_arm(run.databases, hull), bands=bands))
     if run.variants:
         for ib, beta in enumerate(db_main.heading):
             tag = _heading_label(beta)
