@@ -182,3 +182,52 @@ def test_the_true_error_lies_inside_the_estimate() -> None:
     barge = check.barge()
     for q in ("added_mass", "radiation_damping", "excitation_force"):
         assert barge[q] >= 0.9, (q, barge[q])
+
+
+def _two_boxes(**mesh: object) -> dict:
+    box = {"type": "box", "length": 6.0, "beam": 3.0, "draft": 1.5}
+    return {"name": "bem_error_pair", "mesh": {"panel_size": 1.5, **mesh},
+            "hydrodynamics": {"omega": [0.8, 1.4], "headings": [0.0, 90.0]},
+            "bodies": [{"name": n, "hull": box, "position": [0.0, y, 0.0], "center_of_gravity": [0.0, 0.0, -0.5],
+                        "radii_of_gyration": [1.0, 1.8, 1.8]} for n, y in (("b1", -3.0), ("b2", 3.0))],
+            "groups": [{"name": "cat", "members": ["b1", "b2"]}],
+            "configurations": [{"name": "twin", "members": ["b1", "b2"]}, {"name": "cat", "members": ["cat"]}]}
+
+
+def test_derived_configuration_errors_are_the_transformed_source_errors(tmp_path: Path) -> None:
+    """The catamaran derived from the twin's solution gets T^T E T of the twin's error estimate;
+    the estimate solved directly on the catamaran (both meshes) agrees to the BEM's round-off."""
+    from simcat.app.results.hydro import read_errors
+
+    case = case_from_dict(_two_boxes(error_estimate=True), path=tmp_path / "case.toml")
+    p = Pipeline(case, tmp_path / "results.h5")
+    p.database("cat")
+    with h5py.File(tmp_path / "results.h5", "r") as f:
+        stored = read_errors(f["configurations/cat"])
+        assert read_errors(f["/"]) is not None          # the source's, estimated first
+    assert stored is not None
+    fine_case = refined_case(case)
+    direct = coefficient_errors(solve_case(case, "cat"), solve_case(fine_case, "cat"),
+                                ratio=effective_ratio(case, fine_case, "cat"))
+    for q, value in direct.items():
+        scale = np.abs(value).max()
+        assert scale > 0
+        # derived and direct databases differ by the BEM's round-off (1e-10 of a quantity):
+        # amplified by r / (r - 1) x 3 of the two-mesh difference, still far below 1e-6
+        np.testing.assert_allclose(stored[q], value, rtol=0, atol=1e-6 * scale)
+
+
+def test_error_estimate_refuses_a_directly_solved_configuration(tmp_path: Path) -> None:
+    """A gap lid (the direct method) has no error estimate: refused before the solve, naming the
+    file, the key, the configuration and the value."""
+    raw = _two_boxes(error_estimate=True, gap_lid={"epsilon": 0.02})
+    del raw["groups"], raw["configurations"]
+    case = case_from_dict(raw, path=tmp_path / "case.toml")
+    calls: list[str] = []
+    solvers = dataclasses.replace(DEFAULT_SOLVERS, solve_case=lambda *a, **k: calls.append("x"),
+                                  solve_sweep=lambda *a, **k: calls.append("x"))
+    with pytest.raises(CaseError) as err:
+        Pipeline(case, tmp_path / "results.h5", solvers=solvers).database()
+    msg = str(err.value)
+    assert str(tmp_path / "case.toml") in msg and "mesh.error_estimate" in msg and "'main'" in msg
+    assert "gap lid" in msg and "True" in msg and calls == []

@@ -161,11 +161,11 @@ def ensure_errors(p: Pipeline, name: str, db: HydroDB) -> None:
     case = p.case
     if case.hydrodynamics.source is not None:
         return
-    if reuse_source(case, name) is not None or uses_direct_solver(case, name):
-        log.warning("configuration %r: mesh.error_estimate = true is not applied to a configuration "
-                    "derived from another's solution (use its source configuration's errors) or "
-                    "solved directly (gap lid sweep, wave probes: no error stored; set "
-                    "error_estimate = false to silence this)", name)
+    if uses_direct_solver(case, name):
+        refuse_direct(case, name)
+    source = reuse_source(case, name)
+    if source is not None:
+        ensure_derived_errors(p, name, source)
         return
     fine_case = refined_case(case)
     group = configuration_group(case, name)
@@ -190,6 +190,67 @@ def ensure_errors(p: Pipeline, name: str, db: HydroDB) -> None:
         write_errors(f.require_group(group), errors, key=error_key, ratio=ratio, order=ASSUMED_ORDER,
                      safety=SAFETY_FACTOR)
     log.info("configuration %r: BEM error estimate stored (hydro/*_error)", name)
+
+
+def refuse_direct(case: Any, name: str) -> None:
+    """Refuse ``[mesh] error_estimate = true`` for a configuration solved by the direct method
+    (a gap lid, or wave probes: :mod:`simcat.hydro.gaplid`), which has no refined solve here:
+    a :class:`~simcat.errors.CaseError` naming the case file, ``mesh.error_estimate``, the
+    configuration and the value."""
+    cfg = case.configuration(name)
+    why = "a gap lid" if cfg.has_gap_lid else "wave probes ([[wave_probes]])"
+    raise CaseError(str(case.path), "mesh.error_estimate",
+                    f"has no error estimate for configuration {name!r}, solved directly because of "
+                    f"{why}: set error_estimate = false (or estimate the error on the case without "
+                    "the lid and probes)", True)
+
+
+def derived_errors(case: Any, source_errors: dict[str, np.ndarray], name: str) -> dict[str, np.ndarray]:
+    """The error estimates of a configuration derived from another's solution
+    (:mod:`simcat.hydro.reuse`), from its source's: the derivation is linear, A = T^T A_s T and
+    F = T^T F_s, so the Richardson estimate of the derived coefficients (the same two meshes)
+    is the same transform of the source's, E = T^T E_s T and T^T E_F."""
+    from ..hydro.bodies import configuration_bodies
+    from ..hydro.reuse import reuse_source, reuse_transform
+
+    source = reuse_source(case, name)
+    if source is None:
+        raise ValueError(f"configuration {name!r} is not derived from another's solution")
+    T = reuse_transform(configuration_bodies(case, source), configuration_bodies(case, name))
+    out = {q: np.einsum("ip,...ij,jq->...pq", T, source_errors[q], T)
+           for q in ("added_mass", "radiation_damping")}
+    out["excitation_force"] = source_errors["excitation_force"] @ T
+    return out
+
+
+def ensure_derived_errors(p: Pipeline, name: str, source: str) -> None:
+    """Store ``hydro/<quantity>_error`` of a derived configuration from its source's
+    (:func:`derived_errors`; the source's are estimated first when missing)."""
+    import h5py
+
+    from . import store
+    from .pipeline import configuration_group
+    from .results.file import update
+    from .results.hydro import error_key_of, read_errors, write_errors
+
+    src_group, group = configuration_group(p.case, source), configuration_group(p.case, name)
+    ensure_errors(p, source, p.database(source))
+    src_key = error_key_of(p.path, src_group)
+    with h5py.File(p.path, "r") as f:
+        source_errors = read_errors(f[src_group])
+        attrs = dict(f[src_group]["hydro"].attrs) if source_errors is not None else {}
+    if source_errors is None or src_key is None:
+        raise ValueError(f"configuration {source!r} has no stored error estimate to derive {name!r}'s from")
+    from ..hydro.bem import bem_input_hash
+
+    key = store.digest(np.frombuffer(f"{src_key}/{bem_input_hash(p.case, p.configuration(name))}".encode(), np.uint8))
+    if error_key_of(p.path, group) == key:
+        return
+    errors = derived_errors(p.case, source_errors, name)
+    with update(p.path, case_text=p.case.text) as f:
+        write_errors(f.require_group(group), errors, key=key, ratio=float(attrs["error_refinement"]),
+                     order=float(attrs["error_assumed_order"]), safety=SAFETY_FACTOR)
+    log.info("configuration %r: BEM error estimate derived from configuration %r's (T^T E T)", name, source)
 
 
 def ensure_motion_errors(p: Pipeline, run: Any) -> None:
