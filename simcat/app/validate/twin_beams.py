@@ -114,7 +114,7 @@ def _max_over_peak(a: np.ndarray, b: np.ndarray, dofs: tuple[int, ...]) -> tuple
 def twin_barges_beams(quick: bool, out: Path) -> Outcome:
     from ...hydro.bem import solve_case
 
-    coarse = {"mesh": {"panel_size": 6.0, "lid": False, "symmetry": True},
+    coarse: dict[str, dict] = {"mesh": {"panel_size": 6.0, "lid": False, "symmetry": True},
               "hydrodynamics": {"omega": {"start": 0.3, "stop": 1.4, "num": 45}, "headings": [90.0],
                                 "infinite_frequency": False}} if quick else {}
     case = shipped("twin_barges_beams", **coarse)
