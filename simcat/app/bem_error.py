@@ -192,6 +192,17 @@ def ensure_errors(p: Pipeline, name: str, db: HydroDB) -> None:
     log.info("configuration %r: BEM error estimate stored (hydro/*_error)", name)
 
 
+def refuse_unestimated(case: Any, name: str) -> None:
+    """Before any BEM of configuration ``name`` with ``[mesh] error_estimate = true``: refuse
+    what has no estimate, a mesh-file hull (:func:`refuse_mesh_files`) and a configuration
+    solved directly (:func:`refuse_direct`)."""
+    from ..hydro.bem import uses_direct_solver
+
+    refuse_mesh_files(case, name)
+    if uses_direct_solver(case, name):
+        refuse_direct(case, name)
+
+
 def refuse_direct(case: Any, name: str) -> None:
     """Refuse ``[mesh] error_estimate = true`` for a configuration solved by the direct method
     (a gap lid, or wave probes: :mod:`simcat.hydro.gaplid`), which has no refined solve here:

@@ -209,7 +209,7 @@ class Pipeline:
         if name not in self._checked:
             check_configuration(self.case, name)
             if self.case.mesh.error_estimate and self.case.hydrodynamics.source is None:
-                bem_error.refuse_mesh_files(self.case, name)
+                bem_error.refuse_unestimated(self.case, name)
             if not self._checked:
                 check_attachments(self.case)
             self._checked.add(name)
@@ -238,8 +238,6 @@ class Pipeline:
         unguarded = source is not None or _has_group(self.path, _sub(group, "hydro"))
         cost = None if unguarded else guards.guard_bem(case, name, force=self.force_bem, solving=False)
         self.preflight(name)   # the physical model's sanity, before the BEM (simcat.app.preflight)
-        if case.mesh.error_estimate and uses_direct_solver(case, name):
-            bem_error.refuse_direct(case, name)   # before the solve, not after it
         key = bem_input_hash(case, self.configuration(name))
         if store.current(self.path, _sub(group, "hydro"), key, what=f"configuration {name!r}: BEM database"):
             stored = read_hydrodb(self.path, group=group)
