@@ -52,3 +52,21 @@ def test_twin_beam_linkage_holds_the_rigid_motions_and_the_relative_roll_about_t
     held = n @ vt[int(np.sum(sv > 1e-9)):].T
     assert held.shape == (12, 1)
     assert abs(abs(held[:, 0] @ rel) / np.linalg.norm(rel) - 1) < 1e-12
+
+
+def test_hemisphere_drift_follows_the_waves_and_the_methods_agree(tmp_path):
+    """An axisymmetric body's horizontal drift points along the waves: sway / surge = tan 30 deg
+    for waves at 30 deg, to 1e-3 by pressure integration and far field (measured 1e-4 on the
+    24-gon), to 5 % by the control surface (an axis-aligned box round the body: its error has a
+    direction; measured 4 %); the control surface is near the far field already on 144 panels
+    (2.0 % of the largest force, measured; 3 % asked)."""
+    from simcat.app.validate.drift_lid import hemisphere_drift
+
+    r = hemisphere_drift(6, 24, tmp_path)
+    for method, tol in (("pressure", 1e-3), ("control_surface", 0.05), ("far_field", 1e-3)):
+        d = r[method]
+        big = np.abs(d[:, 0]) > 0.05 * np.abs(d[:, 0]).max()
+        np.testing.assert_allclose(d[big, 1] / d[big, 0], np.tan(np.deg2rad(30.0)), rtol=tol)
+    horizontal = np.abs(r["far_field"][:, :2]).max()
+    assert np.abs(r["control_surface"][:, :2] - r["far_field"][:, :2]).max() / horizontal < 0.03
+    assert not list(tmp_path.glob("*.gdf"))
