@@ -75,6 +75,8 @@ def test_pipeline_figures_draw_the_stored_errors(drawn, tmp_path):
     db = run.databases["main"]
     _assert_band(by_name["added_mass_c.png"].axes[2], db.omega, db.added_mass[:, 2, 2],   # heave-heave
                  errors["main"]["added_mass"][:, 2, 2])
+    _assert_band(by_name["excitation_c_0deg.png"].axes[0], 2 * np.pi / db.omega,          # surge force
+                 np.abs(db.excitation_force[0, :, 0]), errors["main"]["excitation_force"][0, :, 0])
     _assert_band(by_name["rao_c_0deg.png"].axes[2], 2 * np.pi / db.omega,                 # heave RAO
                  np.abs(run.raos["main"].motion[0, :, 2]), errors["main"]["motion"][0, :, 2])
     plain = Pipeline(case_from_dict(_raw(), path=tmp_path / "plain.toml"), tmp_path / "plain.h5")

@@ -18,7 +18,7 @@ What a reader of the seed expects (Ch. 3-4):
   relative elevation |r/a| = |eta - u_z|/a (solid) beside the elevation |eta/a| (dashed) and
   the body point's vertical motion |u_z/a| (dotted), a line colour per configuration.
 
-With ``[mesh] error_estimate = true`` the coefficient and RAO figures draw each curve with its
+With ``[mesh] error_estimate = true`` the coefficient, excitation and RAO figures draw each curve with its
 BEM error band, value +- the estimated error (``hydro/<quantity>_error``, ``rao/motion_error``,
 :mod:`simcat.app.bem_error`), shaded in the curve's colour; for a hull inside a rigid or hinged
 group the motion error is moved to the hull like the motion (the map is linear).
@@ -195,8 +195,10 @@ def plot_coefficients(dbs: dict[str, HydroDB], hull: str, quantity: str, path: P
     return _save(fig, path)
 
 
-def plot_excitation(dbs: dict[str, HydroDB], hull: str, heading_index: int, path: Path) -> Path | None:
-    """|F| per unit wave amplitude on ``hull`` against the wave period."""
+def plot_excitation(dbs: dict[str, HydroDB], hull: str, heading_index: int, path: Path, *,
+                    errors: dict[str, np.ndarray] | None = None) -> Path | None:
+    """|F| per unit wave amplitude on ``hull`` against the wave period; ``errors[configuration]``
+    (nb, nw, n) complex, in the force's unit, draws each curve's band +- |error|."""
     own = {k: db for k, db in dbs.items() if hull in db.body_names}
     if not own:
         return None
@@ -205,8 +207,11 @@ def plot_excitation(dbs: dict[str, HydroDB], hull: str, heading_index: int, path
     for label, db in own.items():
         f = np.abs(db.excitation_force[heading_index][:, db.body_slice(hull)])
         f = zero_by_symmetry(f, _kind_scale(f, _arm(db, hull)))
+        err = (errors or {}).get(label)
         for k, ax in enumerate(axes):
-            ax.plot(2 * np.pi / db.omega, f[:, k], label=label)
+            (line,) = ax.plot(2 * np.pi / db.omega, f[:, k], label=label)
+            _band(ax, 2 * np.pi / db.omega, f[:, k],
+                  None if err is None else err[heading_index][:, db.body_slice(hull)][:, k], line)
     for k, ax in enumerate(axes):
         ax.set_title(RIGID_DOFS[k])
         ax.set_xlabel("T [s]")
@@ -296,8 +301,8 @@ def write_figures(case: Case, run: Any, folder: Path, *, spec: FrequencyDomainSp
                                          errors=of("radiation_damping")))
         for ib, beta in enumerate(db_main.heading):
             tag = _heading_label(beta)
-            written.append(plot_excitation(run.databases, hull, ib,
-                                           folder / f"excitation_{hull}_{tag}deg.png"))
+            written.append(plot_excitation(run.databases, hull, ib, folder / f"excitation_{hull}_{tag}deg.png",
+                                           errors=of("excitation_force")))
             curves, bands = {}, {}
             for name, result in run.raos.items():
                 db = run.databases[name]
