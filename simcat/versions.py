@@ -16,10 +16,10 @@ from __future__ import annotations
 STAGE_VERSIONS: dict[str, int] = {
     "hydro": 3,
     "connectors": 1,
-    "freqdomain": 2,
-    "radiation": 1,
+    "freqdomain": 3,
+    "radiation": 2,
     "waves": 1,
-    "timedomain": 3,
+    "timedomain": 4,
     "post": 1,
     "io": 3,
 }

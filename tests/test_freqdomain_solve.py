@@ -149,3 +149,52 @@ def test_wave_elevation_refuses_probes_without_their_radiated_wave():
         diffraction_elevation=np.ones((1, 2, 1), complex))
     with pytest.raises(ValueError, match=r"wave probes .* but no radiated wave \(radiation_elevation\)"):
         wave_elevation(db, np.zeros((1, 2, 6), complex))
+
+
+def _two_body_roll_db(c44: float, inertia: float, a44: float, omega: np.ndarray) -> HydroDB:
+    """Two bodies 20 m apart in y (reference points at y = 0 and 20 m), roll with stiffness c44."""
+    n, nw = 12, len(omega)
+    a = np.zeros((nw, n, n))
+    c = np.zeros((n, n))
+    for s in (0, 6):
+        for i in range(6):
+            a[:, s + i, s + i] = 1.0
+        a[:, s + 3, s + 3] = a44
+        c[s + 3, s + 3] = c44
+    bodies = tuple(BodyInfo(name=nm, reference_point=np.array([0.0, y, 0.0]), center_of_gravity=np.array([0.0, y, 0.0]),
+                            center_of_buoyancy=np.array([0.0, y, 0.0]), volume=1.0, mass=1.0)
+                   for nm, y in (("a", 0.0), ("b", 20.0)))
+    dofs = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+    return HydroDB(dof_names=tuple(f"{b}.{d}" for b in "ab" for d in dofs), bodies=bodies,
+                   omega=np.asarray(omega, float), heading=np.array([0.0]), added_mass=a,
+                   radiation_damping=np.zeros((nw, n, n)), excitation_force=np.zeros((1, nw, n), complex),
+                   hydrostatic_stiffness=c, mass_matrix=np.diag([1.0, 1.0, 1.0, inertia, 1.0, 1.0] * 2))
+
+
+def test_fraction_of_critical_counts_springs_to_the_earth_not_connectors_between_bodies():
+    # A stiff heave spring between the bodies at (0, 10, 0) resists relative motion only: the
+    # critical damping of each body's roll is that of its own hydrostatics (2 sqrt(c (I + A)));
+    # a roll spring from body a to the earth adds to a's restoring stiffness.
+    from types import SimpleNamespace
+
+    from simcat.freqdomain.solve import rigid_motion
+
+    c44, inertia, a44, zeta, k_earth = 4.0e8, 2.0e9, 5.0e8, 0.05, 1.0e8
+    omega = np.linspace(0.05, 2.0, 80)
+    db = _two_body_roll_db(c44, inertia, a44, omega)
+    v = np.zeros(12)
+    v[[2, 3, 8, 9]] = [1.0, 10.0, -1.0, 10.0]         # heave at (0, 10, 0): body a minus body b
+    for name in "ab":
+        for j in range(6):
+            assert v @ rigid_motion(db, name, j) == pytest.approx(0.0, abs=1e-12)
+    k_c = 1.0e12 * np.outer(v, v)
+    k_c[3, 3] += k_earth
+    conn = SimpleNamespace(dof_names=db.dof_names, mass=np.zeros((12, 12)), stiffness=k_c)
+    roll = {"fraction_of_critical": [0, 0, 0, zeta, 0, 0]}
+    hull = {"type": "box", "length": 10.0, "beam": 5.0, "draft": 2.0}
+    raw = {"name": "pair", "hydrodynamics": {"omega": [1.0]},
+           "bodies": [{"name": nm, "hull": hull, "position": [0, y, 0], "center_of_gravity": [0, 0, 0],
+                       "radii_of_gyration": [1, 1, 1], "extra_damping": roll} for nm, y in (("a", 0), ("b", 20))]}
+    b_v = extra_damping(case_from_dict(raw, path=Path("pair.toml")), db, conn)
+    assert b_v[9, 9] == pytest.approx(2 * zeta * np.sqrt(c44 * (inertia + a44)), rel=1e-6)
+    assert b_v[3, 3] == pytest.approx(2 * zeta * np.sqrt((c44 + k_earth) * (inertia + a44)), rel=1e-6)

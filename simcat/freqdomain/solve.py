@@ -363,6 +363,26 @@ def natural_frequency(omega: np.ndarray, added_mass: np.ndarray, *, mass: float,
     return float(brentq(residual, grid[j - 1], grid[j], xtol=1e-12))
 
 
+def rigid_motion(db: HydroDB, body: str, j: int) -> np.ndarray:
+    """The DOF vector (n,) of every body moving rigidly with a unit DOF ``j`` (0-5) of ``body``.
+
+    A unit translation moves every body by it; a unit rotation about ``body``'s reference point
+    p turns every body by it and moves its reference point q by e_j x (q - p) [m/rad].
+    Generalised modes stay at rest.
+    """
+    out = np.zeros(db.n_dof)
+    p = np.asarray(db.bodies[[b.name for b in db.bodies].index(body)].reference_point, dtype=float)
+    for other in db.bodies:
+        s = db.body_slice(other.name)
+        if j < 3:
+            out[s.start + j] = 1.0
+        else:
+            axis = np.eye(3)[j - 3]
+            out[s.start + j] = 1.0
+            out[s.start:s.start + 3] = np.cross(axis, np.asarray(other.reference_point, dtype=float) - p)
+    return out
+
+
 def extra_damping(case: Any, db: HydroDB, conn: Any = None) -> np.ndarray:
     """The extra linear damping B_v of a case, (n, n) [kg/s, kg m/s, kg m^2/s].
 
@@ -371,8 +391,11 @@ def extra_damping(case: Any, db: HydroDB, conn: Any = None) -> np.ndarray:
 
     - ``matrix``: a 6x6 matrix about the body's reference point, placed in its diagonal block;
     - ``fraction_of_critical`` = [zeta_1..zeta_6]: B_v,ii = 2 zeta_i omega_i (m_ii + A_ii(omega_i)),
-      with m_ii = M_bb,ii + M_c,ii and k_ii = C_bb,ii + K_c,ii that DOF's own diagonal mass and
-      stiffness (the connectors' included), and omega_i the lowest root of
+      with m_ii = M_bb,ii + M_c,ii that DOF's own diagonal mass (the connectors' included),
+      k_ii = C_bb,ii + (K_c r_i)_i its restoring stiffness to the earth: the hydrostatics plus
+      the connectors' force when the whole arrangement moves rigidly with the DOF
+      (r_i = :func:`rigid_motion`), so that springs to the earth count and connectors between
+      bodies, which resist relative motion only, do not; and omega_i the lowest root of
       omega^2 (m_ii + A_ii(omega)) = k_ii (its uncoupled natural frequency). Equivalently
       B_v,ii = 2 zeta_i sqrt(k_ii (m_ii + A_ii(omega_i))). A DOF with zeta_i > 0 needs k_ii > 0.
 
@@ -394,7 +417,7 @@ def extra_damping(case: Any, db: HydroDB, conn: Any = None) -> np.ndarray:
     conn = _connectors_or_none(db, conn)
     n = db.n_dof
     mass = db.mass_matrix + _matrix(conn, "mass", n)
-    stiffness = db.hydrostatic_stiffness + _matrix(conn, "stiffness", n)
+    k_conn = _matrix(conn, "stiffness", n)
     external = getattr(db, "external_damping", None)
     out = np.zeros((n, n)) if external is None else np.array(external, dtype=float)
     for body in db.bodies:
@@ -416,7 +439,8 @@ def extra_damping(case: Any, db: HydroDB, conn: Any = None) -> np.ndarray:
             if zeta[j] == 0:
                 continue
             i = s.start + j
-            k_ii, m_ii = stiffness[i, i], mass[i, i]
+            m_ii = mass[i, i]
+            k_ii = db.hydrostatic_stiffness[i, i] + k_conn[i] @ rigid_motion(db, body.name, j)
             if not k_ii > 0:
                 raise CaseError(str(case.path), f"{key}.fraction_of_critical",
                                 f"asks {zeta[j]} of critical damping in {RIGID_DOFS[j]} of "

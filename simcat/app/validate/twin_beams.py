@@ -81,8 +81,8 @@ def twin_beam_motions(case, db) -> dict[str, np.ndarray]:
     """Motions (nw, 12) in the first heading of the connected and reference models.
 
     The extra damping of every model is the free barges' (``fraction_of_critical`` of each
-    barge's own roll stiffness): with the connectors passed, the fraction would be taken of the
-    connectors' roll stiffness too (see the notes of :func:`twin_barges_beams`).
+    barge's own roll stiffness; with the connectors passed it would differ only by the beams'
+    condensed mass, since connectors between bodies do not count in the critical damping).
     """
     from ...connectors import build_connectors
     from ...freqdomain.solve import extra_damping, impedance_matrix
