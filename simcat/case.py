@@ -54,6 +54,7 @@ from .case_hydro import (
     _read_hydrodynamics,
     _read_mesh,
     _read_probes,
+    mode_label,
     parse_gap_mode,
 )
 from .casefile import Table
@@ -64,7 +65,8 @@ from .extends import resolve_extends as resolve_extends  # public here: simcat.c
 __all__ = ["CALIBRATION_EPSILON", "CASE_NAME", "FOUNDATION_TABLES", "NO_LID", "BodySpec", "Case",
            "Configuration", "Environment", "EpsilonToCalibrate", "GapLidEpsilon", "GapLidSpec",
            "GivenEpsilon", "GroupSpec", "HingeModeSpec", "Hull", "HydroSpec", "MeshSpec", "ModeSpec",
-           "NoLid", "StagesT", "WaveProbe", "parse_gap_mode", "read_foundation", "resolve_extends", "with_overrides",
+           "NoLid", "StagesT", "WaveProbe", "mode_label", "parse_gap_mode", "read_foundation",
+           "resolve_extends", "with_overrides",
            "with_stages"]
 
 FOUNDATION_TABLES = ("name", "description", "environment", "bodies", "groups", "configurations",
