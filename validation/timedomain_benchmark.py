@@ -46,9 +46,9 @@ COARSE = {"mesh.panel_size": 6.0, "hydrodynamics.omega": {"start": 0.2, "stop": 
 KERNEL_LENGTH = 60.0
 """Memory of the convolution baseline [s]. It is not where K(t) has died out: on the shipped
 case the barges' fitted K(t) is still 3.7e-2 of its peak at 60 s (the script prints the ratio),
-the gap resonances ringing on. The baseline truncates the memory there, so it is slightly wrong
-as well as slow; a kernel long enough to decay below 1 % would make it slower still (its cost per
-step grows with the number of lags), so the speed ratio quoted is a lower bound."""
+so the baseline also carries a truncation of the memory. A kernel long enough to decay below
+1 % would make the baseline slower still (its cost per step grows with the number of lags):
+the speed ratio it is quoted with is a lower bound."""
 
 
 def fitted_kernel(model, dt, length):
