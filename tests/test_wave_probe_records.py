@@ -308,11 +308,10 @@ def test_wave_probes_true_needs_probes(tmp_path):
 
 
 def test_wave_probes_refused_with_nonlinear_forces(tmp_path):
-    """The records follow the linear system: a run with [[nonlinear_forces]] is refused before
-    any solve, naming the simulation."""
-    from simcat.app.pipeline import Pipeline
-
-    text = SINGLE.replace('integrator = "linear"', "") + """
+    """The records follow the linear system: a run with [[nonlinear_forces]] is refused when
+    the case is read (before any solve), naming the file, the simulation's key and value and
+    the nonlinear force. Every simulation is on the general path, which such a case needs."""
+    text = SINGLE + """
 [[nonlinear_forces]]
 name = "line"
 type = "slack_line"
@@ -322,7 +321,10 @@ point_b = [30.0, 0.0, -20.0]
 stiffness = 1.0e3
 length = 40.0
 """
-    text = text.replace("wave_probes = true\n", 'wave_probes = true\nintegrator = "general"\n', 1)
-    case = load_case(_write(tmp_path, text))
-    with pytest.raises(CaseError, match="'regular': wave_probes = true"):
-        Pipeline(case, tmp_path / "results.h5").simulate(only="regular")
+    text = text.replace("[[simulations]]\n", '[[simulations]]\nintegrator = "general"\n')
+    path = _write(tmp_path, text)
+    with pytest.raises(CaseError) as err:
+        load_case(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: simulations[0].wave_probes: simulation 'regular': "), message
+    assert "nonlinear_forces[0] 'line'" in message and message.endswith("(got True)"), message

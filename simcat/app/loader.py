@@ -45,6 +45,7 @@ from ..timedomain.nonlinear import ElementSpec, parse_nonlinear_forces
 from .preflight import (
     check_member_damping,
     check_on_load,
+    check_simulation_paths,
     check_sweeps_moorings,
     check_time_domain_bodies,
     warn_on_load,
@@ -203,6 +204,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
     check_fit_grid(loaded)
     check_time_domain_bodies(loaded)   # contacts and moorings on the main configuration's bodies
     check_sweeps_moorings(loaded)
+    check_simulation_paths(loaded)     # the general path with nonlinear forces and moorings
     warn_on_load(loaded)   # seas beyond breaking, far-field drift in shallow water (docs/checks.md)
     return loaded
 

@@ -20,6 +20,8 @@ when they run and with what:
 - :func:`check_member_damping` when the case loads: no ``extra_damping`` on a body that
   moves only as a group's member;
 - :func:`check_sweeps_moorings` when the case loads: no ``[[sweeps]]`` with ``[[moorings]]``;
+- :func:`check_simulation_paths` when the case loads: every ``[[simulations]]`` entry of a case
+  with ``[[nonlinear_forces]]`` or ``[[moorings]]`` on the general path, without probe records;
 - :func:`check_database` on an imported database once read: its rho and g, its modes'
   restoring.
 
@@ -237,3 +239,39 @@ def check_member_damping(case: Case[Any]) -> None:
                                 f"(group {g.name!r}), whose own extra_damping acts instead: give "
                                 f"the damping as groups[{j}].extra_damping (about the group's "
                                 "reference point)", raw)
+
+
+def check_simulation_paths(case: LoadedCase) -> None:
+    """Refuse, when the case is read, a ``[[simulations]]`` entry the time domain cannot run
+    in a case with ``[[nonlinear_forces]]`` or ``[[moorings]]``: on the linear fast path
+    (``integrator = "linear"``, the default; it takes no nonlinear force and no MoorDyn line)
+    or with ``wave_probes = true`` (the probe records are synthesised from the linear system's
+    probe RAOs, which such a run does not follow). Without this the BEM and the radiation fit
+    ran and ``simulate`` stopped afterwards. The message names the simulation's key, its value
+    and the entry that forbids it.
+
+    Raises
+    ------
+    CaseError
+    """
+    stages = case.stages
+    if stages.nonlinear_forces:
+        cause = (f"[[nonlinear_forces]] (nonlinear_forces[0] {stages.nonlinear_forces[0].name!r})",
+                 "a nonlinear force")
+    elif stages.moorings:
+        first = stages.moorings[0]
+        cause = (f"[[moorings]] ({first.key or 'moorings[0]'} {first.name!r})",
+                 "a MoorDyn line")
+    else:
+        return
+    file = str(case.path)
+    for i, spec in enumerate(stages.simulations):
+        if spec.integrator == "linear":
+            raise CaseError(file, f"simulations[{i}].integrator", f"simulation {spec.name!r} asks for "
+                            f"the linear fast path, which cannot take {cause[1]}, in a case with "
+                            f"{cause[0]}: set integrator = \"general\"", spec.integrator)
+        if spec.wave_probes:
+            raise CaseError(file, f"simulations[{i}].wave_probes", f"simulation {spec.name!r}: "
+                            "the probe records are synthesised from the linear system's probe "
+                            f"RAOs, which a run with {cause[0]} does not follow: leave wave_probes "
+                            "out of it", spec.wave_probes)
