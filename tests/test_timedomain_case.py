@@ -109,7 +109,9 @@ def test_bad_entries_name_the_key(table: str, key: str, value, match: str) -> No
 
 
 def test_nonlinear_forces_table() -> None:
-    case = shipped_case("catamaran_tow_timedomain", nonlinear_forces=[
+    # without the case's [[simulations]]: they are on the fast path, refused with nonlinear
+    # forces when the case is read (tests/test_early_refusals.py)
+    case = shipped_case("catamaran_tow_timedomain", simulations=None, nonlinear_forces=[
         {"name": "fender", "type": "contact", "body": "barge1", "point": [0.0, -20.5, 0.0],
          "body_b": "barge2", "point_b": [0.0, 20.5, 0.0], "normal": [0.0, 1.0, 0.0],
          "stiffness": 1e7, "damping": 1e5},
