@@ -125,3 +125,46 @@ def test_the_command_line_stops_before_the_bem(command, tmp_path, capsys) -> Non
     assert f"{path}: simulations[0].integrator: simulation 'regular' " in err, err
     assert "nonlinear_forces[0] 'line'" in err and "(got 'linear')" in err, err
     assert not (out / "results.h5").exists()
+
+
+def _swept(*features: str, limits: dict) -> dict:
+    raw = pair_raw(*features, "sweeps")
+    raw["sweeps"][0]["limits"] = limits
+    return raw
+
+
+@pytest.mark.parametrize("key", ["a.rol", "cat.roll", "fender.forc", "tie.fx", "tie.a.fq", "tye.a.fx"])
+def test_a_limit_naming_no_output_is_refused_on_load(key, tmp_path) -> None:
+    """A misspelt ``limits`` key was refused once the BEM and the fit were done: now when the
+    case is read, naming the key, its value and the outputs."""
+    path = tmp_path / "case.toml"
+    message = _message(_swept("contacts", limits={"a.roll": 2.0, key: 3.0}), path)
+    assert message.startswith(f"{path}: sweeps[0].limits.{key}: names no output of sweep 'ops'; "
+                              "outputs: a.surge, "), message
+    assert "b.yaw, fender.force; <connector>.<master node>.<fx..mz> of ['tie']" in message, message
+    assert message.endswith("(got 3.0)"), message
+
+
+@pytest.mark.parametrize("features", [("contacts",), ("hinge",)], ids="+".join)
+def test_every_output_of_a_sweep_is_accepted_on_load(features, tmp_path) -> None:
+    """The load-time outputs are the built model's: the DOF names of the configuration's bodies
+    as the BEM names them (a group's hinge mode included) and every connector force of the
+    static model; a case whose limits name each of them loads."""
+    from simcat.app.preflight import sweep_outputs
+    from simcat.connectors import build_connectors
+    from simcat.hydro.bodies import configuration_bodies
+    from simcat.hydro.reuse import dof_names_of
+    from simcat.hydro.sanity import static_model
+
+    case = case_from_dict(_swept(*features, limits={}), path=tmp_path / "case.toml")
+    bodies = configuration_bodies(case, None)
+    dofs, connectors, elements = sweep_outputs(case, 0)
+    assert dofs == dof_names_of(bodies)
+    assert ("hinge" in features) == ("cat.hinge" in dofs)
+    forces = list(build_connectors(case.stages.connectors, static_model(case, bodies)).force_names) \
+        if case.stages.connectors else []
+    assert {f.split(".")[0] for f in forces} == set(connectors)
+    outputs = [*dof_names_of(bodies), *forces, *(f"{e.name}.force" for e in case.stages.nonlinear_forces)]
+    assert outputs[-1:] == (["fender.force"] if "contacts" in features else outputs[-1:])
+    loaded = case_from_dict(_swept(*features, limits=dict.fromkeys(outputs, 1.0)), path=tmp_path / "case.toml")
+    assert set(loaded.stages.sweeps[0].limits) == set(outputs)

@@ -46,6 +46,7 @@ from .preflight import (
     check_member_damping,
     check_on_load,
     check_simulation_paths,
+    check_sweep_limits,
     check_sweeps_moorings,
     check_time_domain_bodies,
     warn_on_load,
@@ -205,6 +206,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
     check_time_domain_bodies(loaded)   # contacts and moorings on the main configuration's bodies
     check_sweeps_moorings(loaded)
     check_simulation_paths(loaded)     # the general path with nonlinear forces and moorings
+    check_sweep_limits(loaded)         # a limit names an output: before the BEM, not after the fit
     warn_on_load(loaded)   # seas beyond breaking, far-field drift in shallow water (docs/checks.md)
     return loaded
 

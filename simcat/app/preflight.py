@@ -22,6 +22,9 @@ when they run and with what:
 - :func:`check_sweeps_moorings` when the case loads: no ``[[sweeps]]`` with ``[[moorings]]``;
 - :func:`check_simulation_paths` when the case loads: every ``[[simulations]]`` entry of a case
   with ``[[nonlinear_forces]]`` or ``[[moorings]]`` on the general path, without probe records;
+- :func:`check_sweep_limits` when the case loads: every ``[[sweeps]]`` ``limits`` key names an
+  output the sweep can have (:func:`sweep_outputs`; a connector's master node is known only
+  once its model is built, and checked then);
 - :func:`check_database` on an imported database once read: its rho and g, its modes'
   restoring.
 
@@ -275,3 +278,61 @@ def check_simulation_paths(case: LoadedCase) -> None:
                             "the probe records are synthesised from the linear system's probe "
                             f"RAOs, which a run with {cause[0]} does not follow: leave wave_probes "
                             "out of it", spec.wave_probes)
+
+
+def sweep_outputs(case: LoadedCase, index: int) -> tuple[list[str], list[str], list[str]]:
+    """What the outputs of ``[[sweeps]]`` entry ``index`` are, from the case alone (no mesh,
+    no BEM): the DOF names of its base simulation's configuration (``<member>.<dof>``, a
+    group's hinge modes after its six), the names of the connectors and the element outputs
+    (``<element>.force``) of the case and of the sweep's variants. A task's connector outputs
+    are ``<connector>.<master node>.<fx..mz>``, whose nodes only the built model knows.
+
+    Returns
+    -------
+    dofs, connectors, elements : list of str
+    """
+    from ..conventions import RIGID_DOFS
+    from ..post.sweeps import BASE_VARIANT
+
+    spec = case.stages.sweeps[index]
+    dofs: list[str] = []
+    for member in case.configuration(spec.simulation.configuration).members:
+        group = next((g for g in case.groups if g.name == member), None)
+        modes = [m.name for m in group.modes] if group is not None else []
+        dofs += [f"{member}.{d}" for d in (*RIGID_DOFS, *modes)]
+    runs = [case if v == BASE_VARIANT else next(x.case for x in case.stages.variants if x.name == v)
+            for v in spec.variants]
+    connectors = sorted({c.name for run in runs for c in run.stages.connectors})
+    elements = sorted({f"{e.name}.force" for run in runs for e in run.stages.nonlinear_forces})
+    return dofs, connectors, elements
+
+
+def check_sweep_limits(case: LoadedCase) -> None:
+    """Refuse, when the case is read, a ``[[sweeps]]`` ``limits`` key that names no output the
+    sweep can have (:func:`sweep_outputs`): before, a misspelt limit was refused only once the
+    BEM and the radiation fit were done. A connector output is checked here up to its
+    connector's name and force component; its master node once the model is built. A case
+    with an imported database (``[hydrodynamics] source``) names its DOFs in the file: checked
+    once read. The message names the key, its value and the outputs.
+
+    Raises
+    ------
+    CaseError
+    """
+    from ..connectors.fem import FORCE_COMPONENTS
+
+    if case.hydrodynamics.source is not None:
+        return
+    for i, spec in enumerate(case.stages.sweeps):
+        if not spec.limits:
+            continue
+        dofs, connectors, elements = sweep_outputs(case, i)
+        for key, value in spec.limits_as_given.items():
+            parts = key.split(".")
+            if key in dofs or key in elements or (
+                    len(parts) == 3 and parts[0] in connectors and parts[2] in FORCE_COMPONENTS):
+                continue
+            joined = f"; <connector>.<master node>.<fx..mz> of {connectors}" if connectors else ""
+            raise CaseError(str(case.path), f"sweeps[{i}].limits.{key}",
+                            f"names no output of sweep {spec.name!r}; outputs: {', '.join(dofs)}"
+                            + (f", {', '.join(elements)}" if elements else "") + joined, value)
