@@ -168,3 +168,21 @@ def test_every_output_of_a_sweep_is_accepted_on_load(features, tmp_path) -> None
     assert outputs[-1:] == (["fender.force"] if "contacts" in features else outputs[-1:])
     loaded = case_from_dict(_swept(*features, limits=dict.fromkeys(outputs, 1.0)), path=tmp_path / "case.toml")
     assert set(loaded.stages.sweeps[0].limits) == set(outputs)
+
+
+@pytest.mark.parametrize(("change", "shown"), [
+    ({"connectors[0].name": "tie2"}, "(['tie2'], ['fender']) than 'base' (['tie'], ['fender'])"),
+    ({"nonlinear_forces[0].name": "pad"}, "(['tie'], ['pad']) than 'base' (['tie'], ['fender'])"),
+])
+def test_sweep_variants_with_other_outputs_are_refused_on_load(change, shown, tmp_path) -> None:
+    """A sweep compares variants with the same connectors and elements: one that renames them
+    was refused after the BEM and the fit, now when the case is read."""
+    raw = pair_raw("contacts", "sweeps")
+    raw["variants"] = [{"name": "other", "set": change}]
+    raw["sweeps"][0]["variants"] = ["base", "other"]
+    path = tmp_path / "case.toml"
+    message = _message(raw, path)
+    assert message.startswith(f"{path}: sweeps[0].variants: variant 'other' has other "), message
+    assert shown in message and message.endswith("(got ['base', 'other'])"), message
+    raw["variants"][0]["set"] = {"connectors[0].stiffness": [1e5, 1e5, 1e5, 0.0, 0.0, 0.0]}
+    assert case_from_dict(raw, path=path).stages.sweeps[0].variants == ("base", "other")

@@ -47,6 +47,7 @@ from .preflight import (
     check_on_load,
     check_simulation_paths,
     check_sweep_limits,
+    check_sweep_variants,
     check_sweeps_moorings,
     check_time_domain_bodies,
     warn_on_load,
@@ -207,6 +208,7 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
     check_sweeps_moorings(loaded)
     check_simulation_paths(loaded)     # the general path with nonlinear forces and moorings
     check_sweep_limits(loaded)         # a limit names an output: before the BEM, not after the fit
+    check_sweep_variants(loaded)       # and its variants have the same outputs
     warn_on_load(loaded)   # seas beyond breaking, far-field drift in shallow water (docs/checks.md)
     return loaded
 

@@ -24,7 +24,8 @@ when they run and with what:
   with ``[[nonlinear_forces]]`` or ``[[moorings]]`` on the general path, without probe records;
 - :func:`check_sweep_limits` when the case loads: every ``[[sweeps]]`` ``limits`` key names an
   output the sweep can have (:func:`sweep_outputs`; a connector's master node is known only
-  once its model is built, and checked then);
+  once its model is built, and checked then); :func:`check_sweep_variants`: the variants of a
+  sweep have the same connectors and nonlinear elements;
 - :func:`check_database` on an imported database once read: its rho and g, its modes'
   restoring.
 
@@ -336,3 +337,30 @@ def check_sweep_limits(case: LoadedCase) -> None:
             raise CaseError(str(case.path), f"sweeps[{i}].limits.{key}",
                             f"names no output of sweep {spec.name!r}; outputs: {', '.join(dofs)}"
                             + (f", {', '.join(elements)}" if elements else "") + joined, value)
+
+
+def check_sweep_variants(case: LoadedCase) -> None:
+    """Refuse, when the case is read, a ``[[sweeps]]`` entry whose variants have other
+    connectors or nonlinear elements (names, in order) than its first: a sweep compares
+    variants with the same outputs. Before, this was refused once the BEM and the fit were
+    done; the connectors' master nodes are compared there still. The message names the
+    sweep's ``variants`` and the two lists.
+
+    Raises
+    ------
+    CaseError
+    """
+    from ..post.sweeps import BASE_VARIANT
+
+    cases = {BASE_VARIANT: case, **{v.name: v.case for v in case.stages.variants}}
+    for i, spec in enumerate(case.stages.sweeps):
+        named = [(v, [c.name for c in cases[v].stages.connectors],
+                  [e.name for e in cases[v].stages.nonlinear_forces]) for v in spec.variants]
+        first = named[0]
+        for v, connectors, elements in named[1:]:
+            if (connectors, elements) != first[1:]:
+                raise CaseError(str(case.path), f"sweeps[{i}].variants",
+                                f"variant {v!r} has other connectors and nonlinear elements "
+                                f"({connectors}, {elements}) than {first[0]!r} ({first[1]}, "
+                                f"{first[2]}): a sweep compares variants with the same outputs; "
+                                "sweep those variants apart", list(spec.variants))
