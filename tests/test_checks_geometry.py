@@ -96,6 +96,19 @@ def test_a_configuration_with_one_half_alone_is_refused(tmp_path):
         check_configuration(the_case, "fore_only")
 
 
+def test_a_later_configurations_fault_is_refused_before_the_first_ones_bem(tmp_path):
+    """The first configuration is sound and the second leaves a face open: the pipeline's first
+    database request refuses the second before any BEM (the injected BEM would fail the test)."""
+    from simcat.app.pipeline import Pipeline
+
+    table = raw(*_halves(), configurations=[{"name": "both", "members": ["fore", "aft"]},
+                                            {"name": "fore_only", "members": ["fore"]}])
+    results = tmp_path / "results.h5"
+    with pytest.raises(Exception, match=r"bodies\[0\]\.hull\.omit_faces: .*configuration 'fore_only'"):
+        Pipeline(case(tmp_path, table), results, solvers=refusing_solvers()).database("both")
+    assert not results.exists()
+
+
 # -- stiffness of modes and hinges ------------------------------------------------------------
 def test_negative_hinge_stiffness_is_refused_when_the_case_loads(tmp_path):
     message = load_refused(tmp_path, _hinged([0.0, 0.0, 0.0], stiffness=-1e6),

@@ -111,6 +111,7 @@ def test_case_with_imported_database_runs_without_bem(tmp_path, twin_barge_db):
     raw = tomllib.loads((shipped_case.__globals__["CASES"] / "catamaran_tow.toml").read_text())
     raw["hydrodynamics"] = {"source": str(source), "source_format": "bemio"}
     raw["configurations"] = raw["configurations"][:1]
+    raw.pop("groups")   # a group of imported bodies is refused on load (docs/composition.md)
     case = case_from_dict(raw, path=tmp_path / "imported.toml")
     db = Pipeline(case, tmp_path / "results.h5", solvers=refusing_solvers("BEM run")).database()
     np.testing.assert_allclose(db.added_mass, twin_barge_db.added_mass, rtol=1e-12)

@@ -202,11 +202,11 @@ class Pipeline:
 
     # -- artefacts ---------------------------------------------------------------------------
     def preflight(self, configuration: str | None = None) -> None:
-        """The sanity checks of a configuration's physical model (:mod:`simcat.app.preflight`),
-        once per configuration, the attachment points with the first: called by
-        :meth:`database` before anything is solved, read or written."""
-        name = self._name(configuration)
-        if name not in self._checked:
+        """The sanity checks of the physical model (:mod:`simcat.app.preflight`) of every
+        configuration, then the attachment points, once: called by :meth:`database` before
+        anything is solved, read or written (a later configuration's fault before any BEM)."""
+        self._name(configuration)
+        for name in [c.name for c in self.case.configurations if c.name not in self._checked]:
             check_configuration(self.case, name)
             if self.case.mesh.error_estimate and self.case.hydrodynamics.source is None:
                 bem_error.refuse_unestimated(self.case, name)
