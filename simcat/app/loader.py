@@ -215,9 +215,9 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
 
 def check_drift_solvable(case: Case[Any]) -> None:
     """Refuse ``[hydrodynamics] mean_drift = true`` where simcat's BEM cannot build the drift,
-    when the case is read (before any BEM work): with ``[mesh] gap_lid`` or ``[[wave_probes]]``
-    (the direct method keeps no source strengths) and with hinge modes (``[[groups.modes]]``:
-    the drift is built for six rigid DOFs a body). The message names both keys.
+    when the case is read (before any BEM work): with hinge modes (``[[groups.modes]]``: the
+    drift is built for six rigid DOFs a body). The message names both keys. (A gap lid and wave
+    probes compose with the drift: :mod:`simcat.hydro.drift_direct`.)
 
     Raises
     ------
@@ -226,12 +226,6 @@ def check_drift_solvable(case: Case[Any]) -> None:
     if not case.hydrodynamics.mean_drift:
         return
     file = str(case.path)
-    cause = "mesh.gap_lid" if case.mesh.gap_lid is not None else \
-        "wave_probes" if case.wave_probes else None
-    if cause is not None:
-        raise CaseError(file, "hydrodynamics.mean_drift", f"= true with {cause}: a case with {cause} "
-                        "is solved by the direct method, which keeps no source strengths, so "
-                        f"no mean drift would be built; drop {cause} or set mean_drift = false", True)
     for i, g in enumerate(case.groups):
         if g.modes:
             raise CaseError(file, "hydrodynamics.mean_drift", f"= true with groups[{i}].modes: "

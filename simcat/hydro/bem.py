@@ -216,10 +216,6 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     from .green import bem_solver
 
     if uses_direct_solver(case, configuration):
-        if case.hydrodynamics.mean_drift:
-            raise BEMError(f"{case.path}: hydrodynamics.mean_drift = true: the mean drift needs the "
-                           "indirect method's source strengths, and a configuration with a gap lid "
-                           "or wave probes is solved by the direct method; drop one of them")
         name = case.configuration(configuration).name
         return solve_sweep(case, [name], symmetry=symmetry, progress=progress)[name]
     spec = case.hydrodynamics
@@ -318,8 +314,9 @@ def solve_sweep(case: Case, configurations: Sequence[str | Configuration], *, sy
              [c.name for c in configs], len(dm.hull_index), len(dm.lid_index), "+".join(planes) or "none",
              eps.tolist(), len(probes))
     solver = bem_solver()
+    fields: list | None = [] if spec.mean_drift else None    # the drift's panel fields, each frequency
     F, FD, ER, ED, FK = _sweep_frequencies(dm, model.body, omega, heading, eps, lid, env, probes,
-                                           solver, progress)
+                                           solver, progress, fields=fields)
     nw, n_p = len(omega), len(probes)
     bad = [f"omega={omega[k]:.4g} rad/s" for k in range(nw)
            if not (np.all(np.isfinite(F[:, k])) and np.all(np.isfinite(FD[:, :, k])))]
@@ -341,11 +338,29 @@ def solve_sweep(case: Case, configurations: Sequence[str | Configuration], *, sy
             water_depth=env.water_depth, rho=env.rho, g=env.g, gap_lid_epsilon=c.epsilon,
             probe_positions=probes if n_p else None, probe_names=names if n_p else (),
             radiation_elevation=ER[e] if n_p else None, diffraction_elevation=ED[e] if n_p else None)
+        if fields is not None:
+            out[c.name] = _with_direct_drift(out[c.name], solver, model.body, lid, float(eps[e]),
+                                             [(f[0][e], f[1][e]) for f in fields], bodies, case)
     return out
 
 
+def _with_direct_drift(db: HydroDB, solver: Any, body: Any, lid: Any, epsilon: float, fields: list,
+                       bodies: list[RigidBody], case: Case) -> HydroDB:
+    """``db`` with the mean drift (and own QTF) of one eps of the lid / probe path
+    (:func:`simcat.hydro.drift_direct.direct_drift`)."""
+    from .drift_direct import direct_drift
+
+    env, spec = case.environment, case.hydrodynamics
+    log.info("mean drift (lid/probe solve, eps %g): panel fields of %d frequencies", epsilon, len(fields))
+    drift, qtf = direct_drift(solver, body, lid, epsilon, fields, omega=db.omega, heading=db.heading,
+                              reference_points=np.array([b.reference_point for b in bodies]),
+                              water_depth=env.water_depth, rho=env.rho, g=env.g, qtf_strip=spec.qtf_strip)
+    return db.replace(drift=drift, qtf_operator=qtf)
+
+
 def _sweep_frequencies(dm: Any, body: Any, omega: np.ndarray, heading: np.ndarray, eps: np.ndarray,
-                       lid: Any, env: Any, probes: np.ndarray, solver: Any, progress: bool
+                       lid: Any, env: Any, probes: np.ndarray, solver: Any, progress: bool,
+                       fields: list | None = None
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The frequency loop of :func:`solve_sweep`: the direct solve of every eps at each frequency
     (:func:`simcat.hydro.gaplid.solve_frequency`) and Capytaine's Froude-Krylov force.
@@ -370,6 +385,9 @@ def _sweep_frequencies(dm: Any, body: Any, omega: np.ndarray, heading: np.ndarra
     solver : capytaine BEMSolver
     progress : bool
         Log each frequency.
+    fields : list, optional
+        Appended with each frequency's panel sources and potential (ne, n_panels, n + nb), for
+        the mean drift (:attr:`simcat.hydro.gaplid.DirectSolution.sources`).
 
     Returns
     -------
@@ -393,7 +411,10 @@ def _sweep_frequencies(dm: Any, body: Any, omega: np.ndarray, heading: np.ndarra
     for k, w in enumerate(omega):
         sol = solve_frequency(dm, omega=float(w), headings=heading, epsilons=eps,
                               weight=lid.weight if lid is not None else None, depth=env.water_depth,
-                              rho=env.rho, g=env.g, probes=probes, solver=solver)
+                              rho=env.rho, g=env.g, probes=probes, solver=solver,
+                              keep_fields=fields is not None)
+        if fields is not None:
+            fields.append((sol.sources, sol.potential))
         F[:, k], FD[:, :, k] = sol.radiation_force, sol.diffraction_force
         ER[:, k], ED[:, :, k] = sol.radiation_elevation, sol.diffraction_elevation
         for m, b in enumerate(heading):

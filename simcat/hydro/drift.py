@@ -110,6 +110,12 @@ class DriftOperator:
         it (:mod:`simcat.hydro.drift_vertical`); those three NaN for a hull not wall-sided at
         the waterline (:data:`simcat.hydro.drift_control.NAN_REASON`), all six NaN for a body
         that has none.
+    lid_force : ndarray (nb, nw, 3, n + 1, n + 1) complex or None
+        With a gap lid of eps > 0: the lid's mean horizontal force on the fluid and its yaw
+        moment about the global z axis (:mod:`simcat.hydro.drift_direct`), added to the far
+        field so that it is the hulls' total.
+    control_extents : tuple of (x0, x1, y0, y1) or None
+        Each body's control surface box in plan [m] (None where it has none).
     """
 
     quadratic: np.ndarray
@@ -118,6 +124,8 @@ class DriftOperator:
     kochin_radiation: np.ndarray
     wavenumber: np.ndarray
     control_surface: np.ndarray | None = None
+    lid_force: np.ndarray | None = None
+    control_extents: tuple = ()
 
 
 def kochin_theta(step_deg: float = THETA_STEP_DEG) -> np.ndarray:
@@ -295,7 +303,14 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
                                             m, refs, omega=w, rho=rho, g=g)
     return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
                          wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)),
-                         control_surface=Q_cs if control_surface else None)
+                         control_surface=Q_cs if control_surface else None,
+                         control_extents=tuple(None if c is None else _plan_extent(c) for c in surfaces))
+
+
+def _plan_extent(surface) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) [m] of a control surface box (its side panels' centres lie on its sides)."""
+    c = surface.centres
+    return (float(c[:, 0].min()), float(c[:, 0].max()), float(c[:, 1].min()), float(c[:, 1].max()))
 
 
 def _waterline_segments(mesh, wl_face: np.ndarray, wl_mid: np.ndarray, wl_len: np.ndarray,

@@ -108,7 +108,9 @@ def far_field_drift(operator: DriftOperator, motion: np.ndarray, *, omega: np.nd
     Returns
     -------
     ndarray (nb, nw, 3)
-        Surge and sway force [N/m^2] and yaw moment about the global z axis [N m/m^2]; NaN at
+        Surge and sway force [N/m^2] and yaw moment about the global z axis [N m/m^2] (with a
+        dissipative gap lid, the momentum flux at infinity plus the lid's force,
+        :attr:`DriftOperator.lid_force`: the hulls' total); NaN at
         the frequencies where kh < :data:`FAR_FIELD_KH` in finite depth (:data:`FAR_FIELD_NAN_REASON`,
         logged once a call).
     """
@@ -132,6 +134,9 @@ def far_field_drift(operator: DriftOperator, motion: np.ndarray, *, omega: np.nd
     for c, key in enumerate(("drift_force_surge", "drift_force_sway", "drift_force_yaw")):
         values = out[key].values                              # (omega, k, l)
         result[:, :, c] = np.real(np.diagonal(values, axis1=1, axis2=2)).T
+    if operator.lid_force is not None:   # a dissipative gap lid: + its force, the hulls' total
+        x = np.concatenate([np.ones((nb, nw, 1), dtype=complex), motion], axis=2)
+        result += np.einsum("bwa,bwiac,bwc->bwi", x.conj(), operator.lid_force, x).real
     valid = far_field_valid(omega, water_depth, g=g) if kh_limit else np.ones(nw, dtype=bool)
     if not valid.all():
         result[:, ~valid] = np.nan

@@ -184,6 +184,12 @@ class DirectSolution:
         Incident + diffracted elevation per unit wave amplitude.
     lid_potential_radiation : ndarray (n_eps, n_dof, n_lid) complex
         phi on the lid panels per unit motion amplitude (energy checks).
+    sources, potential : ndarray (n_eps, n_hull + n_lid, n_dof + n_b) complex or None
+        With ``keep_fields`` (indirect method): the source strengths (Capytaine's convention,
+        phi = S sigma) and the disturbance potential [m^2/s] on the hull panels (in the hull
+        body's order) then the lid panels (lid order), per unit motion amplitude of each DOF
+        then per unit wave amplitude of each heading: what the mean drift needs
+        (:mod:`simcat.hydro.drift_direct`).
     """
 
     radiation_force: np.ndarray
@@ -191,6 +197,8 @@ class DirectSolution:
     radiation_elevation: np.ndarray
     diffraction_elevation: np.ndarray
     lid_potential_radiation: np.ndarray
+    sources: np.ndarray | None = None
+    potential: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -290,7 +298,7 @@ def _airy(points: np.ndarray, k: float, omega: float, beta: float, depth: float,
 def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, epsilons: np.ndarray,
                     weight: np.ndarray | None, depth: float, rho: float, g: float,
                     probes: np.ndarray | None = None, method: str = "indirect",
-                    solver=None) -> DirectSolution:
+                    solver=None, keep_fields: bool = False) -> DirectSolution:
     """Radiation and diffraction at one frequency for every eps of ``epsilons``, the influence
     matrices built once.
 
@@ -314,11 +322,16 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
         so that eps = 0 gives simcat's database without a lid.
     solver : capytaine.BEMSolver, optional
         Its engine builds the matrices (default :func:`simcat.hydro.green.bem_solver`).
+    keep_fields : bool
+        Return the panels' sources and potential (:attr:`DirectSolution.sources`), indirect
+        method only.
     """
     from .green import bem_solver
 
     if method not in ("indirect", "direct"):
         raise ValueError(f"method must be 'indirect' or 'direct', not {method!r}")
+    if keep_fields and method != "indirect":
+        raise ValueError("keep_fields needs the indirect method (the direct one has no sources)")
     solver = solver if solver is not None else bem_solver()
     k = float(wavenumber(omega, depth, g))
     nu = omega**2 / g
@@ -348,6 +361,9 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
     out_re = np.zeros((len(epsilons), n_dof, n_p), dtype=complex)
     out_de = np.zeros((len(epsilons), n_b, n_p), dtype=complex)
     out_lid = np.zeros((len(epsilons), n_dof, len(lid)), dtype=complex)
+    order = np.concatenate([h, lid])                 # hull panels (body order), then the lid's
+    out_src = np.zeros((len(epsilons), len(order), n_dof + n_b), dtype=complex) if keep_fields else None
+    out_pot = np.zeros_like(out_src) if keep_fields else None
     proj = -np.einsum("dfk,fk->df", model.dof_motion, model.normals) * model.areas[None, :]
     V_hat = sym.hat(V)
     rhs_direct_hat = sym.single_layer(V_hat) if method == "direct" else None
@@ -371,6 +387,8 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
             src_hat = sym.solve(sym.system(c_full, rows=True), sym.hat(rhs))
             phi = sym.unhat(sym.single_layer(src_hat))
             src = sym.unhat(src_hat)
+            if keep_fields:
+                out_src[e], out_pot[e] = src[order], phi[order]
         forces = proj @ (1j * omega * rho * phi[h])      # -int p (dof_i . n) dS, as Capytaine
         out_rf[e] = forces[:, :n_dof]
         out_df[e] = forces[:, n_dof:].T
@@ -382,7 +400,8 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
             out_re[e] = eta[:, :n_dof].T
             out_de[e] = eta[:, n_dof:].T
     return DirectSolution(radiation_force=out_rf, diffraction_force=out_df, radiation_elevation=out_re,
-                          diffraction_elevation=out_de, lid_potential_radiation=out_lid)
+                          diffraction_elevation=out_de, lid_potential_radiation=out_lid,
+                          sources=out_src, potential=out_pot)
 
 
 @dataclass(frozen=True)

@@ -316,12 +316,6 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
             raise t.error("drift_force", "'qtf' needs a difference-frequency QTF: set both mean_drift = "
                           "true and qtf = {strip = ...} (rad/s) in [hydrodynamics] for simcat's BEM "
                           "to build it, or [hydrodynamics] source = a WAMIT run with its .12d", drift)
-        direct = "mesh.gap_lid" if case.mesh.gap_lid is not None else \
-            "wave_probes" if case.wave_probes else None
-        if drift != "none" and own_bem and direct is not None:
-            raise t.error("drift_force", f"needs the mean drift, which simcat's BEM does not build "
-                          f"for a case with {direct} (the direct method keeps no source "
-                          f"strengths): drop {direct} or set drift_force = \"none\"", drift)
         if drift != "none" and own_bem and not case.hydrodynamics.mean_drift:
             raise t.error("drift_force", "needs the mean drift: set [hydrodynamics] mean_drift = true",
                           drift)

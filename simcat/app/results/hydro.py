@@ -156,6 +156,9 @@ def write_drift_operator(group: h5py.Group, operator: DriftOperator) -> None:
     write_dataset(g, "wavenumber", operator.wavenumber, "rad/m")
     if operator.control_surface is not None:
         write_dataset(g, "control_surface", operator.control_surface, "N/m^2, N m/m^2 per (1, X)^2")
+    if operator.lid_force is not None:
+        write_dataset(g, "lid_force", operator.lid_force,
+                      "N/m^2, N m/m^2 per (1, X)^2 (the gap lid's force on the fluid: surge, sway, yaw)")
 
 
 def write_qtf_operator(group: h5py.Group, operator: QTFOperator) -> None:
@@ -185,7 +188,8 @@ def read_drift_operator(group: h5py.Group) -> DriftOperator | None:
     return DriftOperator(quadratic=g["quadratic"][()], theta=g["theta"][()],
                          kochin_diffraction=g["kochin_diffraction"][()],
                          kochin_radiation=g["kochin_radiation"][()], wavenumber=g["wavenumber"][()],
-                         control_surface=g["control_surface"][()] if "control_surface" in g else None)
+                         control_surface=g["control_surface"][()] if "control_surface" in g else None,
+                         lid_force=g["lid_force"][()] if "lid_force" in g else None)
 
 
 def write_imported_group(root: h5py.Group, imported: ImportedDB) -> None:
