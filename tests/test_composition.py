@@ -23,8 +23,6 @@ from simcat.app.loader import case_from_dict
 from simcat.app.pipeline import Pipeline
 from simcat.errors import CaseError
 
-_LID = ("hydrodynamics.mean_drift", "mesh.gap_lid", True)
-_PROBES = ("hydrodynamics.mean_drift", "wave_probes", True)
 _HINGE = ("hydrodynamics.mean_drift", "groups[0].modes", True)
 _CONTACT = ("nonlinear_forces[0].body", "groups[0].members", "a")
 _LINE = ("moorings[0].body", "groups[0].members", "a")
@@ -32,8 +30,6 @@ _DAMPING = ("variants[0].set", "groups[0].members",
             {"fraction_of_critical": [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]})   # a member's damping
 
 REFUSED: dict[tuple[str, str], tuple[str, str, object]] = {
-    ("gap_lid", "mean_drift"): _LID, ("gap_lid", "newman"): _LID, ("gap_lid", "qtf_own"): _LID,
-    ("probes", "mean_drift"): _PROBES, ("probes", "newman"): _PROBES, ("probes", "qtf_own"): _PROBES,
     ("mean_drift", "hinge"): _HINGE, ("newman", "hinge"): _HINGE, ("qtf_own", "hinge"): _HINGE,
     ("group", "contacts"): _CONTACT, ("hinge", "contacts"): _CONTACT,
     ("group", "moorings"): _LINE, ("hinge", "moorings"): _LINE,
@@ -125,6 +121,13 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
                             "zero", "at eps = 0 the probes' elevation is Capytaine's free surface"),
     ("configurations", "probes"): ("tests/test_gap_lid_case.py::test_probes_without_a_lid",
                                    "every configuration's database with probes equals Capytaine's"),
+    ("gap_lid", "mean_drift"): ("tests/test_drift_compose.py::test_control_surfaces_and_far_field_"
+                                "balance_with_a_dissipative_lid", "the two boxes' control surfaces "
+                                "balance the far field with the lid's force (the same file: at eps = 0 "
+                                "the drift without a lid, mirror symmetry, the lid's force in long waves)"),
+    ("probes", "mean_drift"): ("tests/test_drift_compose.py::test_wave_probes_do_not_change_the_drift",
+                               "the drift with probes is the drift without them (bit for bit with a "
+                               "lid, to round-off alone)"),
 }
 """Pairs that run and pass a physics check in another test file, on another case: (test, what
 it checks)."""

@@ -341,19 +341,18 @@ def test_drift_files_round_trip(tmp_path, two_cylinders):
     np.testing.assert_allclose(back["control_surface"], rao.mean_drift_control_surface, rtol=1e-12)
 
 
-def test_drift_with_wave_probes_is_refused():
-    """Wave probes (or a gap lid) send the BEM to the direct method, which keeps no sources:
-    refused when the case is read, naming both keys (tests/test_messages.py for the gap lid)."""
-    from simcat.errors import CaseError
-
-    with pytest.raises(CaseError, match=r"hydrodynamics\.mean_drift: = true with wave_probes"):
-        shipped_case("catamaran_tow", {}, environment={"water_depth": "infinite"},
-                     mesh={"panel_size": 2.0}, hydrodynamics={"omega": [1.0], "mean_drift": True},
-                     bodies=[{"name": "c1", "hull": {"type": "cylinder", "radius": 4.0, "draft": 3.0},
-                              "center_of_gravity": [0.0, 0.0, -1.0],
-                              "radii_of_gyration": [2.5, 2.5, 3.0]}],
-                     groups=[], configurations=[{"name": "all", "members": ["c1"]}],
-                     wave_probes=[{"position": [10.0, 0.0]}])
+def test_drift_with_wave_probes_loads():
+    """Wave probes (or a gap lid) send the BEM to the lid / probe path, which keeps the sources
+    the drift needs (simcat.hydro.drift_direct; its physics in tests/test_drift_compose.py):
+    the case loads with the drift on (it was refused before)."""
+    case = shipped_case("catamaran_tow", {}, environment={"water_depth": "infinite"},
+                        mesh={"panel_size": 2.0}, hydrodynamics={"omega": [1.0], "mean_drift": True},
+                        bodies=[{"name": "c1", "hull": {"type": "cylinder", "radius": 4.0, "draft": 3.0},
+                                 "center_of_gravity": [0.0, 0.0, -1.0],
+                                 "radii_of_gyration": [2.5, 2.5, 3.0]}],
+                        groups=[], configurations=[{"name": "all", "members": ["c1"]}],
+                        wave_probes=[{"position": [10.0, 0.0]}])
+    assert case.hydrodynamics.mean_drift and len(case.wave_probes) == 1
 
 
 def _floating_hemisphere(resolution: int, omega: float, heading: float, reference_point: np.ndarray):

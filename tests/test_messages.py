@@ -236,19 +236,12 @@ def _with_drift(name: str, **tables):
     return shipped_case(name, {}, hydrodynamics={**raw["hydrodynamics"], "mean_drift": True}, **tables)
 
 
-def test_gap_lid_with_mean_drift_is_refused_on_load_naming_both_keys() -> None:
-    # today's code read it, solved the lid sweep and gave no drift at all (exit 0)
-    with pytest.raises(CaseError) as exc:
-        _with_drift("catamaran_tow_gap_lid")
-    text = str(exc.value)
-    assert "catamaran_tow_gap_lid.toml" in text
-    assert "hydrodynamics.mean_drift" in text and "mesh.gap_lid" in text and "(got True)" in text
-
-
-def test_wave_probes_with_mean_drift_are_refused_on_load() -> None:
+def test_gap_lid_and_wave_probes_with_mean_drift_load() -> None:
+    # refused before (the lid / probe path kept no sources); now composed (tests/test_drift_compose.py)
+    case = _with_drift("catamaran_tow_gap_lid")
+    assert case.hydrodynamics.mean_drift and case.mesh.gap_lid is not None
     probes = [{"name": "p1", "position": [0.0, 0.0]}]
-    with pytest.raises(CaseError, match=r"hydrodynamics\.mean_drift: = true with wave_probes"):
-        _with_drift("catamaran_tow", wave_probes=probes)
+    assert _with_drift("catamaran_tow", wave_probes=probes).hydrodynamics.mean_drift
 
 
 def _drift_simulation(model: str) -> dict:
@@ -266,12 +259,13 @@ def test_qtf_on_simcat_bem_names_the_imported_qtf_not_mean_drift() -> None:
     assert "mean_drift = true and qtf = {strip" in text          # simcat's own QTF: both keys
 
 
-def test_newman_drift_with_a_gap_lid_names_the_lid_not_mean_drift() -> None:
+def test_newman_drift_with_a_gap_lid_asks_for_mean_drift_only() -> None:
+    # the lid is no longer a cause: the one remedy left is the drift itself
     with pytest.raises(CaseError) as exc:
         shipped_case("catamaran_tow_gap_lid", {}, simulations=[_drift_simulation("newman")])
     text = str(exc.value)
-    assert "simulations[0].drift_force" in text and "mesh.gap_lid" in text
-    assert "set [hydrodynamics] mean_drift = true" not in text
+    assert "simulations[0].drift_force" in text and "set [hydrodynamics] mean_drift = true" in text
+    assert "mesh.gap_lid" not in text
 
 
 def test_newman_drift_without_mean_drift_still_asks_for_it() -> None:

@@ -69,11 +69,6 @@ from .solvers import DEFAULT_SOLVERS, Solvers
 
 log = logging.getLogger(__name__)
 
-DB_NON_FINITE = ("drift/control_surface",)
-"""Datasets of a stored BEM database where NaN is a value's meaning: the control surface's drift
-of a body that has none, and of heave, roll and pitch where it is not made (a hull not wall-sided
-at the waterline, a dissipative gap lid inside the surface)."""
-
 
 
 @dataclass(frozen=True)
@@ -245,7 +240,7 @@ class Pipeline:
         self.preflight(name)   # the physical model's sanity, before the BEM (simcat.app.preflight)
         key = bem_input_hash(case, self.configuration(name))
         if store.current(self.path, _sub(group, "hydro"), key, what=f"configuration {name!r}: BEM database",
-                         allow_non_finite=DB_NON_FINITE):
+                         allow_non_finite=store.DB_NON_FINITE):
             stored = read_hydrodb(self.path, group=group)
             db = with_body_matrices(case, stored, name)
             log.info("configuration %r: stored BEM database reused (%s)", name, self.path)
@@ -327,7 +322,7 @@ class Pipeline:
                     continue
                 group = _sub(configuration_group(self.case, other), "hydro")
                 if store.current(self.path, group, bem_input_hash(self.case, self.configuration(other)),
-                                 what=f"configuration {other!r}: BEM database", allow_non_finite=DB_NON_FINITE):
+                                 what=f"configuration {other!r}: BEM database", allow_non_finite=store.DB_NON_FINITE):
                     continue
             out.append(other)
         return out

@@ -115,6 +115,12 @@ def digest(*arrays: Any) -> str:
     return h.hexdigest()
 
 
+DB_NON_FINITE = ("drift/control_surface",)
+"""Datasets of a stored BEM database where NaN is a value's meaning: the control surface's drift
+of a body that has none, and of heave, roll and pitch where it is not made (a hull not wall-sided
+at the waterline, a dissipative gap lid inside the surface)."""
+
+
 def current(path: str | Path, group: str, key: str, *, what: str,
             allow_non_finite: tuple[str, ...] = ()) -> bool:
     """Whether ``path`` holds ``group`` stored under ``key`` with finite numbers.

@@ -303,14 +303,15 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
                                             m, refs, omega=w, rho=rho, g=g)
     return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
                          wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)),
-                         control_surface=Q_cs if control_surface else None,
-                         control_extents=tuple(None if c is None else _plan_extent(c) for c in surfaces))
+                         control_surface=Q_cs if control_surface else None, control_extents=_plan_extents(surfaces))
 
 
-def _plan_extent(surface) -> tuple[float, float, float, float]:
-    """(x0, x1, y0, y1) [m] of a control surface box (its side panels' centres lie on its sides)."""
-    c = surface.centres
-    return (float(c[:, 0].min()), float(c[:, 0].max()), float(c[:, 1].min()), float(c[:, 1].max()))
+def _plan_extents(surfaces: list) -> tuple:
+    """(x0, x1, y0, y1) [m] of each control surface box (its side panels' centres lie on its
+    sides), None for a body without one."""
+    return tuple(None if c is None else (float(c.centres[:, 0].min()), float(c.centres[:, 0].max()),
+                                         float(c.centres[:, 1].min()), float(c.centres[:, 1].max()))
+                 for c in surfaces)
 
 
 def _waterline_segments(mesh, wl_face: np.ndarray, wl_mid: np.ndarray, wl_len: np.ndarray,

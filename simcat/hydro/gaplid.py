@@ -323,15 +323,12 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
     solver : capytaine.BEMSolver, optional
         Its engine builds the matrices (default :func:`simcat.hydro.green.bem_solver`).
     keep_fields : bool
-        Return the panels' sources and potential (:attr:`DirectSolution.sources`), indirect
-        method only.
+        Return the panels' sources and potential (:attr:`DirectSolution.sources`), indirect only.
     """
     from .green import bem_solver
 
-    if method not in ("indirect", "direct"):
-        raise ValueError(f"method must be 'indirect' or 'direct', not {method!r}")
-    if keep_fields and method != "indirect":
-        raise ValueError("keep_fields needs the indirect method (the direct one has no sources)")
+    if method not in ("indirect", "direct") or (keep_fields and method == "direct"):
+        raise ValueError(f"method must be 'indirect' or 'direct' (keep_fields: indirect), not {method!r}")
     solver = solver if solver is not None else bem_solver()
     k = float(wavenumber(omega, depth, g))
     nu = omega**2 / g
@@ -355,15 +352,10 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
                  if len(lid) else np.zeros((0, n_b)))
     pr = _probe_operators(model, probes, solver, gf, k=k, omega=omega, headings=headings,
                           depth=depth, g=g, weight=weight)
-    n_p = pr.n_p
-    out_rf = np.zeros((len(epsilons), n_dof, n_dof), dtype=complex)
-    out_df = np.zeros((len(epsilons), n_b, n_dof), dtype=complex)
-    out_re = np.zeros((len(epsilons), n_dof, n_p), dtype=complex)
-    out_de = np.zeros((len(epsilons), n_b, n_p), dtype=complex)
+    n_p, kept = pr.n_p, []                           # kept (keep_fields): hull panels (body order), then lid
+    out_rf, out_df = (np.zeros((len(epsilons), n, n_dof), dtype=complex) for n in (n_dof, n_b))
+    out_re, out_de = (np.zeros((len(epsilons), n, n_p), dtype=complex) for n in (n_dof, n_b))
     out_lid = np.zeros((len(epsilons), n_dof, len(lid)), dtype=complex)
-    order = np.concatenate([h, lid])                 # hull panels (body order), then the lid's
-    out_src = np.zeros((len(epsilons), len(order), n_dof + n_b), dtype=complex) if keep_fields else None
-    out_pot = np.zeros_like(out_src) if keep_fields else None
     proj = -np.einsum("dfk,fk->df", model.dof_motion, model.normals) * model.areas[None, :]
     V_hat = sym.hat(V)
     rhs_direct_hat = sym.single_layer(V_hat) if method == "direct" else None
@@ -388,7 +380,7 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
             phi = sym.unhat(sym.single_layer(src_hat))
             src = sym.unhat(src_hat)
             if keep_fields:
-                out_src[e], out_pot[e] = src[order], phi[order]
+                kept.append((src[np.r_[h, lid]], phi[np.r_[h, lid]]))
         forces = proj @ (1j * omega * rho * phi[h])      # -int p (dof_i . n) dS, as Capytaine
         out_rf[e] = forces[:, :n_dof]
         out_df[e] = forces[:, n_dof:].T
@@ -401,7 +393,8 @@ def solve_frequency(model: DirectModel, *, omega: float, headings: np.ndarray, e
             out_de[e] = eta[:, n_dof:].T
     return DirectSolution(radiation_force=out_rf, diffraction_force=out_df, radiation_elevation=out_re,
                           diffraction_elevation=out_de, lid_potential_radiation=out_lid,
-                          sources=out_src, potential=out_pot)
+                          sources=np.array([a for a, _ in kept]) if kept else None,
+                          potential=np.array([b for _, b in kept]) if kept else None)
 
 
 @dataclass(frozen=True)
