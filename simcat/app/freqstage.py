@@ -134,7 +134,8 @@ def _moored(p: Pipeline, name: str, conn: Any, db: HydroDB) -> Any:
 
 def _stored(p: Pipeline, group: str, key: str, what: str) -> RAOResult | None:
     """The RAOs stored at ``group`` (``""``: the root) under ``key``, or None."""
-    if not store.current(p.path, f"{group}/rao".lstrip("/"), key, what=f"{what}: RAOs"):
+    if not store.current(p.path, f"{group}/rao".lstrip("/"), key, what=f"{what}: RAOs",
+                         allow_non_finite=store.RAO_NON_FINITE):
         return None
     with h5py.File(p.path, "r") as f:
         result = read_rao(f[group] if group else f)

@@ -215,9 +215,11 @@ def case_from_dict(raw: Mapping[str, Any], *, path: Path, text: str = "") -> Loa
 
 def check_drift_solvable(case: Case[Any]) -> None:
     """Refuse ``[hydrodynamics] mean_drift = true`` where simcat's BEM cannot build the drift,
-    when the case is read (before any BEM work): with hinge modes (``[[groups.modes]]``: the
-    drift is built for six rigid DOFs a body). The message names both keys. (A gap lid and wave
-    probes compose with the drift: :mod:`simcat.hydro.drift_direct`.)
+    when the case is read (before any BEM work): hinge modes (``[[groups.modes]]``) with a gap
+    lid or wave probes (the lid / probe path solves no rigid pieces,
+    :mod:`simcat.hydro.drift_modes`), and the own QTF (``qtf``) with hinge modes. The message
+    names both keys. (The drift alone composes with a gap lid, wave probes or hinge modes:
+    :mod:`simcat.hydro.drift_direct`, :mod:`simcat.hydro.drift_modes`.)
 
     Raises
     ------
@@ -227,10 +229,17 @@ def check_drift_solvable(case: Case[Any]) -> None:
         return
     file = str(case.path)
     for i, g in enumerate(case.groups):
-        if g.modes:
-            raise CaseError(file, "hydrodynamics.mean_drift", f"= true with groups[{i}].modes: "
-                            "the mean drift is built for rigid bodies (six DOFs each) and group "
-                            f"{g.name!r} has hinge modes; drop one of them", True)
+        if not g.modes:
+            continue
+        direct = "mesh.gap_lid" if case.mesh.gap_lid is not None else "wave_probes" if case.wave_probes else None
+        if direct is not None:
+            raise CaseError(file, "hydrodynamics.mean_drift", f"= true with groups[{i}].modes and {direct}: "
+                            "the drift of hinge modes is built from rigid pieces, which the gap lid / "
+                            f"probe solve does not solve; drop {direct}, the modes or the drift", True)
+        if case.hydrodynamics.qtf_strip is not None:
+            raise CaseError(file, "hydrodynamics.qtf", f"with groups[{i}].modes: simcat's own QTF is "
+                            f"built for rigid bodies and group {g.name!r} has hinge modes; drop qtf "
+                            "or the modes", {"strip": case.hydrodynamics.qtf_strip})
 
 
 def check_imported_arrangement(case: Case[Any]) -> None:

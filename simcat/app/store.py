@@ -121,6 +121,12 @@ of a body that has none, and of heave, roll and pitch where it is not made (a hu
 at the waterline, a dissipative gap lid inside the surface)."""
 
 
+RAO_NON_FINITE = ("mean_drift",)
+"""Datasets of a stored RAO group (``rao/mean_drift*``) where NaN is a value's meaning: a method
+that does not give a DOF (docs/drift.md: the control surface's, the spread, the far field below
+kh = 2, a hinge mode's drift)."""
+
+
 def current(path: str | Path, group: str, key: str, *, what: str,
             allow_non_finite: tuple[str, ...] = ()) -> bool:
     """Whether ``path`` holds ``group`` stored under ``key`` with finite numbers.

@@ -164,14 +164,10 @@ def prepare_bem(case: Case, configuration: str | None = None, *,
     Raises
     ------
     BEMError
-        For a mean drift with hinge modes, or a frequency too low in finite depth.
+        For a frequency too low in finite depth.
     """
     env, spec = case.environment, case.hydrodynamics
     bodies = configuration_bodies(case, configuration)
-    if spec.mean_drift and any(b.modes for b in bodies):
-        raise BEMError(f"{case.path}: hydrodynamics.mean_drift = true: the mean drift is built for "
-                       "rigid bodies (six DOFs each); configuration "
-                       f"{case.configuration(configuration).name!r} has hinge modes")
     model = build_bem_model(case, bodies, symmetry=symmetry)
     omega = np.asarray(spec.omega, dtype=float)
     if np.isfinite(env.water_depth) and omega.min() <= 0.02:
@@ -227,10 +223,15 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     results = solve_problems(problems, solver, progress=progress, n_jobs=n_jobs,
                              keep_details=bool(spec.mean_drift))
     block = block_of(setup, omega, results)
-    if spec.mean_drift and not block.failed:
+    hinged = any(b.modes for b in bodies)
+    if spec.mean_drift and not block.failed and not hinged:
         block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega))
     db = assemble_blocks(setup, [block])
     env = case.environment
+    if spec.mean_drift and hinged:   # hinge modes: the hulls as rigid pieces (hydro/drift_modes)
+        from .drift_modes import modes_drift
+
+        db = db.replace(drift=modes_drift(solver, setup, bodies, progress=progress, n_jobs=n_jobs))
     if spec.mean_drift and spec.qtf_strip is not None:
         from .qtf import qtf_operator
 

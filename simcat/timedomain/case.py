@@ -316,6 +316,11 @@ def parse_simulations(tables: list[Table], case: Case) -> tuple[SimulationSpec, 
             raise t.error("drift_force", "'qtf' needs a difference-frequency QTF: set both mean_drift = "
                           "true and qtf = {strip = ...} (rad/s) in [hydrodynamics] for simcat's BEM "
                           "to build it, or [hydrodynamics] source = a WAMIT run with its .12d", drift)
+        hinged = next((i for i, g in enumerate(case.groups) if g.modes), None)
+        if drift != "none" and own_bem and hinged is not None:
+            raise t.error("drift_force", f"with groups[{hinged}].modes: the mean drift of a hinge mode "
+                          "is not built (NaN, docs/drift.md), so the slow drift cannot drive it; set "
+                          "drift_force = \"none\" or drop the modes", drift)
         if drift != "none" and own_bem and not case.hydrodynamics.mean_drift:
             raise t.error("drift_force", "needs the mean drift: set [hydrodynamics] mean_drift = true",
                           drift)
