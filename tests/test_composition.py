@@ -23,14 +23,14 @@ from simcat.app.loader import case_from_dict
 from simcat.app.pipeline import Pipeline
 from simcat.errors import CaseError
 
-_HINGE = ("hydrodynamics.mean_drift", "groups[0].modes", True)
+_HINGE_SIM = ("simulations[0].drift_force", "groups[0].modes", "newman")
 _CONTACT = ("nonlinear_forces[0].body", "groups[0].members", "a")
 _LINE = ("moorings[0].body", "groups[0].members", "a")
 _DAMPING = ("variants[0].set", "groups[0].members",
             {"fraction_of_critical": [0.0, 0.0, 0.0, 0.05, 0.0, 0.0]})   # a member's damping
 
 REFUSED: dict[tuple[str, str], tuple[str, str, object]] = {
-    ("mean_drift", "hinge"): _HINGE, ("newman", "hinge"): _HINGE, ("qtf_own", "hinge"): _HINGE,
+    ("newman", "hinge"): _HINGE_SIM, ("qtf_own", "hinge"): ("hydrodynamics.qtf", "groups[0].modes", {"strip": 0.5}),
     ("group", "contacts"): _CONTACT, ("hinge", "contacts"): _CONTACT,
     ("group", "moorings"): _LINE, ("hinge", "moorings"): _LINE,
     ("moorings", "sweeps"): ("sweeps[0].name", "moorings", "ops"),
@@ -125,6 +125,9 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
                                 "balance_with_a_dissipative_lid", "the two boxes' control surfaces "
                                 "balance the far field with the lid's force (the same file: at eps = 0 "
                                 "the drift without a lid, mirror symmetry, the lid's force in long waves)"),
+    ("mean_drift", "hinge"): ("tests/test_drift_modes.py::test_the_hinge_modes_drift_is_the_hinged_pairs",
+                              "the group's surge, sway and yaw drift equal the two boxes' tied by the "
+                              "hinge connector (a stiff hinge: the rigid group's, all six)"),
     ("probes", "mean_drift"): ("tests/test_drift_compose.py::test_wave_probes_do_not_change_the_drift",
                                "the drift with probes is the drift without them (bit for bit with a "
                                "lid, to round-off alone)"),

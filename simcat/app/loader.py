@@ -236,6 +236,10 @@ def check_drift_solvable(case: Case[Any]) -> None:
             raise CaseError(file, "hydrodynamics.mean_drift", f"= true with groups[{i}].modes and {direct}: "
                             "the drift of hinge modes is built from rigid pieces, which the gap lid / "
                             f"probe solve does not solve; drop {direct}, the modes or the drift", True)
+        if len(g.modes) > 1:
+            raise CaseError(file, "hydrodynamics.mean_drift", f"= true with groups[{i}].modes: group "
+                            f"{g.name!r} has {len(g.modes)} hinges, and the drift's second-order hinge "
+                            "kinematics are built for one a group; drop the drift or all hinges but one", True)
         if case.hydrodynamics.qtf_strip is not None:
             raise CaseError(file, "hydrodynamics.qtf", f"with groups[{i}].modes: simcat's own QTF is "
                             f"built for rigid bodies and group {g.name!r} has hinge modes; drop qtf "
