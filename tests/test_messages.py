@@ -395,7 +395,10 @@ def test_wamit_iperout_is_named_when_it_is_the_cause(synthetic, tmp_path, iperou
     assert "run.1" in str(exc.value)
 
 
-def test_mean_drift_with_hinge_modes_is_refused_on_load() -> None:
-    # before: a BEMError of the BEM stage, naming mean_drift alone
-    with pytest.raises(CaseError, match=r"hydrodynamics\.mean_drift: = true with groups\[0\]\.modes"):
-        _with_drift("newman_hinged_barge_mode")
+def test_mean_drift_with_hinge_modes_loads_and_a_slow_drift_is_refused_on_load() -> None:
+    # before: refused (the drift was built for rigid bodies); now built for the group's rigid DOFs
+    # (tests/test_drift_modes.py), but a hinge mode's own drift is not: the time domain refuses it
+    case = _with_drift("newman_hinged_barge_mode")
+    assert case.hydrodynamics.mean_drift
+    with pytest.raises(CaseError, match=r"simulations\[0\]\.drift_force: with groups\[0\]\.modes"):
+        _with_drift("newman_hinged_barge_mode", simulations=[_drift_simulation("newman")])
