@@ -141,7 +141,7 @@ def direct_drift(solver: Any, body: Any, lid: Any | None, epsilon: float, fields
         # eps = 0: the lid's rows read sigma_L = 0, the lid carries no source; without its panels
         # the fields are the same, and no field point of the drift lies on a lid panel
         fields = [(src[:n_hull], pot[:n_hull]) for src, pot in fields]
-    lid_mesh = lid.mesh.to_capytaine(name="gap_lid") if dissipative else None
+    lid_mesh = lid.mesh.to_capytaine(name="gap_lid") if lid is not None and dissipative else None
     dbody = drift_body(body, lid_mesh)
     results = direct_results(dbody, omega, heading, [f[0] for f in fields], [f[1] for f in fields],
                              water_depth=water_depth, rho=rho, g=g)
@@ -192,7 +192,7 @@ def _derivative(x: np.ndarray) -> np.ndarray:
     """d/dx (m, m) on the nodes ``x`` (numpy's gradient: second order, one sided at the ends)."""
     if len(x) < 2:
         return np.zeros((len(x), len(x)))
-    return np.gradient(np.eye(len(x)), x, axis=0, edge_order=2 if len(x) > 2 else 1)
+    return np.asarray(np.gradient(np.eye(len(x)), x, axis=0, edge_order=2 if len(x) > 2 else 1))
 
 
 def lid_force_forms(P: np.ndarray, centres: np.ndarray, areas: np.ndarray, eps_w: np.ndarray,

@@ -179,9 +179,7 @@ def map_operator(op: DriftOperator, pieces: Pieces, hinge: np.ndarray | None = N
     for body in range(len(widths)):
         vertical[start[body] + 2:start[body] + 5] = True
 
-    def form(q: np.ndarray | None, extra_rows: np.ndarray) -> np.ndarray | None:
-        if q is None:
-            return None
+    def form(q: np.ndarray, extra_rows: np.ndarray) -> np.ndarray:
         out = np.einsum("ie,bweac,ap,cq->bwipq", rows, np.nan_to_num(q), M, M, optimize=True)
         if hinge is not None:
             out[:, :, extra_rows] += hinge[extra_rows]
@@ -191,7 +189,8 @@ def map_operator(op: DriftOperator, pieces: Pieces, hinge: np.ndarray | None = N
         return out
 
     log.info("mean drift of hinge modes: %s", MODE_NAN_REASON)
-    return replace(op, quadratic=form(op.quadratic, ~modal), control_surface=form(op.control_surface, vertical),
+    surface = None if op.control_surface is None else form(op.control_surface, vertical)
+    return replace(op, quadratic=form(op.quadratic, ~modal), control_surface=surface,
                    kochin_radiation=np.einsum("wet,ej->wjt", op.kochin_radiation, T), control_extents=())
 
 
