@@ -108,6 +108,8 @@ WORKS: dict[tuple[str, str], str] = {
 """Pairs that run and pass a physics check here (``test_*_compose*``) or in
 tests/test_composition_bem.py and tests/test_composition_timedomain.py, on the same case."""
 
+_REGULAR = "tests/test_drift_compose.py::test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift"
+
 ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
     ("newman", "sweeps"): ("tests/test_simulation_recipe.py::test_a_sweep_task_carries_the_newman_"
                            "drift_of_its_base_simulation", "a task's mean offset is its base "
@@ -125,6 +127,14 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
                                 "balance_with_a_dissipative_lid", "the two boxes' control surfaces "
                                 "balance the far field with the lid's force (the same file: at eps = 0 "
                                 "the drift without a lid, mirror symmetry, the lid's force in long waves)"),
+    ("gap_lid", "newman"): (_REGULAR,
+                            "a regular wave's mean Newman force is A^2 times rao/mean_drift"),
+    ("gap_lid", "qtf_own"): (_REGULAR,
+                             "a regular wave's mean QTF force is A^2 times the QTF's diagonal"),
+    ("probes", "newman"): (_REGULAR,
+                           "a regular wave's mean Newman force is A^2 times rao/mean_drift"),
+    ("probes", "qtf_own"): (_REGULAR,
+                            "a regular wave's mean QTF force is A^2 times the QTF's diagonal"),
     ("mean_drift", "hinge"): ("tests/test_drift_modes.py::test_the_hinge_modes_drift_is_the_hinged_pairs",
                               "the group's surge, sway and yaw drift equal the two boxes' tied by the "
                               "hinge connector (a stiff hinge: the rigid group's, all six)"),

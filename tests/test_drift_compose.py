@@ -185,3 +185,37 @@ def test_the_lid_drift_is_stored_and_read_back(solved, tmp_path: Path) -> None:
                  solvers=refusing_solvers("the BEM ran again: the stored database was not reused"))
     again = p.raos().raos["main"]
     np.testing.assert_array_equal(again.mean_drift_far_field, r.mean_drift_far_field)
+
+
+def _regular(model: str) -> dict:
+    return {"name": "reg", "waves": "regular", "height": 3.0, "period": float(2 * np.pi / 1.1),
+            "heading": 90.0, "duration": 300.0, "dt": 0.1, "ramp": 60.0, "drift_force": model}
+
+
+@pytest.mark.parametrize("model", ["newman", "qtf"])
+@pytest.mark.parametrize("feature", ["gap_lid", "probes"])
+def test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift(feature, model, tmp_path) -> None:
+    """The time domain's drift force with a gap lid (eps = 0.1) or probes: in a regular wave of
+    amplitude A (1.5 m, omega = 1.1 rad/s on the grid, beam seas) its mean is A^2 times the
+    drift at that frequency, rao/mean_drift for Newman's and the own QTF's diagonal (the
+    pressure integration, docs/drift.md) for "qtf"; to 1e-6 of the largest (a regular wave has
+    one component: no interpolation between frequencies)."""
+    import h5py
+
+    raw = pair_raw("qtf_own" if model == "qtf" else "newman")
+    if feature == "gap_lid":
+        raw["mesh"]["gap_lid"] = {"epsilon": EPS}
+    else:
+        raw["wave_probes"] = [{"name": "p1", "position": [0.0, 0.0]}]
+    raw["simulations"] = [_regular(model)]
+    p = Pipeline(case_from_dict(raw, path=tmp_path / "pair.toml"), tmp_path / "results.h5")
+    r, db = p.raos().raos["main"], p.database()
+    p.simulate()
+    with h5py.File(tmp_path / "results.h5", "r") as f:
+        force = f["simulations/reg/mean_drift_force"][()]
+    k = int(np.argmin(np.abs(db.omega - 1.1)))
+    m = list(np.round(np.rad2deg(db.heading))).index(90.0)
+    assert db.omega[k] == pytest.approx(1.1)
+    drift = (r.mean_drift if model == "newman" else r.mean_drift_pressure)[m, k]
+    np.testing.assert_allclose(force, 1.5**2 * drift, rtol=0, atol=1e-6 * np.abs(drift).max())
+    assert np.abs(drift[[1, 7]]).min() > 1e-3 * np.abs(drift).max()      # the sway drift of both boxes
