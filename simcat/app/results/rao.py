@@ -46,6 +46,8 @@ from ...freqdomain.solve import RAOResult
 from ...hydro.database import HydroDB
 from ...hydro.drift import FAR_FIELD_NAN_REASON
 from ...hydro.drift_control import NAN_REASON
+from ...hydro.drift_direct import LID_NAN_REASON
+from ...hydro.drift_modes import MODE_NAN_REASON
 from .h5 import read_strings, replace_group, write_dataset
 
 
@@ -84,16 +86,21 @@ def _write_drift(g: h5py.Group, result: RAOResult) -> None:
     if result.mean_drift is not None:
         ds = write_dataset(g, "mean_drift", result.mean_drift, per + "; control surface where it exists)")
         ds.attrs["method"] = list(result.mean_drift_method)
+        if np.isnan(result.mean_drift).any():
+            ds.attrs["nan_reason"] = MODE_NAN_REASON
     if result.mean_drift_spread is not None:
         ds = write_dataset(g, "mean_drift_spread", result.mean_drift_spread,
                            per + "; |control surface - pressure integration|, the uncertainty)")
         ds.attrs["nan_reason"] = "NaN where one method only gives the DOF"
     if result.mean_drift_pressure is not None:
-        write_dataset(g, "mean_drift_pressure", result.mean_drift_pressure, per + "; pressure integration)")
+        ds = write_dataset(g, "mean_drift_pressure", result.mean_drift_pressure, per + "; pressure integration)")
+        if np.isnan(result.mean_drift_pressure).any():
+            ds.attrs["nan_reason"] = MODE_NAN_REASON
     if result.mean_drift_control_surface is not None:
         ds = write_dataset(g, "mean_drift_control_surface", result.mean_drift_control_surface,
                            per + "; control surface)")
-        ds.attrs["nan_reason"] = NAN_REASON + "; a body whose surface would reach another body has none"
+        ds.attrs["nan_reason"] = (NAN_REASON + "; a body whose surface would reach another body has none; "
+                                  + LID_NAN_REASON + "; " + MODE_NAN_REASON)
     if result.mean_drift_far_field is not None:
         ds = write_dataset(g, "mean_drift_far_field", result.mean_drift_far_field,
                            "N/m^2, N/m^2, N m/m^2 (surge, sway, yaw about global z; far field, all bodies)")
