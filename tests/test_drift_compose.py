@@ -114,7 +114,10 @@ def test_the_lid_force_in_long_waves_is_the_momentum_of_the_power_it_absorbs(sol
     p_s = eps rho omega phi) absorbs the incident wave's power P = eps rho g omega / 2 per unit
     area and amplitude squared (deep water); the momentum it takes is P / c, c = g / omega, so
     its force on the fluid is eps rho omega^2 / 2 times its area, against the waves' direction.
-    At omega = 0.3 rad/s (kL = 0.18 over the boxes' length): within 1 %."""
+    At omega = 0.3 rad/s (kL = 0.18 over the boxes' length): within 1 %. The hulls themselves
+    barely feel such waves, so the far field with L added (the hulls' total) is small beside L
+    (under 10 %, 4 % measured), while the momentum flux at infinity alone is the lid's share
+    and the hulls' together (L taken the wrong way round would double it)."""
     r, db = solved(EPS)
     k = int(np.argmin(db.omega))
     assert db.omega[k] == pytest.approx(0.3)
@@ -125,7 +128,9 @@ def test_the_lid_force_in_long_waves_is_the_momentum_of_the_power_it_absorbs(sol
     L = _lid_force(r, db)
     assert L[heading.index(180.0), k, 0] == pytest.approx(expected, rel=0.01)    # waves to -x: +x
     assert L[heading.index(90.0), k, 1] == pytest.approx(-expected, rel=0.01)    # waves to +y: -y
-    assert db.drift.lid_force is not None
+    far = r.mean_drift_far_field
+    head, beam = heading.index(180.0), heading.index(90.0)
+    assert abs(far[head, k, 0]) < 0.1 * expected and abs(far[beam, k, 1]) < 0.1 * expected
 
 
 def _global(d: np.ndarray, refs: np.ndarray) -> np.ndarray:
