@@ -160,6 +160,13 @@ def test_the_qtf_is_refused_on_the_cluster_by_name(tmp_path):
         ClusterBEM(tmp_path / "results.h5", workers=2)(case, "twin")
 
 
+def test_the_drift_of_hinge_modes_is_refused_on_the_cluster_by_name(tmp_path):
+    case = shipped_case("newman_hinged_barge_mode", hydrodynamics={"omega": OMEGA, "mean_drift": True})
+    with pytest.raises(CaseError, match=r"newman_hinged_barge_mode\.toml: hydrodynamics\.mean_drift: "
+                                        r"with hinge modes .*in one process.*\(got True\)"):
+        ClusterBEM(tmp_path / "results.h5", workers=2)(case, None)
+
+
 def test_bem_refuses_negative_workers_and_a_dead_scheduler_before_any_work(tmp_path, capsys):
     case = str(shipped_case("catamaran_tow").path)
     out = tmp_path / "out"

@@ -233,7 +233,12 @@ class ClusterBEM:
                             "the QTF pairs the panel fields of neighbouring frequencies, which the "
                             "cluster solves in different blocks: solve this case without --workers / "
                             "--scheduler, or drop qtf", {"strip": case.hydrodynamics.qtf_strip})
-        name = case.configuration(configuration).name
+        config = case.configuration(configuration)
+        name = config.name
+        if case.hydrodynamics.mean_drift and any(g.modes and g.name in config.members for g in case.groups):
+            raise CaseError(str(case.path), "hydrodynamics.mean_drift", "with hinge modes "
+                            "([[groups.modes]]) the drift solves the hulls again as rigid pieces, in one "
+                            "process: solve this case without --workers / --scheduler", True)
         if uses_direct_solver(case, name):   # the gap lid / probes' direct solve: in this process
             log.info("configuration %r: a gap lid or wave probes: solved in this process", name)
             return solve_case(case, name, progress=progress)
