@@ -202,9 +202,8 @@ class Pipeline:
 
     # -- artefacts ---------------------------------------------------------------------------
     def preflight(self, configuration: str | None = None) -> None:
-        """The sanity checks of the physical model (:mod:`simcat.app.preflight`) of every
-        configuration, then the attachment points, once: called by :meth:`database` before
-        anything is solved, read or written (a later configuration's fault before any BEM)."""
+        """The sanity checks (:mod:`simcat.app.preflight`) of every configuration and the attachment
+        points, once, by :meth:`database` before anything is solved, read or written."""
         self._name(configuration)
         for name in [c.name for c in self.case.configurations if c.name not in self._checked]:
             check_configuration(self.case, name)

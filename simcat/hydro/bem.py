@@ -226,7 +226,8 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     hinged = any(b.modes for b in bodies)
     if spec.mean_drift and not block.failed and not hinged:
         block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega))
-    db = assemble_blocks(setup, [block])
+    # hinge modes: the drift is built below from the hulls as rigid pieces, not from the blocks
+    db = assemble_blocks(dataclasses.replace(setup, mean_drift=False) if hinged else setup, [block])
     env = case.environment
     if spec.mean_drift and hinged:   # hinge modes: the hulls as rigid pieces (hydro/drift_modes)
         from .drift_modes import modes_drift
