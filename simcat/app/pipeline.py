@@ -46,7 +46,7 @@ from ..freqdomain.case import FrequencyDomainSpec
 from ..hydro.bem import bem_input_hash, sweep_siblings, uses_direct_solver
 from ..hydro.bodies import with_body_matrices
 from ..hydro.database import HydroDB
-from ..hydro.reuse import derive_database, reuse_source
+from ..hydro.reuse import derive_database, reuse_source, sub_configurations
 from ..io.formats import read_database
 from ..radiation.fit import RadiationFit, RadiationSpec
 from ..radiation.inert import embed_fit
@@ -254,8 +254,15 @@ class Pipeline:
                 write_hydrodb(f.require_group(group), db, key=key)
         else:
             cost, meter = guards.guard_bem(case, name, force=self.force_bem, cost=cost), guards.BEMMeter()
-            siblings = self._unsolved_siblings(name)
-            if uses_direct_solver(case, name):
+            siblings = self._unsolved(name, sweep_siblings(self.case, name))
+            subs = self._unsolved(name, sub_configurations(case, name))[1:]
+            shared = self.solvers.shared() if subs else None
+            if shared is not None:   # some of its hulls: from its influence matrices (hydro.shared)
+                for other in subs:
+                    self.preflight(other)
+                log.info("configurations %s: solving the BEM problems together", [name, *subs])
+                solved = shared(case, [name, *subs], progress=self.progress)
+            elif uses_direct_solver(case, name):
                 # an eps sweep of the gap lid: the influence matrices built once per frequency
                 log.info("configurations %s: solving the BEM problems together (gap lid eps %s)",
                          siblings, [self.configuration(n).epsilon for n in siblings])
@@ -311,20 +318,16 @@ class Pipeline:
         self.calibrations[c.name] = cal
         self._resolved[c.name] = dataclasses.replace(c, gap_lid_epsilon=target.resolved(cal.epsilon))
 
-    def _unsolved_siblings(self, name: str) -> list[str]:
-        """``name`` and the configurations of its eps sweep that are neither in memory nor
-        stored with their current key (:func:`simcat.hydro.bem.sweep_siblings`)."""
-        out = []
-        for other in sweep_siblings(self.case, name):
-            if other != name:
-                if other in self._db:
-                    continue
-                group = _sub(configuration_group(self.case, other), "hydro")
-                if store.current(self.path, group, bem_input_hash(self.case, self.configuration(other)),
-                                 what=f"configuration {other!r}: BEM database", allow_non_finite=store.DB_NON_FINITE):
-                    continue
-            out.append(other)
-        return out
+    def _unsolved(self, name: str, others: list[str]) -> list[str]:
+        """``name`` and those of ``others`` (its eps sweep, :func:`simcat.hydro.bem.sweep_siblings`;
+        or configurations of some of its hulls) neither in memory nor stored with their key."""
+        def stored(other: str) -> bool:
+            return other in self._db or store.current(
+                self.path, _sub(configuration_group(self.case, other), "hydro"),
+                bem_input_hash(self.case, self.configuration(other)), what=f"configuration {other!r}: BEM database",
+                allow_non_finite=store.DB_NON_FINITE)
+
+        return ([] if name in others else [name]) + [o for o in others if o == name or not stored(o)]
 
     def connectors(self, configuration: str | None = None, variant: Variant | None = None
                    ) -> Connectors | None:

@@ -16,6 +16,7 @@ from typing import Any
 from ..freqdomain import RAOResult, solve_rao
 from ..hydro.bem import solve_case, solve_sweep
 from ..hydro.database import HydroDB
+from ..hydro.shared import solve_shared
 from ..radiation.inert import fit_radiation_model
 
 
@@ -41,6 +42,11 @@ class Solvers:
         ``(case, configurations, *, progress) -> {name: HydroDB}``: the direct solve of the gap
         lid's eps sweep and of wave probes (:func:`simcat.hydro.bem.solve_sweep`);
         ``configurations`` are :class:`~simcat.case.Configuration` with their eps resolved.
+    solve_shared : callable or None
+        ``(case, names, *, progress) -> {name: HydroDB}``: a configuration and those of some
+        of its hulls solved together from its influence matrices
+        (:func:`simcat.hydro.shared.solve_shared`); None: each solved by ``solve_case``.
+        Used only while ``solve_case`` is the stage's own (:meth:`shared`).
     solve_rao : callable
         ``(db, connectors, *, extra_damping, ...) -> RAOResult``: the coupled RAOs
         (:func:`simcat.freqdomain.solve_rao`).
@@ -54,9 +60,16 @@ class Solvers:
 
     solve_case: Callable[..., HydroDB] = solve_case
     solve_sweep: Callable[..., dict[str, HydroDB]] = solve_sweep
+    solve_shared: Callable[..., dict[str, HydroDB]] | None = solve_shared
     solve_rao: Callable[..., RAOResult] = solve_rao
     fit: Callable[..., Any] = fit_radiation_model
     simulate: Callable[..., dict[str, Any]] = run_simulation
+
+    def shared(self) -> Callable[..., dict[str, HydroDB]] | None:
+        """``solve_shared``, or None when ``solve_case`` is not the stage's own: a replaced
+        one (a test's spy, the Dask cluster's :class:`~simcat.app.bemcluster.ClusterBEM`)
+        solves every configuration itself."""
+        return self.solve_shared if self.solve_case is solve_case else None
 
 
 DEFAULT_SOLVERS = Solvers()

@@ -75,7 +75,85 @@ class LeakFreeEngine(DefaultMatrixEngine):
         return super()._build_matrices_with_symmetries(*args, **kwargs)
 
 
-def bem_solver(*, method: str = "indirect") -> BEMSolver:
+class SharedBlockEngine(LeakFreeEngine):
+    """:class:`LeakFreeEngine` that hands a registered target mesh the leading blocks of its
+    source mesh's matrices, built at the same frequency just before (module docstring).
+
+    ``share(target, source, blocks)`` registers the pair (Capytaine meshes, as the problems'
+    bodies hold them in ``mesh_including_lid``; the caller has checked that the target is a
+    translate of the source's reference half, :func:`simcat.hydro.shared.leading_blocks`).
+    A target asked for at other conditions than the source's last build is built as usual.
+
+    Attributes
+    ----------
+    shared_builds : int
+        Target matrices taken from a source's build.
+    own_builds : int
+        Matrices evaluated by the Green function.
+    """
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__(**kwargs)
+        self._targets: dict[int, tuple[object, object, int]] = {}
+        self._sources: set[int] = set()
+        self._built: tuple | None = None     # (source mesh, gf params, S, K) before K's LU
+        self._target_cache: tuple | None = None   # (target mesh, gf params, S, K or its LU)
+        self.shared_builds = 0
+        self.own_builds = 0
+
+    def share(self, target: object, source: object, blocks: int) -> None:
+        """Take ``target``'s matrices from the first ``blocks`` blocks of ``source``'s."""
+        self._targets[id(target)] = (target, source, blocks)
+        self._sources.add(id(source))
+
+    def _build_matrices_with_symmetries(self, *args: object, **gf_params: object) -> tuple:
+        S, K = super()._build_matrices_with_symmetries(*args, **gf_params)
+        self.own_builds += 1
+        if len(args) == 2 and args[0] is args[1] and id(args[0]) in self._sources:
+            self._built = (args[0], gf_params, S, K)
+        return S, K
+
+    def build_matrices(self, mesh1: object, mesh2: object, **gf_params: object) -> tuple:
+        """Capytaine's ``build_matrices``; a registered target's from its source's last build."""
+        entry = self._targets.get(id(mesh1)) if mesh1 is mesh2 else None
+        if entry is not None and entry[0] is mesh1:
+            cached = self._target_cache
+            if cached is not None and cached[0] is mesh1 and cached[1] == gf_params:
+                return cached[2], cached[3]
+            built = self._built
+            if built is not None and built[0] is entry[1] and built[1] == gf_params:
+                S, K = (_leading(m, entry[2]) for m in built[2:])
+                self._target_cache = (mesh1, dict(gf_params), S, K)
+                self.shared_builds += 1
+                return S, K
+        return super().build_matrices(mesh1, mesh2, **gf_params)
+
+    def linear_solver(self, A: object, b: np.ndarray) -> np.ndarray:
+        """Capytaine's LU solve; a target's K factorised once per frequency (as Capytaine's own
+        cached matrices are)."""
+        cached = self._target_cache
+        if cached is not None and A is cached[3]:
+            from capytaine.tools.block_circulant_matrices import has_been_lu_decomposed, lu_decompose
+
+            if not has_been_lu_decomposed(A):
+                A = lu_decompose(A)
+                self._target_cache = (*cached[:3], A)
+            return A.solve(b)  # type: ignore[attr-defined]
+        return super().linear_solver(A, b)
+
+
+def _leading(matrix: object, blocks: int) -> object:
+    """The first ``blocks`` blocks of a block-circulant matrix's first column, as the matrix
+    Capytaine builds for the mesh of those blocks (a dense one for one block)."""
+    from capytaine.tools.block_circulant_matrices import BlockCirculantMatrix, NestedBlockCirculantMatrix
+
+    first = np.asarray(matrix.blocks)[:blocks]  # type: ignore[attr-defined]
+    if blocks == 1:
+        return np.ascontiguousarray(first[0])
+    return NestedBlockCirculantMatrix(first) if blocks == 4 else BlockCirculantMatrix(first)
+
+
+def bem_solver(*, method: str = "indirect", shared: bool = False) -> BEMSolver:
     """A Capytaine ``BEMSolver`` on :class:`SeededDelhommeau` and :class:`LeakFreeEngine`: a
     fresh run of a finite-depth case repeats the previous one bit for bit (on one machine, with
     the same threads), and the memory does not grow with the number of frequencies.
@@ -84,5 +162,8 @@ def bem_solver(*, method: str = "indirect") -> BEMSolver:
     ----------
     method : {"indirect", "direct"}
         Capytaine's boundary integral equation.
+    shared : bool
+        On a :class:`SharedBlockEngine` (:mod:`simcat.hydro.shared`).
     """
-    return BEMSolver(engine=LeakFreeEngine(green_function=SeededDelhommeau()), method=method)
+    engine = (SharedBlockEngine if shared else LeakFreeEngine)(green_function=SeededDelhommeau())
+    return BEMSolver(engine=engine, method=method)

@@ -21,7 +21,9 @@ own source is solved. Not derived, solved as before: a configuration with a gap 
 probes (the direct method of :mod:`simcat.hydro.gaplid`), a case with ``[hydrodynamics]
 mean_drift`` (the drift operator is built from the panel fields of the solve), and any
 configuration whose hulls no single-hull configuration holds exactly (a subset, such as one
-hull alone, is a different problem and needs its own solve).
+hull alone, is a different problem: it is solved, but together with the configuration of all
+the hulls from that one's influence matrices, :func:`sub_configurations` and
+:mod:`simcat.hydro.shared`).
 """
 
 from __future__ import annotations
@@ -90,6 +92,42 @@ def reuse_source(case: Case, configuration: str | Configuration | None = None) -
         if sorted(other.members) == sorted(hulls) and len(set(hulls)) == len(hulls):
             return None if other.name == config.name else other.name
     return None
+
+
+def sub_configurations(case: Case, configuration: str | Configuration | None = None) -> list[str]:
+    """The configurations solved together with ``configuration`` from its influence matrices.
+
+    Parameters
+    ----------
+    case : Case
+    configuration : str, optional
+        The main one by default.
+
+    Returns
+    -------
+    list of str
+        In file order, the other configurations whose hulls are a proper subset of
+        ``configuration``'s, both solved by Capytaine's own solve (not derived by
+        :func:`reuse_source`, no gap lid or wave probes, no imported database, no mean drift:
+        the drift's own work is per configuration). Whether their meshes are translates of a
+        part of ``configuration``'s is checked when they are solved
+        (:func:`simcat.hydro.shared.leading_blocks`).
+    """
+    from .bem import uses_direct_solver
+
+    spec = case.hydrodynamics
+    config = case.configuration(configuration)
+    if (spec.source is not None or spec.mean_drift or uses_direct_solver(case, config.name)
+            or reuse_source(case, config.name) is not None):
+        return []
+    hulls = set(_hulls(case, config.members))
+    out = []
+    for other in case.configurations:
+        if other.name == config.name or uses_direct_solver(case, other.name):
+            continue
+        if reuse_source(case, other.name) is None and set(_hulls(case, other.members)) < hulls:
+            out.append(other.name)
+    return out
 
 
 def reuse_transform(source: list[RigidBody], bodies: list[RigidBody]) -> np.ndarray:
