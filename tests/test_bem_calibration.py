@@ -25,8 +25,9 @@ TRUE = MachineRates(green_per_entry=6.0e-6, lu_per_cube=2.0e-10, per_problem=3.0
 
 def _timings(rates: MachineRates, *, n0: int, p: int, problems: int = 3, frequencies: int = 4,
              lu_size: int = 400) -> ProbeTimings:
-    """What a probe of n0 panels and p planes would measure on a machine of these rates."""
-    build = rates.green_per_entry * n0 * n0 / 2**p + rates.lu_per_cube * n0**3 / 4**p
+    """What a probe of n0 panels and p planes would measure on a machine of these rates
+    (Capytaine 3.0 factorises K of one or two planes as two blocks of n0 / 2)."""
+    build = rates.green_per_entry * n0 * n0 / 2**p + rates.lu_per_cube * (n0**3 if p == 0 else n0**3 / 4)
     return ProbeTimings(panels=n0, planes=p, first_solve=(build + rates.per_problem,) * frequencies,
                         later_solves=(rates.per_problem,) * ((problems - 1) * frequencies),
                         setup=frequencies * problems * rates.setup_per_panel * n0,
@@ -44,7 +45,8 @@ def test_fabricated_timings_give_their_rates_back(p):
 
 def test_estimate_follows_the_model_and_the_probe_reproduces_itself():
     """At the probe's own size the estimate is the probe's measured time; the Green function's
-    share goes as n^2 / 2^p, the LU's as n^3 / 4^p, the fixed share as n."""
+    share goes as n^2 / 2^p, the LU's as n^3 / 4 with planes (two blocks of n / 2, with one
+    plane or two), the fixed share as n."""
     t = _timings(TRUE, n0=400, p=2)
     rates = calibrate(t)
     measured = sum(t.first_solve) + sum(t.later_solves) + t.setup + t.fixed
@@ -54,7 +56,9 @@ def test_estimate_follows_the_model_and_the_probe_reproduces_itself():
         10 * 1e-6 * 2000**2 / 2)
     lu_only = MachineRates(green_per_entry=0.0, lu_per_cube=1e-10, per_problem=0.0, setup_per_panel=0.0)
     assert estimate_seconds(lu_only, panels=2000, planes=2, builds=3, problems=0) == pytest.approx(
-        3 * 1e-10 * 2000**3 / 16)
+        3 * 1e-10 * 2000**3 / 4)
+    assert estimate_seconds(lu_only, panels=2000, planes=0, builds=3, problems=0) == pytest.approx(
+        3 * 1e-10 * 2000**3)
     fixed_only = MachineRates(green_per_entry=0.0, lu_per_cube=0.0, per_problem=0.0, setup_per_panel=0.0,
                               fixed_per_panel=1e-3)
     assert estimate_seconds(fixed_only, panels=976, planes=2, builds=102, problems=1527, n_jobs=2) == \
@@ -63,6 +67,45 @@ def test_estimate_follows_the_model_and_the_probe_reproduces_itself():
     both = estimate_seconds(TRUE, panels=976, planes=2, builds=102, problems=1527)
     half = estimate_seconds(TRUE, panels=976, planes=2, builds=102, problems=1527, n_jobs=2)
     assert half == pytest.approx(TRUE.fixed_per_panel * 976 + (both - TRUE.fixed_per_panel * 976) / 2)
+
+
+def test_timed_algebra_and_dofs_enter_the_estimate_as_the_model_says():
+    """With L and a timed at the real size, each build adds L and each problem a; the rest of
+    a problem (q - a0) goes as panels x DOFs; a configuration solved from another's matrices
+    (green = False) pays no Green function."""
+    rates = MachineRates(green_per_entry=1e-6, lu_per_cube=5e-10, per_problem=3e-3, setup_per_panel=0.0,
+                         probe_panels=400, probe_algebra=1e-3)
+    base = dict(panels=976, planes=2, builds=10, problems=150)
+    got = estimate_seconds(rates, **base, dofs=12, algebra=(0.2, 0.01))
+    green = 10 * 1e-6 * 976**2 / 4
+    rest = 2e-3 * 976 * 12 / (400 * 6)
+    assert got == pytest.approx(green + 10 * 0.2 + 150 * (rest + 0.01), rel=1e-12)
+    assert estimate_seconds(rates, **base, dofs=12, algebra=(0.2, 0.01), green=False) == pytest.approx(
+        got - green, rel=1e-12)
+
+
+def test_time_algebra_times_capytaines_structures(monkeypatch):
+    """Positive, finite timings for each structure; a block above ALGEBRA_BLOCK is timed at
+    that size (so no 16 n^2-byte matrix is built for a large mesh)."""
+    for planes in (0, 1, 2):
+        lu, la = calibration.time_algebra(120, planes)
+        assert np.isfinite(lu) and lu > 0 and np.isfinite(la) and la > 0, planes
+    monkeypatch.setattr(calibration, "ALGEBRA_BLOCK", 30)
+    built = []
+    real = np.random.default_rng
+
+    class Recording:
+        def __init__(self, seed):
+            self.rng = real(seed)
+
+        def standard_normal(self, shape):
+            built.append(shape)
+            return self.rng.standard_normal(shape)
+
+    monkeypatch.setattr(calibration.np.random, "default_rng", Recording)
+    lu, la = calibration.time_algebra(4 * 300, 2)    # blocks of 300, timed at 30
+    assert np.isfinite(lu) and lu > 0 and np.isfinite(la) and la > 0
+    assert max(np.prod(s) for s in built) == 4 * 30 * 30
 
 
 def test_a_slower_machine_scales_the_estimate():

@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import os
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -101,7 +101,7 @@ def bem_refusal(case: LoadedCase, cost: BEMCost, *, configuration: str,
 
 
 def guard_bem(case: LoadedCase, configuration: str, *, force: bool = False, solving: bool = True,
-              cost: BEMCost | None = None) -> BEMCost:
+              cost: BEMCost | None = None, shared: Sequence[str] = ()) -> BEMCost:
     """Estimate a configuration's BEM and refuse it when it is too large (unless ``force``).
 
     Parameters
@@ -114,6 +114,9 @@ def guard_bem(case: LoadedCase, configuration: str, *, force: bool = False, solv
         The BEM is about to run: the estimate is logged.
     cost : BEMCost, optional
         An estimate made earlier for the same configuration.
+    shared : sequence of str
+        Configurations solved with it from its influence matrices (:mod:`simcat.hydro.shared`):
+        their part is added to the estimate (:func:`simcat.hydro.cost.with_shared`).
 
     Raises
     ------
@@ -131,8 +134,9 @@ def guard_bem(case: LoadedCase, configuration: str, *, force: bool = False, solv
             log.warning("--force: solving a BEM above the limits: %s", refusal)
     if solving:   # the time from this machine's rates, measured now (simcat.hydro.calibration)
         from ..hydro.calibration import calibrated_cost
+        from ..hydro.cost import with_shared
 
-        cost = calibrated_cost(case, configuration, cost)
+        cost = calibrated_cost(case, configuration, with_shared(case, cost, shared))
         log.info("configuration %r: BEM of %s", configuration, cost.describe())
     return cost
 
@@ -174,8 +178,9 @@ def report_bem_time(configuration: str, cost: BEMCost, meter: BEMMeter) -> None:
     seconds, added = meter.seconds(), meter.peak_added()
     memory = ("" if added is None else f", peak memory +{format_bytes(added)} (estimated "
               f"{format_bytes(cost.memory)}: measured/estimated {added / cost.memory:.2f})")
-    log.info("configuration %r: BEM solved in %.1f s; estimated %.1f s (%s): measured/estimated %.2f%s",
-             configuration, seconds, cost.seconds, cost.calibration or "default rates",
+    with_ = "".join(f" (with {n!r} from its matrices)" for n, *_ in cost.shared)
+    log.info("configuration %r%s: BEM solved in %.1f s; estimated %.1f s (%s): measured/estimated %.2f%s",
+             configuration, with_, seconds, cost.seconds, cost.calibration or "default rates",
              seconds / cost.seconds, memory)
 
 

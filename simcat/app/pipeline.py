@@ -253,13 +253,14 @@ class Pipeline:
             with update(self.path, case_text=case.text) as f:
                 write_hydrodb(f.require_group(group), db, key=key)
         else:
-            cost, meter = guards.guard_bem(case, name, force=self.force_bem, cost=cost), guards.BEMMeter()
             siblings = self._unsolved(name, sweep_siblings(self.case, name))
-            subs = self._unsolved(name, sub_configurations(case, name))[1:]
-            shared = self.solvers.shared() if subs else None
-            if shared is not None:   # some of its hulls: from its influence matrices (hydro.shared)
-                for other in subs:
-                    self.preflight(other)
+            shared = self.solvers.shared()
+            subs = self._unsolved(name, sub_configurations(case, name))[1:] if shared is not None else []
+            for other in subs:   # solved with it from its influence matrices (hydro.shared)
+                self.preflight(other)
+            cost = guards.guard_bem(case, name, force=self.force_bem, cost=cost, shared=subs)
+            meter = guards.BEMMeter()
+            if shared is not None and subs:
                 log.info("configurations %s: solving the BEM problems together", [name, *subs])
                 solved = shared(case, [name, *subs], progress=self.progress)
             elif uses_direct_solver(case, name):

@@ -22,11 +22,18 @@ dense complex LU. :func:`calibrate` turns the probe's timings into :class:`Machi
 
 and :func:`estimate_seconds` scales them to the real mesh:
 
-    t = f n + builds (g n^2 / 2^p + l n^3 / 4^p) + problems (q + 6 l (n^2 - n0^2) / 2^p + s n)
+    t = f n + builds (g n^2 / 2^p + L(n, p)) + problems ((q - a0) (n d) / (n0 d0) + a(n, p) + s n)
 
-(6 l m^2: a block's two triangular solves and a product of the potential, 3 x 8 m^2 flops
-against the LU's 8/3 m^3). The rates are kept for the process (one probe per depth kind and
-number of planes): a run solving several configurations probes once per kind.
+with L(n, p) one factorisation of K and a(n, p) one problem's linear algebra (the LU solve and
+the potential S sigma), both timed by :func:`time_algebra` on random matrices of Capytaine's
+structure at the real size (a0 = a(n0, p) at the probe's; d and d0 = 6 the DOFs, whose
+pressure integrals and boundary conditions each problem computes). Capytaine 3.0 factorises a
+mesh of one or two planes as two blocks of n/2 (the nested form of two planes is turned into
+its two-block form first) and multiplies S by the sources over the whole n^2: neither is
+reduced further by a second plane. Without those timings (:func:`estimate_seconds`'s
+``algebra`` None) L = l n^3 (p = 0) or l n^3 / 4, and a - a0 = 9 l (n^2 - n0^2) / 2^min(p, 1).
+The rates are kept for the process (one probe per depth kind and number of planes): a run
+solving several configurations probes once per kind.
 """
 
 from __future__ import annotations
@@ -61,6 +68,9 @@ cached solve takes 0.5 ms or, when a thread waits for a core, 30 ms)."""
 LU_SIZE = 400
 """Size of the dense complex matrix whose LU is timed."""
 
+ALGEBRA_BLOCK = 1000
+"""Largest block :func:`time_algebra` builds (16 MB complex); larger ones are scaled from it."""
+
 
 @dataclass(frozen=True)
 class MachineRates:
@@ -83,6 +93,8 @@ class MachineRates:
         n0, the probe's panels (0: not a probe's rates).
     source : str
         Where the rates come from, for the log.
+    probe_algebra : float
+        [s] a0, one problem's linear algebra at the probe's size (part of ``per_problem``).
     """
 
     green_per_entry: float
@@ -92,6 +104,7 @@ class MachineRates:
     fixed_per_panel: float = 0.0
     probe_panels: int = 0
     source: str = ""
+    probe_algebra: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -118,6 +131,9 @@ class ProbeTimings:
     lu_seconds : float
         [s] one LU of a dense complex ``lu_size`` x ``lu_size`` matrix.
     lu_size : int
+    algebra : (float, float), optional
+        [s] :func:`time_algebra` at the probe's size and planes: its factorisation and one
+        problem's linear algebra (None: the factorisation from ``lu_seconds``, the algebra 0).
     """
 
     panels: int
@@ -129,6 +145,7 @@ class ProbeTimings:
     problems: int
     lu_seconds: float
     lu_size: int
+    algebra: tuple[float, float] | None = None
 
 
 def calibrate(t: ProbeTimings, *, source: str = "") -> MachineRates:
@@ -149,16 +166,57 @@ def calibrate(t: ProbeTimings, *, source: str = "") -> MachineRates:
     # medians over the sampled frequencies: one of them slowed by another process on a shared
     # machine does not set the estimate (the Green function's own spread over the band is 1.3x)
     per_problem = float(np.median(t.later_solves))
-    builds = [max(0.0, first - per_problem - lu * n0**3 / 4**p) for first in t.first_solve]
+    factor, algebra = (lu * _lu_cube(n0, p), 0.0) if t.algebra is None else t.algebra
+    builds = [max(0.0, first - per_problem - factor) for first in t.first_solve]
     green = float(np.median(builds)) / (n0 * n0 / 2**p)
     setup = t.setup / (len(t.first_solve) * t.problems * n0)
     return MachineRates(green_per_entry=green, lu_per_cube=lu, per_problem=per_problem,
                         setup_per_panel=setup, fixed_per_panel=t.fixed / n0, probe_panels=int(n0),
-                        source=source)
+                        source=source, probe_algebra=min(algebra, per_problem))
+
+
+def _lu_cube(n: float, planes: int) -> float:
+    """m^3 of the LU factorisations of K (Capytaine 3.0: two blocks of n/2 with one or two planes)."""
+    return n**3 if planes == 0 else n**3 / 4
+
+
+def time_algebra(panels: int, planes: int, *, repeats: int = 5) -> tuple[float, float]:
+    """[s] One factorisation of K and one problem's linear algebra (LU solve, S @ sources) at
+    this size, on random matrices of Capytaine's structure for ``planes`` (dense, block
+    circulant, nested block circulant), the median of ``repeats`` problems.
+
+    Above :data:`ALGEBRA_BLOCK` panels a block, a block of that size is timed and the times
+    scaled as m^3 and m^2 (the memory of a larger one is not spent on a timing).
+    """
+    from capytaine.tools.block_circulant_matrices import BlockCirculantMatrix, NestedBlockCirculantMatrix, lu_decompose
+
+    nb = 2**planes
+    m = max(1, panels // nb)
+    mt = min(m, ALGEBRA_BLOCK)
+    rng = np.random.default_rng(1)
+
+    def matrix() -> object:
+        blocks = rng.standard_normal((nb, mt, mt)) + 1j * rng.standard_normal((nb, mt, mt))
+        blocks[0] += 4.0 * mt * np.eye(mt)    # well conditioned, as K's dominant diagonal
+        return blocks[0] if nb == 1 else (BlockCirculantMatrix(blocks) if nb == 2
+                                          else NestedBlockCirculantMatrix(blocks))
+
+    S, K = matrix(), matrix()
+    t0 = time.perf_counter()
+    lu = lu_decompose(K)
+    lu_seconds = time.perf_counter() - t0
+    times = []
+    for _ in range(repeats):
+        b = rng.standard_normal(nb * mt) + 1j * rng.standard_normal(nb * mt)
+        t1 = time.perf_counter()
+        S @ lu.solve(b)  # type: ignore[operator]
+        times.append(time.perf_counter() - t1)
+    return lu_seconds * (m / mt) ** 3, float(np.median(times)) * (m / mt) ** 2
 
 
 def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: int, problems: int,
-                     n_jobs: int = 1) -> float:
+                     n_jobs: int = 1, green: bool = True, dofs: int = 6,
+                     algebra: tuple[float, float] | None = None) -> float:
     """[s] The BEM's wall time at these rates (module docstring).
 
     Parameters
@@ -174,11 +232,24 @@ def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: i
         Radiation and diffraction problems.
     n_jobs : int
         Processes solving at once.
+    green : bool
+        Each build evaluates the Green function (False: the matrices are another mesh's
+        blocks, :mod:`simcat.hydro.shared`; only the LU factorisations).
+    dofs : int
+        The DOFs (each problem integrates the pressure on each).
+    algebra : (float, float), optional
+        [s] L(n, p) and a(n, p) timed at this size (:func:`time_algebra`); default: from
+        the rates' LU per m^3 (module docstring).
     """
     n, n0, p = float(panels), float(rates.probe_panels), planes
-    per_build = rates.green_per_entry * n * n / 2**p + rates.lu_per_cube * n**3 / 4**p
-    per_problem = (rates.per_problem + 6.0 * rates.lu_per_cube * max(0.0, n * n - n0 * n0) / 2**p
-                   + rates.setup_per_panel * n)
+    if algebra is None:
+        lu = rates.lu_per_cube * _lu_cube(n, p)
+        la = rates.probe_algebra + 9.0 * rates.lu_per_cube * max(0.0, n * n - n0 * n0) / 2 ** min(p, 1)
+    else:
+        lu, la = algebra
+    rest = max(0.0, rates.per_problem - rates.probe_algebra) * (n * dofs / (n0 * 6.0) if n0 else 1.0)
+    per_build = rates.green_per_entry * n * n / 2**p * green + lu
+    per_problem = rest + la + rates.setup_per_panel * n
     return rates.fixed_per_panel * n + (builds * per_build + problems * per_problem) / max(1, n_jobs)
 
 
@@ -273,7 +344,7 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
     lu_seconds = time.perf_counter() - t0
     timings = ProbeTimings(panels=int(mesh.nb_faces), planes=p, first_solve=tuple(first),
                            later_solves=tuple(later), setup=setup, fixed=fixed, problems=PROBE_PROBLEMS,
-                           lu_seconds=lu_seconds, lu_size=LU_SIZE)
+                           lu_seconds=lu_seconds, lu_size=LU_SIZE, algebra=time_algebra(int(mesh.nb_faces), p))
     elapsed = time.perf_counter() - start
     rates = calibrate(timings, source=f"calibrated on this machine by a {timings.panels}-panel probe "
                       f"in {elapsed:.1f} s")
@@ -296,5 +367,9 @@ def calibrated_cost(case: Case, configuration: str | None, cost, *, rates: Machi
             return cost       # small, or the direct method of a gap lid (not the probe's): the table's
         rates = measure_rates(case, configuration, cost.planes)
     seconds = estimate_seconds(rates, panels=cost.panels, planes=len(cost.planes), builds=cost.frequencies,
-                               problems=cost.problems, n_jobs=n_jobs)
+                               problems=cost.problems, n_jobs=n_jobs, dofs=cost.dofs,
+                               algebra=time_algebra(cost.panels, len(cost.planes)))
+    # the configurations solved from its matrices: their own factorisations and problems
+    seconds += sum(estimate_seconds(rates, panels=n, planes=p, builds=cost.frequencies, problems=k, dofs=d,
+                                    green=False, algebra=time_algebra(n, p)) for _, n, p, k, d in cost.shared)
     return dataclasses.replace(cost, seconds=seconds, calibration=rates.source)

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -87,6 +87,12 @@ class BEMCost:
     calibration : str
         Where ``seconds`` comes from when this machine's rates were measured
         (:mod:`simcat.hydro.calibration`); empty: the default coefficients of this module.
+    shared : tuple of (str, int, int, int, int)
+        Configurations solved with it from its influence matrices (:mod:`simcat.hydro.shared`),
+        each (name, panels, planes of symmetry, problems, DOFs): counted in ``seconds`` and
+        ``memory`` without a Green function of their own (:func:`with_shared`).
+    dofs : int
+        DOFs of the configuration (each problem integrates the pressure on each).
     """
 
     panels: int
@@ -99,6 +105,8 @@ class BEMCost:
     seconds: float
     from_mesh_files: bool = False
     calibration: str = ""
+    shared: tuple[tuple[str, int, int, int, int], ...] = ()
+    dofs: int = 6
 
     def describe(self) -> str:
         """One line: panels, symmetry, problems, memory and time."""
@@ -109,7 +117,9 @@ class BEMCost:
                 f"(dense {self.panels:,}^2 complex128 matrices: S, K and K's LU factors"
                 + (", reduced by the symmetry" if self.planes else "") + ", with their working copies), "
                 f"time ~{format_seconds(self.seconds)} ("
-                + (self.calibration or "default rates, not calibrated on this machine") + ")")
+                + (self.calibration or "default rates, not calibrated on this machine") + ")"
+                + "".join(f"; with configuration {n!r} from its matrices ({m:,} panels, {k:,} problems)"
+                          for n, m, _, k, _ in self.shared))
 
 
 def format_bytes(n: float) -> str:
@@ -272,4 +282,42 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
         memory = (MATRICES + 1) * BYTES_PER_ENTRY * float(n) ** 2
     return BEMCost(panels=int(n), hull_panels=counts, lid_panels=int(lid), planes=planes,
                    frequencies=builds, problems=int(problems), memory=memory, seconds=seconds,
-                   from_mesh_files=any(h.hull.kind == "mesh" for h in hulls))
+                   from_mesh_files=any(h.hull.kind == "mesh" for h in hulls), dofs=int(n_dof))
+
+
+def _solve_seconds(n: float, planes: int, builds: int, problems: int) -> float:
+    """[s] At the default rates: a mesh's LU factorisations and problems, no Green function."""
+    return builds * LU_SECONDS_PER_CUBE * n ** 3 / 4 ** planes + problems * OVERHEAD_SECONDS_PER_PROBLEM
+
+
+def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEMCost:
+    """``cost`` of a configuration solved together with ``configurations`` (some of its hulls)
+    from its influence matrices (:func:`simcat.hydro.shared.solve_shared`).
+
+    Each adds its LU factorisations (of its own, smaller matrices), its problems and its
+    matrices' memory (S, K and the factors; plus the source's S and K kept beside the source's
+    factors), but no Green-function evaluation.
+
+    Parameters
+    ----------
+    case : Case
+    cost : BEMCost
+        The configuration's own (:func:`estimate_bem_cost`).
+    configurations : sequence of str
+
+    Returns
+    -------
+    BEMCost
+    """
+    if not configurations:
+        return cost
+    parts, seconds, memory = [], cost.seconds, cost.memory
+    for name in configurations:
+        own = estimate_bem_cost(case, name)
+        p = len(own.planes)
+        parts.append((name, own.panels, p, own.problems, own.dofs))
+        seconds += _solve_seconds(float(own.panels), p, own.frequencies, own.problems)
+        memory += (MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(own.panels) ** 2
+                   + own.problems * BYTES_PER_ENTRY * float(own.panels))
+    memory += 2 * BYTES_PER_ENTRY * float(cost.panels) ** 2 / 2 ** len(cost.planes)
+    return replace(cost, shared=tuple(parts), seconds=seconds, memory=memory)
