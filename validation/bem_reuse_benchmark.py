@@ -4,8 +4,11 @@ Runs ``simcat run cases/catamaran_tow.toml --out <tmp>`` twice, each in a fresh 
 and its own process: first on the base commit (a temporary git worktree of ``--base``, default
 the merge base of HEAD and main: the code before the BEM reuse), then on this checkout. Prints
 the machine's load before and after, each wall time and peak memory, the ratio of the times,
-and from the new run's log each configuration's BEM (solved: measured time and memory beside
-the estimates; or derived from another's solution). Usage::
+and from each run's log each configuration's BEM (solved: measured time and memory beside the
+estimates, the ratio against the aim of a factor 1.5; solved together with another from its
+matrices; or derived from another's solution), the BEM's share of the job and the rest
+(connectors, RAOs, figures, the gap table), and the aim of issue 31 (the new job <= 90 s on
+two idle cores: only meaningful at a load average below about 0.5). Usage::
 
     python validation/bem_reuse_benchmark.py [--base COMMIT] [--case cases/catamaran_tow.toml]
 """
@@ -61,7 +64,7 @@ def main() -> None:
                        capture_output=True)
         try:
             print(f"load before: {_load()}")
-            old, old_rss, _ = _run(old_code, case, Path(tmp) / "old")
+            old, old_rss, old_log = _run(old_code, case, Path(tmp) / "old")
             new, new_rss, log = _run(ROOT, case, Path(tmp) / "new")
             print(f"load after:  {_load()}")
         finally:
@@ -72,9 +75,23 @@ def main() -> None:
     print(f"  old ({base[:10]}): {old:7.1f} s, peak memory {old_rss / 1e9:.2f} GB")
     print(f"  new (this code): {new:7.1f} s, peak memory {new_rss / 1e9:.2f} GB")
     print(f"  old / new: {old / new:.2f}x")
-    for line in log.splitlines():
-        if re.search(r"BEM solved in|derived from configuration|BEM cost rates", line):
-            print("  " + re.sub(r"^.*?(configuration '|BEM cost)", r"\1", line, count=1))
+    for label, text, wall in (("old", old_log, old), ("new", log, new)):
+        print(f"{label}:")
+        bem = 0.0
+        for line in text.splitlines():
+            if re.search(r"BEM solved in|derived from configuration|BEM cost rates|solving the BEM problems together",
+                         line):
+                print("  " + re.sub(r"^.*?(configurations? \[?'|BEM cost)", r"\1", line, count=1))
+            m = re.search(r"BEM solved in ([0-9.]+) s; estimated ([0-9.]+) s", line)
+            if m:
+                seconds, estimate = float(m.group(1)), float(m.group(2))
+                bem += seconds
+                ratio = seconds / estimate
+                print(f"    measured/estimated {ratio:.2f}: "
+                      + ("within" if 1 / 1.5 <= ratio <= 1.5 else "outside") + " the factor 1.5")
+        print(f"  BEM solves {bem:.1f} s, the rest of the job {wall - bem:.1f} s")
+    print(f"aim (issue 31): new job <= 90 s on two idle cores: {new:.1f} s, "
+          + ("met" if new <= 90.0 else "not met") + f" at this load ({_load()})")
 
 
 if __name__ == "__main__":
