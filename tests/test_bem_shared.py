@@ -56,6 +56,20 @@ def test_single_from_the_twin_matrices_equals_its_own_solve(solved):
         assert np.abs(got - expected).max() / scale < ROUND_OFF, field
 
 
+def test_with_a_lid_the_single_still_takes_the_twin_blocks(caplog):
+    """[mesh] lid = true: hull and lid panels are joined into one symmetric mesh, still the
+    translate of the twin's half; the single's database is its own solve's to round-off."""
+    case = shipped_case("catamaran_tow", mesh={"panel_size": 8.0, "symmetry": True, "lid": True},
+                        hydrodynamics={"omega": [0.4, 1.3], "headings": [180.0, 90.0], "infinite_frequency": True})
+    with caplog.at_level(logging.INFO, logger="simcat"):
+        got = solve_shared(case, ["twin", "single"])["single"]
+    assert "3 influence-matrix builds evaluated, 3 taken from configuration 'twin'" in caplog.text
+    own = solve_case(case, "single")
+    for field in FIELDS:
+        expected = getattr(own, field)
+        assert np.abs(getattr(got, field) - expected).max() / np.abs(expected).max() < ROUND_OFF, field
+
+
 def test_the_single_evaluates_no_matrix(caplog):
     """The twin's 3 frequencies and omega = inf are evaluated; the single's 4 are taken."""
     case = _case()
