@@ -130,3 +130,23 @@ def test_pipeline_solves_twin_and_single_together_and_stores_both(tmp_path, capl
     np.testing.assert_array_equal(again.database("single").added_mass, single.added_mass)
     assert again.database_key("single") == bem_input_hash(case, "single")   # keyed as its own solve
     again.database("twin")
+
+
+def test_the_estimate_counts_the_single_without_a_green_function():
+    """with_shared adds the single's LU factorisations (two blocks of 244 panels a frequency),
+    its problems and its matrices' memory to the twin's estimate; nothing for none."""
+    from simcat.hydro import cost as costs
+
+    case = shipped_case("catamaran_tow")
+    twin = costs.estimate_bem_cost(case, "twin")
+    assert costs.with_shared(case, twin, []) is twin
+    both = costs.with_shared(case, twin, ["single"])
+    single = costs.estimate_bem_cost(case, "single")
+    assert (single.panels, single.planes, twin.frequencies) == (488, ("yOz",), 102)   # 101 and omega = inf
+    lu = 102 * costs.LU_SECONDS_PER_CUBE * 488.0**3 / 4      # one plane: the LU of K goes as n^3 / 4
+    assert both.seconds - twin.seconds == pytest.approx(lu + single.problems * costs.OVERHEAD_SECONDS_PER_PROBLEM,
+                                                        rel=1e-12)
+    assert both.seconds - twin.seconds < single.seconds   # its own solve less the Green function
+    assert both.memory > twin.memory
+    assert both.shared == (("single", 488, 1, single.problems, 6),)
+    assert "with configuration 'single' from its matrices (488 panels" in both.describe()

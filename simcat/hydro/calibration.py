@@ -13,7 +13,8 @@ dense complex LU. :func:`calibrate` turns the probe's timings into :class:`Machi
 - ``green_per_entry`` [s]: the influence matrices' build (Green function, S and K) per
   evaluated entry, n x n / 2^p with p planes of symmetry (Capytaine evaluates the whole mesh
   against the 1/2^p reference part), the median over the sampled frequencies;
-- ``lu_per_cube`` [s]: a complex LU per m^3 (the BEM factorises 2^p blocks of n / 2^p, n^3 / 4^p);
+- ``lu_per_cube`` [s]: a complex LU per m^3 (Capytaine 3.0 factorises K as n^3, or with one or
+  two planes as two blocks of n / 2, n^3 / 4);
 - ``per_problem`` [s]: one problem solved once its matrices are built (right-hand side, LU
   solve, potential, forces), at the probe's size (the median over the frequencies);
 - ``setup_per_panel`` [s]: setting up one problem per panel (boundary condition, incident wave);

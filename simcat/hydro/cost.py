@@ -13,7 +13,8 @@ barges, 344-1628 panels):
 
 (the problems' boundary conditions the last term; Capytaine's own estimate, 3 x 16 n^2 x 1, 2/3,
 5/12, is 1.5-2.3x low). Each frequency costs the Green-function evaluation of n x n / 2^p entries (p planes of
-symmetry), the LU factorisation of 2^p blocks of (n / 2^p)^2 and a fixed overhead; the default
+symmetry), the LU factorisation of K (n^3 without symmetry; with one or two planes Capytaine 3.0
+factorises two blocks of n/2, n^3 / 4) and a fixed overhead; the default
 coefficients below were measured once on simcat's 2-core development machine (one barge,
 256-1732 panels, deep and finite depth) and are 2-4x off on a busy or another machine: before a
 real-size BEM, :mod:`simcat.hydro.calibration` measures them where it runs.
@@ -261,7 +262,7 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
     builds = n_freq + (1 if spec.infinite_frequency else 0)
     depth = "finite" if np.isfinite(case.environment.water_depth) else "deep"
     per_build = (GREEN_SECONDS_PER_ENTRY[depth][p] * float(n) ** 2
-                 + LU_SECONDS_PER_CUBE * float(n) ** 3 / 4 ** p)
+                 + LU_SECONDS_PER_CUBE * float(n) ** 3 / (1 if p == 0 else 4))   # two blocks of n/2
     seconds = (builds * per_build + problems * OVERHEAD_SECONDS_PER_PROBLEM) / max(1, n_jobs)
     memory = (max(1, n_jobs) * MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(n) ** 2 + FIXED_MEMORY
               + problems * BYTES_PER_ENTRY * float(n))
@@ -287,7 +288,8 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
 
 def _solve_seconds(n: float, planes: int, builds: int, problems: int) -> float:
     """[s] At the default rates: a mesh's LU factorisations and problems, no Green function."""
-    return builds * LU_SECONDS_PER_CUBE * n ** 3 / 4 ** planes + problems * OVERHEAD_SECONDS_PER_PROBLEM
+    return (builds * LU_SECONDS_PER_CUBE * n ** 3 / (1 if planes == 0 else 4)
+            + problems * OVERHEAD_SECONDS_PER_PROBLEM)
 
 
 def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEMCost:
