@@ -69,18 +69,17 @@ def test_estimate_follows_the_model_and_the_probe_reproduces_itself():
     assert half == pytest.approx(TRUE.fixed_per_panel * 976 + (both - TRUE.fixed_per_panel * 976) / 2)
 
 
-def test_timed_algebra_and_dofs_enter_the_estimate_as_the_model_says():
+def test_timed_algebra_enters_the_estimate_as_the_model_says():
     """With L and a timed at the real size, each build adds L and each problem a; the rest of
-    a problem (q - a0) goes as panels x DOFs; a configuration solved from another's matrices
+    a problem (q - a0) is the probe's; a configuration solved from another's matrices
     (green = False) pays no Green function."""
     rates = MachineRates(green_per_entry=1e-6, lu_per_cube=5e-10, per_problem=3e-3, setup_per_panel=0.0,
                          probe_panels=400, probe_algebra=1e-3)
     base = dict(panels=976, planes=2, builds=10, problems=150)
-    got = estimate_seconds(rates, **base, dofs=12, algebra=(0.2, 0.01))
+    got = estimate_seconds(rates, **base, algebra=(0.2, 0.01))
     green = 10 * 1e-6 * 976**2 / 4
-    rest = 2e-3 * 976 * 12 / (400 * 6)
-    assert got == pytest.approx(green + 10 * 0.2 + 150 * (rest + 0.01), rel=1e-12)
-    assert estimate_seconds(rates, **base, dofs=12, algebra=(0.2, 0.01), green=False) == pytest.approx(
+    assert got == pytest.approx(green + 10 * 0.2 + 150 * (2e-3 + 0.01), rel=1e-12)
+    assert estimate_seconds(rates, **base, algebra=(0.2, 0.01), green=False) == pytest.approx(
         got - green, rel=1e-12)
 
 

@@ -148,5 +148,5 @@ def test_the_estimate_counts_the_single_without_a_green_function():
                                                         rel=1e-12)
     assert both.seconds - twin.seconds < single.seconds   # its own solve less the Green function
     assert both.memory > twin.memory
-    assert both.shared == (("single", 488, 1, single.problems, 6),)
+    assert both.shared == (("single", 488, 1, single.problems),)
     assert "with configuration 'single' from its matrices (488 panels" in both.describe()

@@ -23,12 +23,14 @@ dense complex LU. :func:`calibrate` turns the probe's timings into :class:`Machi
 
 and :func:`estimate_seconds` scales them to the real mesh:
 
-    t = f n + builds (g n^2 / 2^p + L(n, p)) + problems ((q - a0) (n d) / (n0 d0) + a(n, p) + s n)
+    t = f n + builds (g n^2 / 2^p + L(n, p)) + problems (q - a0 + a(n, p) + s n)
 
 with L(n, p) one factorisation of K and a(n, p) one problem's linear algebra (the LU solve and
 the potential S sigma), both timed by :func:`time_algebra` on random matrices of Capytaine's
-structure at the real size (a0 = a(n0, p) at the probe's; d and d0 = 6 the DOFs, whose
-pressure integrals and boundary conditions each problem computes). Capytaine 3.0 factorises a
+structure at the real size (a0 = a(n0, p) at the probe's; the rest of a problem, q - a0, is
+taken as the probe's: on a machine loaded beyond its cores it is mostly threads waiting for a
+core, which does not grow with the mesh; scaled as panels x DOFs it made the main job's
+estimate 2.4x its solve at a load of 12 on two cores). Capytaine 3.0 factorises a
 mesh of one or two planes as two blocks of n/2 (the nested form of two planes is turned into
 its two-block form first) and multiplies S by the sources over the whole n^2: neither is
 reduced further by a second plane. Without those timings (:func:`estimate_seconds`'s
@@ -216,7 +218,7 @@ def time_algebra(panels: int, planes: int, *, repeats: int = 5) -> tuple[float, 
 
 
 def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: int, problems: int,
-                     n_jobs: int = 1, green: bool = True, dofs: int = 6,
+                     n_jobs: int = 1, green: bool = True,
                      algebra: tuple[float, float] | None = None) -> float:
     """[s] The BEM's wall time at these rates (module docstring).
 
@@ -236,8 +238,6 @@ def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: i
     green : bool
         Each build evaluates the Green function (False: the matrices are another mesh's
         blocks, :mod:`simcat.hydro.shared`; only the LU factorisations).
-    dofs : int
-        The DOFs (each problem integrates the pressure on each).
     algebra : (float, float), optional
         [s] L(n, p) and a(n, p) timed at this size (:func:`time_algebra`); default: from
         the rates' LU per m^3 (module docstring).
@@ -248,7 +248,10 @@ def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: i
         la = rates.probe_algebra + 9.0 * rates.lu_per_cube * max(0.0, n * n - n0 * n0) / 2 ** min(p, 1)
     else:
         lu, la = algebra
-    rest = max(0.0, rates.per_problem - rates.probe_algebra) * (n * dofs / (n0 * 6.0) if n0 else 1.0)
+    # the rest of a problem (boundary condition, pressure integrals, Python): its time at the
+    # probe's size; scaled as panels x DOFs it overestimated a loaded machine 3x, where a
+    # problem's time is mostly threads waiting for a core (module docstring)
+    rest = max(0.0, rates.per_problem - rates.probe_algebra)
     per_build = rates.green_per_entry * n * n / 2**p * green + lu
     per_problem = rest + la + rates.setup_per_panel * n
     return rates.fixed_per_panel * n + (builds * per_build + problems * per_problem) / max(1, n_jobs)
@@ -368,9 +371,9 @@ def calibrated_cost(case: Case, configuration: str | None, cost, *, rates: Machi
             return cost       # small, or the direct method of a gap lid (not the probe's): the table's
         rates = measure_rates(case, configuration, cost.planes)
     seconds = estimate_seconds(rates, panels=cost.panels, planes=len(cost.planes), builds=cost.frequencies,
-                               problems=cost.problems, n_jobs=n_jobs, dofs=cost.dofs,
+                               problems=cost.problems, n_jobs=n_jobs,
                                algebra=time_algebra(cost.panels, len(cost.planes)))
     # the configurations solved from its matrices: their own factorisations and problems
-    seconds += sum(estimate_seconds(rates, panels=n, planes=p, builds=cost.frequencies, problems=k, dofs=d,
-                                    green=False, algebra=time_algebra(n, p)) for _, n, p, k, d in cost.shared)
+    seconds += sum(estimate_seconds(rates, panels=n, planes=p, builds=cost.frequencies, problems=k,
+                                    green=False, algebra=time_algebra(n, p)) for _, n, p, k in cost.shared)
     return dataclasses.replace(cost, seconds=seconds, calibration=rates.source)

@@ -88,12 +88,10 @@ class BEMCost:
     calibration : str
         Where ``seconds`` comes from when this machine's rates were measured
         (:mod:`simcat.hydro.calibration`); empty: the default coefficients of this module.
-    shared : tuple of (str, int, int, int, int)
+    shared : tuple of (str, int, int, int)
         Configurations solved with it from its influence matrices (:mod:`simcat.hydro.shared`),
-        each (name, panels, planes of symmetry, problems, DOFs): counted in ``seconds`` and
+        each (name, panels, planes of symmetry, problems): counted in ``seconds`` and
         ``memory`` without a Green function of their own (:func:`with_shared`).
-    dofs : int
-        DOFs of the configuration (each problem integrates the pressure on each).
     """
 
     panels: int
@@ -106,8 +104,7 @@ class BEMCost:
     seconds: float
     from_mesh_files: bool = False
     calibration: str = ""
-    shared: tuple[tuple[str, int, int, int, int], ...] = ()
-    dofs: int = 6
+    shared: tuple[tuple[str, int, int, int], ...] = ()
 
     def describe(self) -> str:
         """One line: panels, symmetry, problems, memory and time."""
@@ -120,7 +117,7 @@ class BEMCost:
                 f"time ~{format_seconds(self.seconds)} ("
                 + (self.calibration or "default rates, not calibrated on this machine") + ")"
                 + "".join(f"; with configuration {n!r} from its matrices ({m:,} panels, {k:,} problems)"
-                          for n, m, _, k, _ in self.shared))
+                          for n, m, _, k in self.shared))
 
 
 def format_bytes(n: float) -> str:
@@ -283,7 +280,7 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
         memory = (MATRICES + 1) * BYTES_PER_ENTRY * float(n) ** 2
     return BEMCost(panels=int(n), hull_panels=counts, lid_panels=int(lid), planes=planes,
                    frequencies=builds, problems=int(problems), memory=memory, seconds=seconds,
-                   from_mesh_files=any(h.hull.kind == "mesh" for h in hulls), dofs=int(n_dof))
+                   from_mesh_files=any(h.hull.kind == "mesh" for h in hulls))
 
 
 def _solve_seconds(n: float, planes: int, builds: int, problems: int) -> float:
@@ -317,7 +314,7 @@ def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEM
     for name in configurations:
         own = estimate_bem_cost(case, name)
         p = len(own.planes)
-        parts.append((name, own.panels, p, own.problems, own.dofs))
+        parts.append((name, own.panels, p, own.problems))
         seconds += _solve_seconds(float(own.panels), p, own.frequencies, own.problems)
         memory += (MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(own.panels) ** 2
                    + own.problems * BYTES_PER_ENTRY * float(own.panels))
