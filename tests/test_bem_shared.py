@@ -150,3 +150,19 @@ def test_the_estimate_counts_the_single_without_a_green_function():
     assert both.memory > twin.memory
     assert both.shared == (("single", 488, 1, single.problems),)
     assert "with configuration 'single' from its matrices (488 panels" in both.describe()
+
+
+def test_the_single_solved_with_the_twin_keeps_its_error_estimate(tmp_path):
+    """[mesh] error_estimate = true: the single barge, solved with the twin, is read back when it
+    is asked for, and its refined solve and hydro/*_error are made then, as for a solve of its own."""
+    import h5py
+
+    case = _case(error_estimate=True)
+    path = tmp_path / "results.h5"
+    p = Pipeline(case, path)
+    p.database("twin")
+    p.database("single")
+    with h5py.File(path, "r") as f:
+        group = f[configuration_group(case, "single").strip("/")]
+        assert "added_mass_error" in group["hydro"]
+        assert np.all(np.isfinite(group["hydro/added_mass_error"][()]))

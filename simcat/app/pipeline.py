@@ -278,7 +278,7 @@ class Pipeline:
                     write_hydrodb(f.require_group(configuration_group(case, other)), other_db,
                                   key=bem_input_hash(case, self.configuration(other)))
             for other, other_db in solved.items():
-                if other != name:
+                if other != name and other not in subs:   # a sub: read back (its error estimate)
                     self._db[other] = other_db
             db = solved[name]
         if case.mesh.error_estimate:   # the refined solve and hydro/*_error (simcat.app.bem_error)
