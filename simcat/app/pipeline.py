@@ -59,7 +59,7 @@ from . import bem_error, freqstage, guards, store
 from .freqstage import FrequencyDomainRun
 from .loader import LoadedCase, Variant
 from .moorings import mooring_statics, with_moored_drift
-from .preflight import check_attachments, check_configuration, check_database
+from .preflight import check_attachments, check_configuration, check_database, check_simulation_paths
 from .results.connectors import read_connectors, write_connectors
 from .results.file import update
 from .results.h5 import replace_group, write_dataset
@@ -505,21 +505,8 @@ class Pipeline:
             if case.hydrodynamics.source is not None:    # and the drift it must give
                 guards.guard_drift(case, self.database(specs[0].configuration), specs)
         out = []
+        check_simulation_paths(case)   # refused on load already (app/preflight); a backstop
         for spec in specs:
-            if element_specs and spec.integrator == "linear":
-                raise CaseError(str(case.path), "simulations",
-                                f"simulation {spec.name!r} asks for the linear path but the case has "
-                                "[[nonlinear_forces]]: set integrator = \"general\"")
-            if mooring_specs and spec.integrator == "linear":
-                raise CaseError(str(case.path), f"simulations[{specs.index(spec)}].integrator",
-                                f"simulation {spec.name!r} asks for the linear fast path, which cannot "
-                                "take [[moorings]] (MoorDyn's lines): set integrator = \"general\"",
-                                spec.integrator)
-            if spec.wave_probes and (element_specs or mooring_specs):
-                raise CaseError(str(case.path), "simulations",
-                                f"simulation {spec.name!r}: wave_probes = true synthesises the probe "
-                                "records from the linear system's probe RAOs, which a run with "
-                                "[[nonlinear_forces]] does not follow; leave wave_probes out there")
             key = self.simulation_key(spec)
             group = f"simulations/{spec.name}"
             if not force and _complete(self.path, group) and store.current(
