@@ -195,10 +195,38 @@ def test_bem_stage_stores_the_operator_and_its_diagonal_is_the_mean_drift(two_cy
     T = qtf_matrix(db.qtf_operator, rao.motion)
     assert np.all(np.isfinite(T))                                    # 0.3 rad/s: every pair
     diag = np.diagonal(T, axis1=1, axis2=2).transpose(0, 2, 1)
-    # the own QTF is the pressure integration's: its diagonal is rao/mean_drift_pressure (rao/mean_drift
-    # takes the control surface where a body has one, docs/drift.md)
+    # the own QTF's forms are the pressure integration's: without a diagonal its diagonal is
+    # rao/mean_drift_pressure (rao/mean_drift takes the control surface where a body has one)
     np.testing.assert_allclose(diag.real, rao.mean_drift_pressure, rtol=0,
                                atol=1e-6 * np.abs(rao.mean_drift_pressure).max())
+
+
+def test_qtf_diagonal_is_the_mean_drift_the_model_uses(two_cylinders_qtf):
+    """Given the design mean drift (rao/mean_drift, here the control surface: the cylinders
+    have one), the QTF's diagonal is that mean drift to 1e-6 of its largest value, T stays
+    Hermitian, and Newman's error T_ij - (T_ii + T_jj) / 2 is the pressure integration's own to
+    1e-9: the shift is Newman's form (d_i + d_j) / 2 of d = rao/mean_drift - rao/mean_drift_pressure."""
+    from simcat.freqdomain.solve import solve_rao
+
+    db, _ = two_cylinders_qtf
+    rao = solve_rao(db)
+    scale = np.abs(rao.mean_drift).max()
+    # the two methods differ on these panels (else the check below would not see the shift)
+    assert np.abs(rao.mean_drift - rao.mean_drift_pressure).max() > 1e-2 * scale
+    plain = qtf_matrix(db.qtf_operator, rao.motion)
+    T = qtf_matrix(db.qtf_operator, rao.motion, diagonal=rao.mean_drift)
+    diag = np.diagonal(T, axis1=1, axis2=2).transpose(0, 2, 1)
+    np.testing.assert_allclose(diag.real, rao.mean_drift, rtol=0, atol=1e-6 * scale)
+    assert np.abs(diag.imag).max() <= 1e-9 * scale
+    np.testing.assert_allclose(T, np.conj(np.swapaxes(T, 1, 2)), rtol=0, atol=1e-9 * scale)
+
+    def newman_error(q):
+        d = np.diagonal(q, axis1=1, axis2=2).real.transpose(0, 2, 1)
+        return q - 0.5 * (d[:, :, None, :] + d[:, None, :, :])
+
+    np.testing.assert_allclose(newman_error(T), newman_error(plain), rtol=0, atol=1e-9 * scale)
+    with pytest.raises(ValueError, match="shape"):
+        qtf_matrix(db.qtf_operator, rao.motion, diagonal=rao.mean_drift[:, :2])
 
 
 def _system(db):
@@ -231,15 +259,20 @@ def test_newman_shaped_own_qtf_gives_the_newman_record(two_cylinders_qtf):
     np.testing.assert_allclose(from_qtf, newman, rtol=0, atol=1e-9 * np.abs(newman).max())
     own = system.drift_force(waves, t, model="qtf")
     assert np.abs(own - from_qtf).max() > 1e-3 * np.abs(from_qtf).max()      # not Newman's
-    # a regular wave on a grid frequency: the own QTF's force is A^2 T_ii, the pressure
-    # integration's mean drift of these RAOs (rao/mean_drift_pressure), constant in time
+    # a regular wave on a grid frequency: the own QTF's force is A^2 T_ii, the mean drift the
+    # model uses (rao/mean_drift: the control surface here, not rao/mean_drift_pressure),
+    # constant in time and equal to the "newman" run's
     from simcat.freqdomain.solve import solve_rao
     from simcat.waves import regular_wave
 
     regular = regular_wave(height=2.0, period=2 * np.pi / 0.9, heading=np.pi / 2)
     force = system.drift_force(regular, t[:200], model="qtf")
-    expected = solve_rao(db).mean_drift_pressure[0, 1]
+    rao = solve_rao(db)
+    expected = rao.mean_drift[0, 1]
+    assert np.abs(expected - rao.mean_drift_pressure[0, 1]).max() > 1e-2 * np.abs(expected).max()
     np.testing.assert_allclose(force, np.broadcast_to(expected, force.shape), rtol=0,
+                               atol=1e-9 * np.abs(expected).max())
+    np.testing.assert_allclose(force, system.drift_force(regular, t[:200], model="newman"), rtol=0,
                                atol=1e-9 * np.abs(expected).max())
 
 
@@ -265,7 +298,7 @@ def test_12d_writer_round_trips_through_the_reader(two_cylinders_qtf, tmp_path):
 
 def test_export_writes_the_own_qtf_with_the_rao_stage_motions(two_cylinders_qtf, tmp_path):
     """simcat export --format wamit of a results file with hydro/qtf_operator and rao/motion
-    writes <stem>.12d, whose diagonal is rao/mean_drift_pressure (6 digits)."""
+    writes <stem>.12d, whose diagonal is rao/mean_drift (6 digits)."""
     from simcat.app.export import export_results
     from simcat.app.results.hydro import write_hydrodb
     from simcat.app.results.rao import write_rao
@@ -283,8 +316,7 @@ def test_export_writes_the_own_qtf_with_the_rao_stage_motions(two_cylinders_qtf,
     assert tmp_path / "out" / "case.12d" in files
     back = read_wamit_qtf(tmp_path / "out" / "case.12d", rho=db.rho, g=db.g)
     diag = np.diagonal(back.values, axis1=1, axis2=2).real.transpose(0, 2, 1)
-    np.testing.assert_allclose(diag, rao.mean_drift_pressure, rtol=0,
-                               atol=1e-5 * np.abs(rao.mean_drift_pressure).max())
+    np.testing.assert_allclose(diag, rao.mean_drift, rtol=0, atol=1e-5 * np.abs(rao.mean_drift).max())
 
 
 def test_bemio_export_holds_the_qtf_as_wec_sim_reads_it(two_cylinders_qtf, tmp_path):
@@ -304,7 +336,7 @@ def test_bemio_export_holds_the_qtf_as_wec_sim_reads_it(two_cylinders_qtf, tmp_p
     with h5py.File(results, "w") as f:
         write_hydrodb(f, db)
         write_rao(f, rao)
-    T = qtf_matrix(db.qtf_operator, rao.motion)[0]                            # 90 deg
+    T = qtf_matrix(db.qtf_operator, rao.motion, diagonal=rao.mean_drift)[0]   # 90 deg
     (path,) = export_results(results, "bemio", tmp_path / "out")
     nq = len(db.omega)
     with h5py.File(path, "r") as f:

@@ -264,7 +264,7 @@ def qtf_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarra
     return QTFOperator(omega=omega, heading=np.asarray(heading, dtype=float), strip=float(strip), bilinear=B)
 
 
-def qtf_matrix(operator: QTFOperator, motion: np.ndarray) -> np.ndarray:
+def qtf_matrix(operator: QTFOperator, motion: np.ndarray, *, diagonal: np.ndarray | None = None) -> np.ndarray:
     """The difference-frequency QTF T(omega_i, omega_j) of the RAOs ``motion``.
 
     Parameters
@@ -272,6 +272,12 @@ def qtf_matrix(operator: QTFOperator, motion: np.ndarray) -> np.ndarray:
     operator : QTFOperator
     motion : ndarray (nb, nw, n) complex
         RAOs [m/m, rad/m] about each body's reference point, on ``operator.omega``.
+    diagonal : ndarray (nb, nw, n) or None
+        The mean drift the QTF's diagonal is to equal [N/m^2, N m/m^2] (``rao/mean_drift``:
+        the control surface where a body has one). None keeps the pressure integration's own
+        diagonal. Given, every pair in the strip is shifted by Newman's form of the difference,
+        T_ij + (d_i + d_j) / 2 with d = ``diagonal`` - T_ii: the diagonal becomes ``diagonal``
+        and what Newman's approximation misses, T_ij - (T_ii + T_jj) / 2, is unchanged.
 
     Returns
     -------
@@ -290,4 +296,16 @@ def qtf_matrix(operator: QTFOperator, motion: np.ndarray) -> np.ndarray:
         t = np.einsum("bpa,bpnac,bpc->bpn", y[:, j].conj(), operator.bilinear[:, i, d], y[:, i])
         T[:, i, j] = t
         T[:, j, i] = t.conj()
+    if diagonal is not None:
+        T = _shift_diagonal(T, np.asarray(diagonal, dtype=float))
     return T
+
+
+def _shift_diagonal(T: np.ndarray, diagonal: np.ndarray) -> np.ndarray:
+    """T (nb, nw, nw, n) plus Newman's form (d_i + d_j) / 2 of d = ``diagonal`` - Re T_ii."""
+    if diagonal.shape != (T.shape[0], T.shape[1], T.shape[3]):
+        raise ValueError(f"the QTF's diagonal must have the shape (headings, frequencies, DOFs) "
+                         f"{(T.shape[0], T.shape[1], T.shape[3])} (got {diagonal.shape})")
+    d = diagonal - np.diagonal(T, axis1=1, axis2=2).real.transpose(0, 2, 1)
+    d = np.where(np.isfinite(d), d, 0.0)           # a DOF the mean drift leaves NaN keeps its T
+    return T + 0.5 * (d[:, :, None, :] + d[:, None, :, :])

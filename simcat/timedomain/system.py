@@ -167,7 +167,9 @@ class CoupledSystem:
         strip; its omega [rad/s]; its headings [rad]): the imported one (``hydro/qtf``) as it
         stands, else the quadratic part of simcat's own (``hydro/qtf_operator``) with these
         bodies' RAOs, connectors (:attr:`drift_connectors`) and extra damping
-        (:func:`simcat.hydro.qtf.qtf_matrix`).
+        (:func:`simcat.hydro.qtf.qtf_matrix`), its diagonal made :meth:`mean_drift` (the control
+        surface where a body has one) by Newman's form of the difference, so that ``"qtf"`` and
+        ``"newman"`` have the same mean.
 
         Raises
         ------
@@ -184,7 +186,8 @@ class CoupledSystem:
         from ..hydro.qtf import qtf_matrix
 
         op = db.qtf_operator
-        return qtf_matrix(op, self._drift_rao().motion), op.omega, op.heading
+        rao = self._drift_rao()
+        return qtf_matrix(op, rao.motion, diagonal=rao.mean_drift), op.omega, op.heading
 
     def drift_force(self, waves: WaveComponents, timepts: np.ndarray, *, model: str = "newman",
                     ramp_duration: float = 0.0, mean_drift: np.ndarray | None = None

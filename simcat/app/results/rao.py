@@ -162,7 +162,8 @@ def drift_of_results(results: h5py.Group) -> dict[str, np.ndarray]:
 def qtf_of_results(results: h5py.Group, db: HydroDB) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """The difference-frequency QTF to export (T (nh, nq, nq, n), omega [rad/s], heading [rad]):
     the imported one, else simcat's own operator (``hydro/qtf_operator``) with the RAO stage's
-    motions (``rao/motion``); None without either."""
+    motions (``rao/motion``), its diagonal ``rao/mean_drift`` where the file has it
+    (:func:`simcat.hydro.qtf.qtf_matrix`); None without either."""
     if db.qtf is not None and db.qtf_omega is not None and db.qtf_heading is not None:
         return db.qtf, db.qtf_omega, db.qtf_heading
     if db.qtf_operator is None or "rao" not in results or "motion" not in results["rao"]:
@@ -170,5 +171,6 @@ def qtf_of_results(results: h5py.Group, db: HydroDB) -> tuple[np.ndarray, np.nda
     from ...hydro.qtf import qtf_matrix
 
     op = db.qtf_operator
-    return qtf_matrix(op, results["rao/motion"][()]), op.omega, op.heading
+    diagonal = results["rao/mean_drift"][()] if "mean_drift" in results["rao"] else None
+    return qtf_matrix(op, results["rao/motion"][()], diagonal=diagonal), op.omega, op.heading
 
