@@ -173,3 +173,30 @@ def test_control_surface_heave_meets_the_pressure_integration(free_hemisphere):
     heave[..., 2] = motion[..., 2]
     np.testing.assert_allclose(mean_drift(op, heave, method="control_surface")[0, :, 2],
                                mean_drift(op, heave)[0, :, 2], atol=0.05 * np.abs(pi).max())
+
+
+@pytest.mark.slow
+def test_cylinder_pitch_resonance_methods_meet_at_first_order(monkeypatch):
+    """Freely floating truncated cylinder (R = 4 m, T = 3 m, panels graded to the bilge) at its
+    pitch resonance (1.5 rad/s, pitch RAO 7.4 k rad/m): the difference d = PI - CS of the two
+    methods (the same first-order solution) in surge, heave and pitch falls by a factor of at
+    least 1.6 from 128 to 512 panels (measured 2.06 / 1.87 / 1.88; 1.84 / 2.11 / 2.18 from 512 to
+    2048, validation/drift_convergence.py): a first-order error that vanishes halves. A term
+    missing from either method would leave d at a constant; one of 8 % of the control surface's
+    pitch drift or more would bring the factor below 1.6 here (two meshes cannot see smaller)."""
+    import sys
+    from pathlib import Path
+
+    from simcat.hydro.drift import mean_drift
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+    import drift_convergence
+    from drift_sharp_edges import ring_cylinder
+
+    monkeypatch.setattr(drift_convergence, "OMEGA", np.array([1.5]))
+    d = []
+    for m in (1, 2):
+        op, motion = drift_convergence.free_floating(ring_cylinder(4.0, 3.0, 16 * m, 4 * m, graded=True))
+        d.append((mean_drift(op, motion) - mean_drift(op, motion, method="control_surface"))[0, 0, [0, 2, 4]])
+    ratio = d[0] / d[1]
+    assert np.all(ratio >= 1.6), ratio

@@ -13,7 +13,15 @@ omega = 0.6 to 2.0 rad/s, through the heave resonance), on three meshes refined 
   symmetry),
 - the far field of the same motion (surge),
 - the observed order p = ln(|f1 - f2| / |f2 - f3|) / ln 2 and the Richardson value
-  f3 + (f3 - f2) / (2^p - 1) where 0.5 <= p <= 4 (else "-": not in the asymptotic range).
+  f3 + (f3 - f2) / (2^p - 1) where 0.5 <= p <= 4 (else "-": not in the asymptotic range),
+- the difference d = PI - CS of the two methods on each mesh (they share the first-order
+  solution, so d is the pressure integration's own error once the control surface has
+  converged), its rate towards zero log2(d1 / d2), log2(d2 / d3) (1 for a first-order error
+  that vanishes; a missing term would leave d at a constant and the rate at 0), and d
+  extrapolated at first order, 2 d3 - d2,
+- for the cylinder at its pitch resonance (1.5 rad/s), d split by pairs of the first-order
+  unknowns (the wave, surge, heave, pitch: the form's entries x_a^* Q_ac x_c + c.c.), on
+  the three meshes: each pair's d falls on its own, none stays.
 
 Run: ``PYTHONPATH=. python validation/drift_convergence.py`` (about 4 minutes on one core); the
 output is kept in validation/out/drift_convergence.txt and quoted in docs/drift.md.
@@ -80,7 +88,7 @@ def _order(f: np.ndarray) -> tuple[float, float]:
     return p, f[2] + d2 / (2 ** p - 1)
 
 
-def table(label: str, meshes: list) -> None:
+def table(label: str, meshes: list) -> list:
     rows = []
     for mesh in meshes:
         op, motion = free_floating(mesh)
@@ -88,7 +96,7 @@ def table(label: str, meshes: list) -> None:
         surface = mean_drift(op, motion, method="control_surface")[0]
         far = far_field_drift(op, motion, omega=OMEGA, heading=np.array([0.0]), water_depth=np.inf,
                               rho=RHO, g=G)[0]
-        rows.append((mesh.nb_faces, pressure, surface, far, np.abs(motion[0])))
+        rows.append((mesh.nb_faces, pressure, surface, far, np.abs(motion[0]), op, motion[0]))
     panels = " / ".join(str(r[0]) for r in rows)
     print(f"\n{label}: {panels} panels; per unit amplitude squared, kN/m^2 and kN m/m^2")
     scale = np.abs(rows[-1][3][:, 0]).max() / 1e3          # the largest far-field surge
@@ -114,6 +122,55 @@ def table(label: str, meshes: list) -> None:
     print("  (|RAO|: heave m/m, pitch rad/m over k; PI - CS on the finest mesh: surge over the largest "
           "far-field surge of the table, heave and pitch over CS; p, Richardson: nan where the three values "
           "are not monotonic)")
+    differences(rows, scale)
+    return rows
+
+
+def differences(rows: list, scale: float) -> None:
+    """d = PI - CS on each mesh, its rate towards zero and its first-order extrapolation."""
+    print("  PI - CS [kN/m^2, kN m/m^2] on the three meshes, log2 of successive ratios (1: a first-order error "
+          "that vanishes), d extrapolated 2 d3 - d2 (relative as PI - CS above)")
+    for k, w in enumerate(OMEGA):
+        for mode, name in ((0, "surge"), (2, "heave"), (4, "pitch")):
+            d = np.array([r[1][k, mode] - r[2][k, mode] for r in rows]) / 1e3
+            cs = rows[-1][2][k, mode] / 1e3
+            ref = scale if mode == 0 else max(abs(cs), 1e-9)
+            if np.abs(d).max() < 1e-3 * max(scale, abs(cs), 1e-9):
+                continue
+            rate = [np.log2(abs(d[i] / d[i + 1])) if d[i + 1] != 0 and np.sign(d[i]) == np.sign(d[i + 1])
+                    else np.nan for i in (0, 1)]
+            extrap = 2 * d[2] - d[1]
+            print(f"  {w:4.2f} {name:5} | {d[0]:9.3f} {d[1]:9.3f} {d[2]:9.3f} | rate {rate[0]:5.2f} {rate[1]:5.2f}"
+                  f" | 2 d3 - d2 {extrap:8.3f} ({100 * extrap / ref:+5.1f}%; d3 {100 * d[2] / ref:+5.1f}%)")
+
+
+PAIRS = {"wave": 0, "surge": 1, "heave": 3, "pitch": 5}
+
+
+def pairs(rows: list, k: int) -> None:
+    """d = PI - CS at OMEGA[k] split by pairs of the unknowns x = [1, X] (head seas: surge, heave, pitch)."""
+    print(f"  PI - CS at {OMEGA[k]} rad/s by pairs of x = [wave, X]: x_a^* Q_ac x_c + c.c. [kN/m^2, kN m/m^2], "
+          "PI and CS finest, d on the three meshes")
+    names = list(PAIRS)
+    for mode, row in ((0, "surge"), (2, "heave"), (4, "pitch")):
+        for ia, a in enumerate(names):
+            for c in names[ia:]:
+                vals = []
+                for r in rows:
+                    op, motion = r[5], r[6]
+                    x = np.concatenate([[1.0], motion[k]])
+                    one = []
+                    for q in (op.quadratic[0, k, mode], op.control_surface[0, k, mode]):
+                        v = np.conj(x[PAIRS[a]]) * q[PAIRS[a], PAIRS[c]] * x[PAIRS[c]]
+                        if a != c:
+                            v += np.conj(x[PAIRS[c]]) * q[PAIRS[c], PAIRS[a]] * x[PAIRS[a]]
+                        one.append(v.real / 1e3)
+                    vals.append(one)
+                if max(abs(v[0]) + abs(v[1]) for v in vals) < 1.0:
+                    continue
+                d = [v[0] - v[1] for v in vals]
+                print(f"  {row:5} {a:>5}-{c:<5} | PI {vals[-1][0]:9.2f} CS {vals[-1][1]:9.2f} | d {d[0]:8.2f} "
+                      f"{d[1]:8.2f} {d[2]:8.2f}")
 
 
 def unit_hemisphere() -> None:
@@ -140,8 +197,9 @@ def main() -> None:
     print("Freely floating bodies in head waves, deep water; moments about the centre of gravity.")
     table("1. hemisphere R = 4 m",
           [cpt.mesh_sphere(radius=4.0, center=(0, 0, 0), resolution=(n, n)).immersed_part() for n in (12, 24, 48)])
-    table("2. truncated cylinder R = 4 m, T = 3 m, graded to the bilge",
-          [ring_cylinder(4.0, 3.0, 16 * m, 4 * m, graded=True) for m in (1, 2, 4)])
+    rows = table("2. truncated cylinder R = 4 m, T = 3 m, graded to the bilge",
+                 [ring_cylinder(4.0, 3.0, 16 * m, 4 * m, graded=True) for m in (1, 2, 4)])
+    pairs(rows, int(np.argmin(np.abs(OMEGA - 1.5))))
     unit_hemisphere()
 
 
