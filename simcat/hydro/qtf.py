@@ -28,8 +28,15 @@ potential, the incident one and its diffraction by the free-surface forcing inte
 computed. It is zero on the diagonal (the mean drift has none) and grows with omega_i -
 omega_j; in deep water the unidirectional incident wave has no second-order difference-frequency
 potential, and what is left is the diffraction of the free-surface forcing, small in a strip
-near the diagonal. This is what many codes do in a narrow strip, but simcat does not measure
-the bound: keep the strip narrow (docs/drift.md).
+near the diagonal. This is what many codes do in a narrow strip; docs/drift.md estimates its
+size on the twin barges (a few per cent within two steps, up to 15-25 % at 0.1-0.15 rad/s):
+keep the strip narrow.
+
+**The diagonal.** The forms are the pressure integration's, so their own diagonal is that
+method's mean drift. ``qtf_matrix(..., diagonal=D)`` shifts every pair by Newman's form
+(d_i + d_j) / 2 of d = D - T_ii, so that the diagonal is D (the model's ``rao/mean_drift``,
+the control surface where a body has one) while T_ij - (T_ii + T_jj) / 2, what Newman's
+approximation misses, is unchanged; the time domain and the export pass it.
 
 The per-mode terms are those of :func:`simcat.hydro.drift._pinkster`, written here once more in
 their two-frequency form; ``tests/test_qtf_own.py`` checks that the diagonal is that function's
