@@ -80,6 +80,60 @@ def test_still_water_terms_give_archimedes_on_a_moving_sphere(ref):
     assert errors[1] < 0.6 * errors[0], errors        # O(h): halves with h
 
 
+def _cylinder_exact_mean(X: np.ndarray, ref: np.ndarray, radius: float, draft: float,
+                         eps: float = 1e-3) -> np.ndarray:
+    """Mean second-order hydrostatic force and moment (about ref) per unit motion amplitude
+    squared on a vertical circular cylinder (walls above the waterline), moved by X (6,) about
+    ``ref``. A cylinder cut by its bottom and by the water plane z' = h0 + a x' + b y' (body
+    axes, origin at the bottom centre) holds V = pi R^2 h0, first moments (a, b) pi R^4 / 4 and
+    (pi R^2 h0^2 + (a^2 + b^2) pi R^4 / 4) / 2 along the axis: exact for any tilt."""
+    area, inertia = np.pi * radius ** 2, np.pi * radius ** 4 / 4
+    bottom = np.array([0.0, 0.0, -draft])
+    out = []
+    for s in np.linspace(0.0, 2 * np.pi, 96, endpoint=False):
+        x = eps * np.real(X * np.exp(-1j * s))
+        rot = expm(_cross_matrix(x[3:]))
+        c = ref + x[:3] + rot @ (bottom - ref)                          # the bottom centre
+        u = rot.T @ np.array([0.0, 0.0, 1.0])                           # e_z in body axes
+        h0, a, b = -c[2] / u[2], -u[0] / u[2], -u[1] / u[2]
+        volume = area * h0
+        centroid = np.array([a * inertia, b * inertia, 0.5 * (area * h0 ** 2 + (a * a + b * b) * inertia)]) / volume
+        force = RHO * G * volume * np.array([0.0, 0.0, 1.0])
+        out.append(np.concatenate([force, np.cross(c + rot @ centroid - ref, force)]))
+    f0 = RHO * G * area * draft * np.array([0.0, 0.0, 1.0])
+    still = np.concatenate([f0, np.cross(np.array([0.0, 0.0, -draft / 2]) - ref, f0)])
+    return (np.mean(out, axis=0) - still) / eps ** 2
+
+
+@pytest.mark.parametrize("ref", [np.array([0.0, 0.0, -1.5]), np.array([0.5, 0.3, -1.0])])
+@pytest.mark.parametrize("motion", ["heave and pitch", "all six"])
+def test_still_water_terms_give_archimedes_on_a_moving_cylinder(ref, motion):
+    """The sharp-bilged hull of the pitch-resonance case (R = 4 m, T = 3 m): all six rows of the
+    hydrostatic and rotation terms (the products of heave and pitch among them) against the
+    exact buoyancy of the moved cylinder. These terms are shared by both methods' heave, roll
+    and pitch (the control surface adds the hull's still-water part), so PI - CS cannot test
+    them. Measured worst error relative to the largest component on 128 / 512 / 2048 panels:
+    2.6-2.8 / 0.64-0.71 / 0.16-0.18 %, O(h^2) (the polygon's area); a missing or wrong product
+    would stay at O(1)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
+    from drift_sharp_edges import ring_cylinder
+
+    rng = np.random.default_rng(3)
+    X = (np.array([0, 0, 1.0, 0, 0.25 * np.exp(0.6j), 0]) if motion == "heave and pitch"
+         else (rng.normal(size=6) + 1j * rng.normal(size=6)) * np.array([1, 1, 1, 0.25, 0.25, 0.25]))
+    exact = _cylinder_exact_mean(X, ref, 4.0, 3.0)
+    errors = []
+    for m in (1, 2):
+        q = _static_form(ring_cylinder(4.0, 3.0, 16 * m, 4 * m, graded=True), ref)
+        x = np.concatenate([[0.0], X])
+        errors.append(np.abs(np.einsum("a,iac,c->i", x.conj(), q, x).real - exact).max() / np.abs(exact).max())
+    assert errors[1] < 0.01, (errors, exact)
+    assert errors[1] < 0.35 * errors[0], errors        # O(h^2): a quarter with h
+
+
 def test_design_drift_falls_back_per_body_and_dof():
     """Body 1 with a control surface (surge, sway, yaw), body 2 without (all NaN): the drift is
     the control surface where it is finite, the pressure integration elsewhere; the spread
