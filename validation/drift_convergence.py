@@ -21,14 +21,19 @@ omega = 0.6 to 2.0 rad/s, through the heave resonance), on three meshes refined 
   extrapolated at first order, 2 d3 - d2,
 - for the cylinder at its pitch resonance (1.5 rad/s), d split by pairs of the first-order
   unknowns (the wave, surge, heave, pitch: the form's entries x_a^* Q_ac x_c + c.c.), on
-  the three meshes: each pair's d falls on its own, none stays.
+  the three meshes: each pair's d falls on its own, none stays;
+- the reference itself: the control surface of the cylinder at 1.5 rad/s on 512 panels with
+  its box 3 m (the default: the larger of the draft and twice the panel size), 6 m and 9 m
+  clear of the hull (a momentum balance does not depend on the surface).
 
-Run: ``PYTHONPATH=. python validation/drift_convergence.py`` (about 4 minutes on one core); the
-output is kept in validation/out/drift_convergence.txt and quoted in docs/drift.md.
+Run: ``PYTHONPATH=. python validation/drift_convergence.py`` (about 4 minutes on one core; the
+last item alone with the argument ``margins``); the output is kept in
+validation/out/drift_convergence.txt and quoted in docs/drift.md.
 """
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -173,6 +178,26 @@ def pairs(rows: list, k: int) -> None:
                       f"{d[1]:8.2f} {d[2]:8.2f}")
 
 
+def margins() -> None:
+    """The cylinder's control-surface drift at 1.5 rad/s (512 panels) with three box margins."""
+    import simcat.hydro.drift as drift_module
+
+    global OMEGA
+    keep, OMEGA = OMEGA, np.array([1.5])
+    plain = drift_module.control_surfaces
+    print("\n4. the reference: control surface of the cylinder at 1.5 rad/s, 512 panels, box margin "
+          "[m] -> surge, heave, pitch [kN/m^2, kN m/m^2]")
+    try:
+        for margin in (3.0, 6.0, 9.0):
+            drift_module.control_surfaces = functools.partial(plain, margin=margin)
+            op, motion = free_floating(ring_cylinder(4.0, 3.0, 32, 8, graded=True))
+            cs = mean_drift(op, motion, method="control_surface")[0, 0, [0, 2, 4]] / 1e3
+            print(f"  margin {margin:3.0f} m: {cs[0]:8.3f} {cs[1]:9.3f} {cs[2]:10.3f}")
+    finally:
+        drift_module.control_surfaces = plain
+        OMEGA = keep
+
+
 def unit_hemisphere() -> None:
     """The heave drift of a free hemisphere R = 1 m at omega = 1 rad/s over rho g R, 3 meshes."""
     import capytaine as cpt
@@ -201,7 +226,11 @@ def main() -> None:
                  [ring_cylinder(4.0, 3.0, 16 * m, 4 * m, graded=True) for m in (1, 2, 4)])
     pairs(rows, int(np.argmin(np.abs(OMEGA - 1.5))))
     unit_hemisphere()
+    margins()
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["margins"]:
+        margins()
+    else:
+        main()

@@ -62,7 +62,8 @@ def _extent(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def control_surfaces(face_vertices: np.ndarray, owner: np.ndarray, n_bodies: int, *,
-                     panel_size: float, water_depth: float) -> list[ControlSurface | None]:
+                     panel_size: float, water_depth: float,
+                     margin: float | None = None) -> list[ControlSurface | None]:
     """One control surface per body (None where it cannot enclose the body alone).
 
     Parameters
@@ -76,12 +77,16 @@ def control_surfaces(face_vertices: np.ndarray, owner: np.ndarray, n_bodies: int
         Panel side of the surfaces [m].
     water_depth : float
         [m] (inf for deep water).
+    margin : float or None
+        Clearance of the box beyond the hull's extent and below its keel [m]; None: the larger
+        of twice ``panel_size`` and the draft. Either way at most 0.45 of the clear distance to
+        the nearest other body. The drift does not depend on it (a check of the method).
     """
     boxes = [_extent(face_vertices[owner == b].reshape(-1, 3)) for b in range(n_bodies)]
     out: list[ControlSurface | None] = []
     for b, (lo, hi) in enumerate(boxes):
         draft = -lo[2]
-        margin = max(2 * panel_size, draft)
+        clear = max(2 * panel_size, draft) if margin is None else float(margin)
         clash = False
         for o, (lo2, hi2) in enumerate(boxes):
             if o == b:
@@ -90,14 +95,14 @@ def control_surfaces(face_vertices: np.ndarray, owner: np.ndarray, n_bodies: int
             if gap <= 0:
                 clash = True
             else:
-                margin = min(margin, 0.45 * gap)
+                clear = min(clear, 0.45 * gap)
         if clash:
             out.append(None)
             continue
-        depth = draft + margin
+        depth = draft + clear
         if np.isfinite(water_depth):
             depth = min(depth, 0.99 * water_depth)
-        length, beam = hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin
+        length, beam = hi[0] - lo[0] + 2 * clear, hi[1] - lo[1] + 2 * clear
         mesh = box_mesh(length=length, beam=beam, draft=depth, panel_size=panel_size)
         centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
         corners = mesh.corners + centre
