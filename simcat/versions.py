@@ -19,7 +19,7 @@ STAGE_VERSIONS: dict[str, int] = {
     "freqdomain": 3,
     "radiation": 2,
     "waves": 1,
-    "timedomain": 4,
+    "timedomain": 5,
     "post": 1,
     "io": 3,
 }
