@@ -241,10 +241,11 @@ def _frequency_domain(raw: dict, memo: Memo, folder: Path):
     return run.raos["main"], index
 
 
-DRIFT_IN_REGULAR = {"newman": "mean_drift", "qtf": "mean_drift_pressure"}
+DRIFT_IN_REGULAR = {"newman": "mean_drift", "qtf": "mean_drift"}
 """A model's mean force in a regular wave of amplitude a is a^2 times the frequency domain's
-mean drift at its frequency: Newman's from the design drift (``mean_drift``), the QTF's
-diagonal from the near-field pressure integration (``mean_drift_pressure``, the QTF's own)."""
+mean drift at its frequency: Newman's from the design drift (``mean_drift``), and the own QTF's
+diagonal is made that same drift (Newman's form of the difference added to every pair,
+:func:`simcat.hydro.qtf.qtf_matrix`), so both give ``mean_drift``."""
 
 
 @pytest.mark.parametrize("drift", default_and_slow(["newman", "qtf"], ["qtf"]))
@@ -267,9 +268,8 @@ def test_a_groups_drift_force_in_a_regular_wave_is_its_mean_drift(drift, simulat
 @pytest.mark.slow
 def test_newman_and_the_qtf_in_one_case_each_run_as_alone(simulate, memo, tmp_path) -> None:
     """newman x qtf_own: two simulations of one case, one with each model: each run equals
-    the run of its feature alone; in a regular wave each model's force is a^2 times its own
-    mean drift (Newman's the design drift, the QTF's the pressure integration), and the two
-    differ here by the difference of those two methods on this 4 m mesh."""
+    the run of its feature alone; in a regular wave each model's force is a^2 times the design
+    drift (the own QTF's diagonal is made the mean drift the model uses)."""
     both = simulate(raw_of("newman", "qtf_own"))
     assert sorted(both) == ["sea", "sea_qtf"]
     _same_runs({"sea": both["sea"]}, simulate(raw_of("newman")), "newman in newman+qtf_own")

@@ -202,8 +202,8 @@ def _regular(model: str) -> dict:
 def test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift(feature, model, tmp_path) -> None:
     """The time domain's drift force with a gap lid (eps = 0.1) or probes: in a regular wave of
     amplitude A (1.5 m, omega = 1.1 rad/s on the grid, beam seas) its mean is A^2 times the
-    drift at that frequency, rao/mean_drift for Newman's and the own QTF's diagonal (the
-    pressure integration, docs/drift.md) for "qtf"; to 1e-6 of the largest (a regular wave has
+    drift at that frequency, rao/mean_drift for Newman's and for "qtf" (the own QTF's diagonal
+    is made rao/mean_drift, docs/drift.md); to 1e-6 of the largest (a regular wave has
     one component: no interpolation between frequencies)."""
     import h5py
 
@@ -221,6 +221,6 @@ def test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift(featur
     k = int(np.argmin(np.abs(db.omega - 1.1)))
     m = list(np.round(np.rad2deg(db.heading))).index(90.0)
     assert db.omega[k] == pytest.approx(1.1)
-    drift = (r.mean_drift if model == "newman" else r.mean_drift_pressure)[m, k]
+    drift = r.mean_drift[m, k]        # the own QTF's diagonal is the model's mean drift too
     np.testing.assert_allclose(force, 1.5**2 * drift, rtol=0, atol=1e-6 * np.abs(drift).max())
     assert np.abs(drift[[1, 7]]).min() > 1e-3 * np.abs(drift).max()      # the sway drift of both boxes
