@@ -100,6 +100,7 @@ class MooringSystem:
             block[:, start:start + 6] = point_transform(c.position - ref)[:c.size]
             rows.append(block)
             x0.append(np.concatenate((c.position, np.zeros(c.size - 3))))
+        self.dof_names = tuple(getattr(db, "dof_names", ()))
         self.gain = np.vstack(rows)          # G (m, n)
         self.x0 = np.concatenate(x0)         # (m,)
         self.n_dof = int(db.n_dof)
@@ -321,21 +322,55 @@ class MooringElement:
     systems : list of MooringSystem
     stiffness : ndarray (n, n), optional
         K_lin for the within-step correction (default: none, the step-start force held).
+    offset : ndarray (n,), optional
+        The static equilibrium under the lines [m, rad], where a run starts
+        (:meth:`settle`).
+    restoring : ndarray (n, n), optional
+        C of the hydrostatics and connectors [N/m, N, N m/rad], to solve the equilibrium
+        under a run's mean drift.
     """
 
     n_states = 0
 
-    def __init__(self, systems: list[MooringSystem], stiffness: np.ndarray | None = None) -> None:
+    def __init__(self, systems: list[MooringSystem], stiffness: np.ndarray | None = None, *,
+                 offset: np.ndarray | None = None, restoring: np.ndarray | None = None) -> None:
         self.systems = systems
         n = systems[0].n_dof
         self.stiffness = np.zeros((n, n)) if stiffness is None else np.asarray(stiffness, dtype=float)
+        self.offset = None if offset is None else np.asarray(offset, dtype=float)
+        self.restoring = None if restoring is None else np.asarray(restoring, dtype=float)
         self.names = tuple(nm for s in systems for nm in self._line_names(s))
         self._md: list[Any] = []
         self._t = -np.inf
         self._x = np.zeros(n)
         self._f = np.zeros(n)
+        self._hold = np.zeros(n)
+        self._ramp = 0.0
         self.tension_times: list[float] = []
         self.tensions: list[np.ndarray] = []
+
+    def settle(self, mean_force: np.ndarray | None = None, ramp_duration: float = 0.0
+               ) -> np.ndarray | None:
+        """The motion a run starts from: the static equilibrium under the lines and
+        ``mean_force`` (the run's mean drift [N, N m], None or zero: the lines' pretension
+        alone, :attr:`offset`), solved against :attr:`restoring` (C of the hydrostatics and
+        connectors) when there is a mean force; K_lin is taken there. While the run's ramp
+        (``ramp_duration`` [s], the drift's r(t)^2) lets the drift in, the element holds the
+        rest of the mean force, F_mean (1 - r(t)^2), so the bodies start at rest at that
+        equilibrium with no transient from the lines or the mean drift (the records of the
+        drift force keep their ramp). Returns None without a known offset."""
+        if mean_force is not None and np.any(np.asarray(mean_force) != 0):
+            if self.restoring is None:
+                raise ValueError("moorings: a mean force needs the bodies' restoring C to solve "
+                                 "the equilibrium under it")
+            self.offset, self.stiffness = static_equilibrium(self.systems, self.restoring,
+                                                             np.asarray(mean_force, dtype=float))
+            self._hold = np.array(mean_force, dtype=float)
+            self._ramp = float(ramp_duration)
+            log.info("moorings: equilibrium under the mean drift %s",
+                     ", ".join(f"{self.systems[0].dof_names[i]} {self.offset[i]:+.4g}"
+                               for i in np.flatnonzero(np.abs(self.offset) > 1e-6)))
+        return None if self.offset is None else self.offset.copy()
 
     @staticmethod
     def _line_names(s: MooringSystem) -> tuple[str, ...]:
@@ -379,7 +414,11 @@ class MooringElement:
         """F on the DOFs [N, N m] at a stage of the current step."""
         if not self._md:
             self._start(t, np.asarray(motion, dtype=float), np.asarray(velocity, dtype=float))
-        return self._f - self.stiffness @ (np.asarray(motion) - self._x)
+        f = self._f - self.stiffness @ (np.asarray(motion) - self._x)
+        if self._ramp > 0 and t < self._ramp:
+            from ..waves import ramp
+            f = f + self._hold * (1.0 - float(ramp(np.array([t]), self._ramp)[0]) ** 2)
+        return f
 
     def accept(self, t: float, motion: np.ndarray, velocity: np.ndarray) -> None:
         """Advance MoorDyn to ``t`` [s] with the step's accepted motion and velocity."""
@@ -427,6 +466,16 @@ class CombinedForce:
         """F on the DOFs [N, N m]."""
         return sum((np.asarray(p(t, motion, velocity)) for p in self.parts), np.zeros(np.shape(motion)))
 
+    def settle(self, mean_force: np.ndarray | None = None, ramp_duration: float = 0.0
+               ) -> np.ndarray | None:
+        """The start motion of the part that has one (the moorings,
+        :meth:`MooringElement.settle`), None if none has."""
+        out = None
+        for p in self.parts:
+            if hasattr(p, "settle"):
+                out = p.settle(mean_force, ramp_duration)
+        return out
+
     def accept(self, t: float, motion: np.ndarray, velocity: np.ndarray) -> None:
         """Pass the accepted step on to the parts that step their own model."""
         for p in self.parts:
@@ -451,11 +500,12 @@ def moored_elements(case: Any, system: Any, specs: tuple[MooringSpec, ...], elem
     """The case's moorings as a time-domain element (with ``elements`` beside them, if any):
     the MoorDyn systems and the lines' linearised stiffness at their static equilibrium for
     the within-step correction (``statics`` = (offset, stiffness) when known, else solved here
-    against the system's stiffness C_bb + K_c)."""
+    against the system's stiffness C_bb + K_c); a run starts at that offset, or at the
+    equilibrium under its mean drift (:meth:`MooringElement.settle`)."""
     env = case.environment
     systems = build_systems(specs, system.db, water_depth=env.water_depth, rho=env.rho, g=env.g)
+    c = np.asarray(system.model.stiffness, dtype=float)
     if statics is None:
-        statics = static_equilibrium(systems, system.model.stiffness)
-    k_lin = statics[1]
-    mooring = MooringElement(systems, k_lin)
+        statics = static_equilibrium(systems, c)
+    mooring = MooringElement(systems, statics[1], offset=statics[0], restoring=c)
     return mooring if elements is None else CombinedForce([elements, mooring])

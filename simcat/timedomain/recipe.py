@@ -230,6 +230,7 @@ class PreparedRun:
         parts: dict[str, list[np.ndarray]] = {k: [] for k in CHUNK_SERIES}
         extra: dict[str, list[np.ndarray]] = {"radiation_force": [], "nonlinear_force": []}
         state = None
+        motion0 = self.start_motion()
         impacts: list[ImpactRecords] = []
         for start in range(0, nt - 1, step):
             stop = min(start + step, nt - 1)
@@ -240,7 +241,7 @@ class PreparedRun:
                                     state0=state)
             else:
                 r = simulate_general(system.model, tc, total, nonlinear_force=spec.elements,
-                                     discretisation=self.discretisation, state0=state,
+                                     motion0=motion0, discretisation=self.discretisation, state0=state,
                                      progress=progress if chunk_steps is None else None,
                                      carry=impacts[-1] if impacts else None)
                 if r.impacts is not None:
@@ -270,6 +271,20 @@ class PreparedRun:
                              if extra["nonlinear_force"] else None, final_state=state,
                              impacts=records)
         return self.response(series, time_response=whole, impacts=records)
+
+    def start_motion(self) -> np.ndarray | None:
+        """The motion the run starts from at rest [m, rad]: the elements' static equilibrium
+        when they have one (moorings: under their pretension and the run's mean drift, the
+        drift record's mean after the ramp; :meth:`simcat.timedomain.mooring_system.
+        MooringElement.settle`), else None (X = 0)."""
+        settle = getattr(self.spec.elements, "settle", None)
+        if settle is None:
+            return None
+        mean = None
+        if self.drift is not None:
+            tail = self.timepts >= self.spec.ramp
+            mean = self.drift[tail].mean(axis=0) if tail.any() else None
+        return settle(mean, self.spec.ramp)
 
     def _chunk_series(self, r: TimeResponse, force: np.ndarray) -> dict[str, np.ndarray]:
         conn = self.system.connectors
