@@ -40,20 +40,27 @@ def catenary_tension(span: float, height: float, *, length: float, weight: float
                      seabed: bool = True) -> tuple[float, float]:
     """(H, V) [N] at the fairlead of a line whose fairlead stands ``span`` [m] horizontally
     from and ``height`` [m] above its anchor (anchor on the seabed); solved from
-    :func:`catenary_span` by Newton's method (scipy's ``fsolve``) to 1e-10 relative."""
+    :func:`catenary_span` by Newton's method (scipy's ``fsolve``, from a slack start and, if
+    that fails, a taut one) to 1e-8 of the length."""
     w = float(weight)
 
     def residual(q: np.ndarray) -> np.ndarray:
         x, z = catenary_span(np.exp(q[0]), q[1], length=length, weight=w, ea=ea, seabed=seabed)
         return np.array([x - span, z - height]) / length
 
-    # start: a taut-ish guess from the chord (H from the slack geometry, V from the hung weight)
-    guess = np.array([np.log(max(w * length * 0.1, 1.0)),
-                      w * min(height * 1.2, length) if seabed else w * length / 2 + w * height / 2])
-    sol, info, ok, msg = scipy.optimize.fsolve(residual, guess, full_output=True, xtol=1e-12)
-    if ok != 1 or np.max(np.abs(residual(sol))) > 1e-8:
-        raise ValueError(f"catenary not solved for span {span} m, height {height} m: {msg}")
-    return float(np.exp(sol[0])), float(sol[1])
+    # starts: a slack guess (H from a tenth of the weight, V from the hung weight), then a
+    # taut one (the elastic bar's tension along the chord, the weight shared by the ends)
+    chord = float(np.hypot(span, height))
+    taut = max(ea * (chord - length) / length, w * length)
+    guesses = (np.array([np.log(max(w * length * 0.1, 1.0)),
+                         w * min(height * 1.2, length) if seabed else w * length / 2 + w * height / 2]),
+               np.array([np.log(max(taut * span / chord, 1.0)), taut * height / chord + w * length / 2]))
+    msg = ""
+    for guess in guesses:
+        sol, info, ok, msg = scipy.optimize.fsolve(residual, guess, full_output=True, xtol=1e-12)
+        if ok == 1 and np.max(np.abs(residual(sol))) <= 1e-8:
+            return float(np.exp(sol[0])), float(sol[1])
+    raise ValueError(f"catenary not solved for span {span} m, height {height} m: {msg}")
 
 
 def end_forces(point_a: np.ndarray, point_b: np.ndarray, *, length: float, weight: float,
