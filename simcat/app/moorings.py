@@ -14,7 +14,8 @@ import h5py
 import numpy as np
 
 from ..connectors import Connectors
-from ..timedomain.mooring_system import build_systems, static_equilibrium
+from ..timedomain.mooring_system import build_systems, moored_elements, static_equilibrium
+from ..timedomain.system import coupled_system
 from . import store
 from .results.file import update
 from .results.moorings import read_moorings, write_moorings
@@ -87,3 +88,18 @@ def with_moored_drift(system: Any, statics: tuple[np.ndarray, np.ndarray] | None
         return system
     return dataclasses.replace(system, drift_connectors=with_mooring_stiffness(
         system.connectors, statics[1], tuple(system.dof_names)))
+
+
+def moored_check(p: Any, configuration: str | None = None) -> tuple[Any, Any] | None:
+    """``simcat check`` with the lines: (the frequency domain's system, the bodies with the
+    lines' linearised stiffness K_lin added to their connectors; the time domain's element,
+    MoorDyn's lines from their static equilibrium), or None without moorings on that
+    configuration. The extra damping is the time-domain system's (fractions of critical
+    taken without K_lin), so that both domains damp alike."""
+    statics = mooring_statics(p, configuration)
+    if statics is None:
+        return None
+    system = p.system(configuration)
+    conn = with_mooring_stiffness(system.connectors, statics[1], tuple(system.dof_names))
+    fd = coupled_system(system.db, conn, system.extra_damping, system.radiation)
+    return fd, moored_elements(p.case, system, p.case.stages.moorings, statics=statics)

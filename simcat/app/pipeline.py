@@ -58,7 +58,7 @@ from ..timedomain.system import CoupledSystem, coupled_system
 from . import bem_error, freqstage, guards, store
 from .freqstage import FrequencyDomainRun
 from .loader import LoadedCase, Variant
-from .moorings import mooring_statics, with_moored_drift
+from .moorings import moored_check, mooring_statics, with_moored_drift
 from .preflight import check_attachments, check_configuration, check_database, check_simulation_paths
 from .results.connectors import read_connectors, write_connectors
 from .results.file import update
@@ -557,9 +557,11 @@ class Pipeline:
             spec = dataclasses.replace(spec, irregular_duration=min(spec.irregular_duration, 3600.0))
         guards.guard_seas(case, self._coverage(spec.configuration), check=spec)
         system = self.system(spec.configuration)
-        rows = regular_checks(system, spec)
+        moored = moored_check(self, spec.configuration)     # MoorDyn's lines against K_lin
+        lines = {} if moored is None else {"fd_system": moored[0], "elements": moored[1]}
+        rows = regular_checks(system, spec, **lines)
         if spec.irregular is not None:
-            rows += irregular_checks(system, spec)[0]
+            rows += irregular_checks(system, spec, **lines)[0]
         table = format_table(rows)
         passed = all(r.passed for r in rows)
         with update(self.path, case_text=case.text) as f:

@@ -118,9 +118,27 @@ def _harmonic_fit(t: np.ndarray, x: np.ndarray, omega: float) -> np.ndarray:
     return coef[0] + 1j * coef[1]
 
 
-def regular_checks(system: Any, spec: Any) -> list[CheckRow]:
-    """(a) Steady state in regular waves against the RAO, at each period of the spec."""
+def _run(system: Any, run: RunSpec) -> Any:
+    """One check run; its elements' own models (MoorDyn's) released after it, so the next
+    run starts afresh."""
+    try:
+        return simulate(system, run)
+    finally:
+        close = getattr(run.elements, "close", None)
+        if close is not None:
+            close()
+
+
+def regular_checks(system: Any, spec: Any, *, elements: Any = None,
+                   fd_system: Any = None) -> list[CheckRow]:
+    """(a) Steady state in regular waves against the RAO, at each period of the spec.
+
+    With ``elements`` (the moorings: MoorDyn's lines) the time domain runs them on the
+    general path from their static equilibrium, and the frequency domain is ``fd_system``'s
+    (the same bodies with the lines' linearised stiffness K_lin in their connectors); the
+    harmonic fit's constant takes the static offset."""
     rows: list[CheckRow] = []
+    fd_sys = system if fd_system is None else fd_system
     db = system.db
     dt = spec.dt
     a = spec.wave_height / 2
@@ -134,14 +152,15 @@ def regular_checks(system: Any, spec: Any) -> list[CheckRow]:
                      period, w, t_w)
         waves = regular_wave(height=spec.wave_height, period=t_w, heading=spec.heading)
         t = np.arange(0.0, spec.regular_duration + dt / 2, dt)
-        sim = simulate(system, RunSpec(sea=waves, duration=spec.regular_duration, dt=dt,
-                                       ramp=spec.ramp, interpolation=spec.interpolation,
-                                       timepts=t))
-        rao = system.frequency_response(np.array([w]), np.array([spec.heading]),
+        sim = _run(system, RunSpec(sea=waves, duration=spec.regular_duration, dt=dt,
+                                   ramp=spec.ramp, interpolation=spec.interpolation,
+                                   timepts=t, elements=elements,
+                                   integrator="linear" if elements is None else "general"))
+        rao = fd_sys.frequency_response(np.array([w]), np.array([spec.heading]),
                                         method=spec.interpolation, reciprocal=True)
-        rows.append(_reciprocity_row(system, rao, w, label, spec))
+        rows.append(_reciprocity_row(fd_sys, rao, w, label, spec))
         tail = t >= t[-1] - spec.cycles * t_w
-        rows.extend(_model_rows(system, sim, t, tail, w, waves, label, spec))
+        rows.extend(_model_rows(fd_sys, sim, t, tail, w, waves, label, spec))
         for names, td_series, fd in (
                 (system.dof_names, sim.response.motion, rao.motion[0, 0] * a),
                 (sim.connector_force_names, sim.connector_force, rao.connector_force[0, 0] * a)):
@@ -194,9 +213,13 @@ def _model_rows(system: Any, sim: Any, t: np.ndarray, tail: np.ndarray, w: float
                      float("nan"), float(ph), spec.phase_tolerance)]
 
 
-def irregular_checks(system: Any, spec: Any, *, integrator: str = "linear"
-                     ) -> tuple[list[CheckRow], dict[str, np.ndarray]]:
+def irregular_checks(system: Any, spec: Any, *, integrator: str = "linear", elements: Any = None,
+                     fd_system: Any = None) -> tuple[list[CheckRow], dict[str, np.ndarray]]:
     """(b) and (c): one irregular realisation in both domains.
+
+    ``elements`` and ``fd_system`` as in :func:`regular_checks` (the general path then); the
+    time-domain records are taken about their first sample, the static equilibrium the run
+    starts from at rest.
 
     Returns the rows and the records compared (``time``, ``td_motion``, ``fd_motion``,
     ``td_connector_force``, ``fd_connector_force``).
@@ -205,21 +228,26 @@ def irregular_checks(system: Any, spec: Any, *, integrator: str = "linear"
     dt = spec.dt
     t = np.arange(0.0, spec.irregular_duration, dt)
     waves = sea.components(duration=spec.irregular_duration, dt=dt)
-    sim = simulate(system, RunSpec(sea=waves, duration=spec.irregular_duration, dt=dt,
-                                   ramp=spec.ramp, integrator=integrator,
-                                   interpolation=spec.interpolation, timepts=t))
-    fd = system.synthesise(waves, t, method=spec.interpolation, reciprocal=True)
+    if elements is not None:
+        integrator = "general"
+    sim = _run(system, RunSpec(sea=waves, duration=spec.irregular_duration, dt=dt,
+                               ramp=spec.ramp, integrator=integrator, elements=elements,
+                               interpolation=spec.interpolation, timepts=t))
+    fd_sys = system if fd_system is None else fd_system
+    fd = fd_sys.synthesise(waves, t, method=spec.interpolation, reciprocal=True)
+    td_motion = sim.response.motion - sim.response.motion[0]
+    td_force = sim.connector_force - sim.connector_force[:1]
     start = spec.ramp + spec.settle
     tail = t >= start
     tt = t[tail]
     # |RAO|^2 S on the components: variance = sum |X_j|^2 / 2 (deterministic amplitudes)
-    rao = system.frequency_response(waves.omega, waves.heading, method=spec.interpolation,
+    rao = fd_sys.frequency_response(waves.omega, waves.heading, method=spec.interpolation,
                                     reciprocal=True)
     rows: list[CheckRow] = []
     label_std = f"irregular std ({(t[-1] - start) / 3600:.2g} h)"
     for names, td_all, fd_all, resp in (
-            (system.dof_names, sim.response.motion, fd["motion"], rao.motion),
-            (sim.connector_force_names, sim.connector_force, fd["connector_force"],
+            (system.dof_names, td_motion, fd["motion"], rao.motion),
+            (sim.connector_force_names, td_force, fd["connector_force"],
              rao.connector_force)):
         if not len(names):
             continue
@@ -245,8 +273,8 @@ def irregular_checks(system: Any, spec: Any, *, integrator: str = "linear"
                                  float(np.sqrt(np.mean(fd_rec[:, j] ** 2))),
                                  float(np.sqrt(np.mean(td_rec[:, j] ** 2))), float(nrms),
                                  spec.rms_tolerance))
-    records = {"time": t, "td_motion": sim.response.motion, "fd_motion": fd["motion"],
-               "td_connector_force": sim.connector_force,
+    records = {"time": t, "td_motion": td_motion, "fd_motion": fd["motion"],
+               "td_connector_force": td_force,
                "fd_connector_force": fd["connector_force"]}
     return rows, records
 

@@ -385,6 +385,7 @@ class MooringElement:
 
     def _start(self, t: float, motion: np.ndarray, velocity: np.ndarray) -> None:
         self._md = []
+        self.tension_times, self.tensions = [], []
         for s in self.systems:
             md = s.create()
             s.init(md, motion, velocity)
