@@ -33,7 +33,6 @@ REFUSED: dict[tuple[str, str], tuple[str, str, object]] = {
     ("newman", "hinge"): _HINGE_SIM, ("qtf_own", "hinge"): ("hydrodynamics.qtf", "groups[0].modes", {"strip": 0.5}),
     ("group", "contacts"): _CONTACT, ("hinge", "contacts"): _CONTACT,
     ("group", "moorings"): _LINE, ("hinge", "moorings"): _LINE,
-    ("moorings", "sweeps"): ("sweeps[0].name", "moorings", "ops"),
     ("group", "variants"): _DAMPING, ("variants", "hinge"): _DAMPING,
 }
 """Pair -> (the key the message is about, the other key it names, the value shown)."""
@@ -111,6 +110,12 @@ tests/test_composition_bem.py and tests/test_composition_timedomain.py, on the s
 _REGULAR = "tests/test_drift_compose.py::test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift"
 
 ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
+    ("moorings", "sweeps"): ("tests/test_moorings_sweep.py::test_moored_sweep_tasks_are_the_runs_"
+                             "made_directly", "each task runs MoorDyn's lines afresh and equals the "
+                             "same run made directly; its mean offset is the moored equilibrium"),
+    ("newman", "moorings"): ("tests/test_moorings_statics.py::test_run_under_a_mean_force_starts_at_"
+                             "its_equilibrium", "the run starts at the lines' equilibrium under its "
+                             "mean drift and stays there (a given mean force, ramped in as the drift)"),
     ("newman", "sweeps"): ("tests/test_simulation_recipe.py::test_a_sweep_task_carries_the_newman_"
                            "drift_of_its_base_simulation", "a task's mean offset is its base "
                            "simulation's, Newman's drift included"),

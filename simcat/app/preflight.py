@@ -19,7 +19,8 @@ when they run and with what:
   ``[[moorings]]`` ends name bodies of the main configuration (not a group's member);
 - :func:`check_member_damping` when the case loads: no ``extra_damping`` on a body that
   moves only as a group's member;
-- :func:`check_sweeps_moorings` when the case loads: no ``[[sweeps]]`` with ``[[moorings]]``;
+- :func:`check_sweeps_moorings` when the case loads: a ``[[sweeps]]`` over a linear-path
+  simulation in a case with ``[[moorings]]``;
 - :func:`check_simulation_paths` when the case loads: every ``[[simulations]]`` entry of a case
   with ``[[nonlinear_forces]]`` or ``[[moorings]]`` on the general path, without probe records;
 - :func:`check_sweep_limits` when the case loads: every ``[[sweeps]]`` ``limits`` key names an
@@ -202,9 +203,10 @@ def check_time_domain_bodies(case: LoadedCase) -> None:
 
 
 def check_sweeps_moorings(case: LoadedCase) -> None:
-    """Refuse, when the case is read, ``[[sweeps]]`` in a case with ``[[moorings]]``: a sweep
-    does not run MoorDyn (:func:`simcat.app.sweep.variant_model` refuses it too, but only once
-    the BEM and the fit are done). The message names both keys.
+    """Refuse, when the case is read, a ``[[sweeps]]`` entry in a case with ``[[moorings]]``
+    whose base simulation is on the linear fast path (MoorDyn's lines need the general path;
+    :func:`simcat.app.sweep.variant_model` refuses it too, but only once the BEM and the fit
+    are done). The message names the simulation's key and the moorings.
 
     Raises
     ------
@@ -212,11 +214,15 @@ def check_sweeps_moorings(case: LoadedCase) -> None:
     """
     if not (case.stages.sweeps and case.stages.moorings):
         return
-    spec = case.stages.sweeps[0]
-    raise CaseError(str(case.path), "sweeps[0].name", f"sweep {spec.name!r} in a case with moorings "
-                    f"({len(case.stages.moorings)} [[moorings]] entries): a sweep does not run the "
-                    "moorings (MoorDyn) yet; run the moored sea states as [[simulations]], or sweep "
-                    "without the moorings", spec.name)
+    names = [s.name for s in case.stages.simulations]
+    for spec in case.stages.sweeps:
+        sim = spec.simulation
+        if sim.integrator == "linear":
+            raise CaseError(str(case.path), f"simulations[{names.index(sim.name)}].integrator",
+                            f"sweep {spec.name!r} runs simulation {sim.name!r} on the linear fast "
+                            f"path, which cannot take the case's {len(case.stages.moorings)} "
+                            "[[moorings]] entries (MoorDyn's lines): set integrator = \"general\"",
+                            sim.integrator)
 
 
 def check_member_damping(case: Case[Any]) -> None:

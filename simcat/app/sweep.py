@@ -54,10 +54,12 @@ from ..post.operability import SeaStateExtremes, operability_csv, sea_state_extr
 from ..post.sweeps import BASE_VARIANT, SweepSpec, SweepTask, sweep_coverage
 from ..timedomain.case import SeaSpec, SimulationSpec
 from ..timedomain.integrate import discretise
+from ..timedomain.mooring_system import moored_elements
 from ..timedomain.nonlinear import build_elements
 from ..timedomain.recipe import RunSpec, simulate
 from ..timedomain.system import CoupledSystem, coupled_system
 from . import store
+from .moorings import mooring_statics
 from .results.file import update
 from .results.h5 import read_strings, replace_group, write_dataset
 from .sweeprun import TaskResult, _read_side, _run_here, _side_folder, _write_side
@@ -143,8 +145,13 @@ def run_task(model: SweepModel, task: SweepTask, sea: SeaSpec) -> TaskResult:
     with threadpool_limits(limits=1):
         run = RunSpec.of_simulation(model.simulation, sea=sea, elements=model.elements,
                                     outputs=("connector_force",))
-        sim = simulate(system, run, discretisation=model.discretisation,
-                       mean_drift=model.mean_drift)
+        try:
+            sim = simulate(system, run, discretisation=model.discretisation,
+                           mean_drift=model.mean_drift)
+        finally:
+            close = getattr(model.elements, "close", None)   # MoorDyn's instances: afresh a task
+            if close is not None:
+                close()
         tail = sim.after_ramp
         columns = [sim.response.motion[tail]]
         if system.connectors is not None:
@@ -197,15 +204,21 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
         system = coupled_system(db, conn, extra_damping(case, db, conn), p.radiation(p.main))
         conn_key = p.connectors_key(p.main, v)
     element_specs = case.stages.nonlinear_forces
-    if case.stages.moorings:
-        raise CaseError(str(p.case.path), "moorings",
-                        f"sweep {spec.name!r}: a sweep does not run the [[moorings]] (MoorDyn) yet; "
-                        "run the moored sea states as [[simulations]], or sweep without the moorings")
+    mooring_specs = case.stages.moorings
+    if mooring_specs and sim.integrator == "linear":
+        raise CaseError(str(p.case.path), "sweeps",
+                        f"sweep {spec.name!r}: the base simulation {sim.name!r} asks for the linear "
+                        "path, which cannot take [[moorings]] (MoorDyn's lines): set its "
+                        "integrator = \"general\"")
     if element_specs and sim.integrator == "linear":
         raise CaseError(str(p.case.path), "sweeps",
                         f"sweep {spec.name!r}: the base simulation {sim.name!r} asks for the linear "
                         "path but the case has [[nonlinear_forces]]: set its integrator = \"general\"")
     elements = build_elements(element_specs, system.db) if element_specs else None
+    if mooring_specs:   # MoorDyn's lines, from the statics of this variant's own system
+        elements = moored_elements(case, system, mooring_specs, elements,
+                                   statics=mooring_statics(p, config) if variant == BASE_VARIANT
+                                   else None)
     n_extra = int(getattr(elements, "n_states", 0) or 0) if sim.integrator == "general" else 0
     disc = discretise(system.model, sim.dt, extra_states=n_extra)
     dofs = tuple(system.dof_names)
@@ -222,7 +235,7 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
         system=p.system_key(config), connectors=conn_key,
         extra_damping=[(b.name, b.extra_damping) for b in case.bodies]
         + [(g.name, g.extra_damping) for g in case.groups],
-        elements=element_specs)
+        elements=element_specs, **({"moorings": mooring_specs} if mooring_specs else {}))
     return SweepModel(variant=variant, system=system, elements=elements, discretisation=disc,
                       simulation=sim, output_names=names, output_units=units, element_names=enames,
                       key=key,

@@ -80,8 +80,9 @@ class MooringSystem:
 
     def __init__(self, path: Path, couplings: list[Coupling], db: Any, *, name: str = "moorings",
                  line_names: tuple[str, ...] = (), specs: tuple[MooringSpec, ...] = (),
-                 rho: float = 1025.0, g: float = 9.81) -> None:
+                 rho: float = 1025.0, g: float = 9.81, text: str | None = None) -> None:
         self.path = Path(path)
+        self.text = text         # simcat's own file, written again where it is missing
         self.specs = specs
         self.rho, self.g = rho, g
         self.name = name
@@ -126,6 +127,9 @@ class MooringSystem:
     def create(self) -> Any:
         """A fresh MoorDyn instance of the file (its output silenced)."""
         import moordyn
+        if self.text is not None and not self.path.is_file():     # e.g. on a remote worker
+            self.path = Path(tempfile.mkdtemp(prefix="simcat-moordyn-")) / self.path.name
+            self.path.write_text(self.text)
         with _quiet():
             system = moordyn.Create(str(self.path))
             moordyn.SetVerbosity(system, moordyn.LEVEL_ERR)
@@ -231,14 +235,15 @@ def build_systems(specs: tuple[MooringSpec, ...], db: Any, *, water_depth: float
         if where is None:
             where = Path(folder) if folder is not None else Path(tempfile.mkdtemp(prefix="simcat-moordyn-"))
         path = where / f"{s.name}.txt"
-        path.write_text(moordyn_text((s,), water_depth=water_depth, rho=rho, g=g))
+        text = moordyn_text((s,), water_depth=water_depth, rho=rho, g=g)
+        path.write_text(text)
         couplings = []
         for body, p in ((s.body, s.point), (s.body_b, s.point_b)):
             if body != EARTH:
                 _check_body(body, db, s)
                 couplings.append(Coupling(body, np.asarray(p, dtype=float), 3))
         out.append(MooringSystem(path, couplings, db, name=s.name, line_names=(s.name,),
-                                 specs=(s,), rho=rho, g=g))
+                                 specs=(s,), rho=rho, g=g, text=text))
     return out
 
 
@@ -338,6 +343,7 @@ class MooringElement:
         n = systems[0].n_dof
         self.stiffness = np.zeros((n, n)) if stiffness is None else np.asarray(stiffness, dtype=float)
         self.offset = None if offset is None else np.asarray(offset, dtype=float)
+        self._calm = (self.offset, self.stiffness)       # the statics under the lines alone
         self.restoring = None if restoring is None else np.asarray(restoring, dtype=float)
         self.names = tuple(nm for s in systems for nm in self._line_names(s))
         self._md: list[Any] = []
@@ -359,6 +365,8 @@ class MooringElement:
         rest of the mean force, F_mean (1 - r(t)^2), so the bodies start at rest at that
         equilibrium with no transient from the lines or the mean drift (the records of the
         drift force keep their ramp). Returns None without a known offset."""
+        self.offset, self.stiffness = self._calm          # a run before may have moved them
+        self._hold, self._ramp = np.zeros_like(self._hold), 0.0
         if mean_force is not None and np.any(np.asarray(mean_force) != 0):
             if self.restoring is None:
                 raise ValueError("moorings: a mean force needs the bodies' restoring C to solve "

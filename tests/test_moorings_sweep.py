@@ -1,0 +1,75 @@
+"""Sweeps with ``[[moorings]]``: each task runs MoorDyn's lines through the one recipe
+(general path, from the moored equilibrium), afresh a task, on the small barge of
+tests/test_sweeps.py; a linear-path base simulation is refused when the case is read."""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pytest
+from test_sweeps import CASE, _pipeline, _tasks, prepared  # noqa: F401  (the module's BEM)
+
+from simcat.app.loader import case_from_dict
+from simcat.app.sweep import run_sweep, variant_model
+from simcat.errors import CaseError
+from simcat.post.extremes import record_statistics
+from simcat.timedomain.recipe import RunSpec, simulate
+
+pytest.importorskip("moordyn")
+
+
+def _chain(name, x_anchor, x_fair, length):
+    return {"name": name, "type": "line", "anchor": [x_anchor, -47.93, -347.8], "body": "barge1",
+            "point": [x_fair, -47.93, -2.0], "length": length, "segments": 20,
+            "line_type": {"diameter": 0.1, "mass_per_length": 150.0, "ea": 1.0e9}}
+
+
+def _moored(case, integrator="general"):
+    raw = tomllib.loads(case.path.read_text())
+    raw["simulations"][0]["integrator"] = integrator
+    # a bow and a stern chain on barge1, the stern one 10 m longer: a net pull forward
+    raw["moorings"] = [_chain("bow", 645.72, 45.72, 750.0), _chain("stern", -645.72, -45.72, 760.0)]
+    raw["sweeps"][0].update(hs=[2.0], tp=[10.0], seeds=2)
+    return case_from_dict(raw, path=case.path)
+
+
+def test_moored_sweep_tasks_are_the_runs_made_directly(prepared, tmp_path) -> None:  # noqa: F811
+    """Two seeds: each task's statistics (motions, connector forces, the chains' tensions)
+    equal those of the same run made directly through the recipe (to 1e-9: the second task
+    starts MoorDyn afresh, not from the first task's lines), and the barge's mean surge after
+    the ramp is the moored offset X0 (within 5 %: the chains' nonlinearity), not 0."""
+    case = _moored(prepared[0])
+    p = _pipeline((case, prepared[1]), tmp_path)
+    spec = case.stages.sweeps[0]
+    out = run_sweep(p, spec, workers=0)
+    names = list(out.output_names)
+    assert names[-2:] == ["bow.force", "stern.force"] and not out.failures
+    tasks = _tasks(p.path)
+    model = variant_model(p, spec, "base")
+    x0 = model.elements.settle()
+    assert x0[0] > 0.5
+    sim = spec.simulation
+    for i, task in enumerate(spec.tasks()):
+        run = RunSpec.of_simulation(sim, sea=spec.sea(task), elements=model.elements,
+                                    outputs=("connector_force",))
+        try:
+            r = simulate(p.system(), run, discretisation=model.discretisation)
+        finally:
+            model.elements.close()
+        tail = r.after_ramp
+        st = record_statistics(np.concatenate([r.response.motion[tail], r.connector_force[tail],
+                                               r.element_force[tail]], axis=1))
+        np.testing.assert_allclose(tasks["mean"][i], st.mean, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(tasks["maximum"][i], st.maximum, rtol=1e-9, atol=1e-9)
+        assert tasks["mean"][i][0] == pytest.approx(x0[0], rel=0.05)
+        assert np.all(tasks["minimum"][i][-2:] > 0)          # the chains never go slack here
+    assert not np.allclose(tasks["std"][0], tasks["std"][1])     # two seas
+
+
+def test_moored_sweep_on_the_linear_path_is_refused(prepared) -> None:  # noqa: F811
+    with pytest.raises(CaseError) as err:
+        _moored(prepared[0], integrator="linear")
+    message = str(err.value)
+    assert message.startswith(f"{prepared[0].path}: simulations[0].integrator: ")
+    assert "[[moorings]]" in message and "'ops'" in message and message.endswith("(got 'linear')")
