@@ -7,6 +7,14 @@ stiffness correction (F = F_k - K_lin (X - X_k), simcat's scheme) and without (F
 the step); beside them the frequency domain's period of (M, C + K_lin) and the cost of one
 MoorDyn Step and of a Serialize/Deserialize pair (what a predictor-corrector would add per
 step). Run from the repository root: ``python validation/moorings_coupling.py``.
+
+``--case`` (the speed target of the moored mating case): on cases/float_over_mating_moored.toml
+(its BEM and fit from ``--results``, solved there if missing), the case's first simulation
+(regular beam sea, dt = 0.025 s) shortened to ``--duration`` seconds, run three ways in the
+same process, one after the other: the uncoupled general path (the LMUs and fenders alone, on
+the events path the case would take without the moorings), the same on ETDRK4, and the coupled
+run (the contacts and MoorDyn's 8 chains and 4 hawsers, ETDRK4 with the staggered coupling);
+the wall times and their ratios are printed, with MoorDyn's own share (its Step calls).
 """
 
 from __future__ import annotations
@@ -30,7 +38,75 @@ from simcat.timedomain.mooring_system import (  # noqa: E402
 )
 
 
+def case_benchmark(case_path: str, results: str, duration: float) -> None:
+    """The coupled run's cost beside the uncoupled general path on the moored mating case."""
+    import dataclasses
+    import tomllib
+
+    from simcat.app.loader import case_from_dict
+    from simcat.app.moorings import mooring_statics
+    from simcat.app.pipeline import Pipeline
+    from simcat.timedomain import mooring_system
+    from simcat.timedomain.mooring_system import moored_elements
+    from simcat.timedomain.nonlinear import build_elements
+    from simcat.timedomain.recipe import RunSpec, simulate
+
+    raw = tomllib.loads(Path(case_path).read_text())
+    case = case_from_dict(raw, path=Path(case_path))
+    p = Pipeline(case, results)
+    system = p.system()
+    statics = mooring_statics(p)
+    sim = dataclasses.replace(case.stages.simulations[0], duration=float(duration))
+    print(f"{case.name}: {sim.name} for {duration:g} s at dt = {sim.dt} s "
+          f"({int(round(duration / sim.dt))} steps), {system.radiation.A.shape[0]} radiation states")
+    timing = {"step": 0.0}
+    advance = mooring_system.MooringElement._advance
+
+    def timed(self, t, motion, dt):
+        t0 = time.perf_counter()
+        advance(self, t, motion, dt)
+        timing["step"] += time.perf_counter() - t0
+
+    walls = {}
+    for label, method in (("uncoupled, events path", None), ("uncoupled, ETDRK4", "etdrk4"),
+                          ("coupled (MoorDyn), ETDRK4", "coupled")):
+        contacts = build_elements(case.stages.nonlinear_forces, system.db)
+        elements = contacts
+        if method == "coupled":
+            elements = moored_elements(case, system, case.stages.moorings, contacts, statics=statics)
+            mooring_system.MooringElement._advance = timed
+        elif method == "etdrk4":
+            elements = mooring_system.CombinedForce([contacts])      # not the events path
+        run = RunSpec.of_simulation(sim, elements=elements, outputs=())
+        t0 = time.perf_counter()
+        try:
+            r = simulate(system, run)
+        finally:
+            close = getattr(elements, "close", None)
+            if close is not None:
+                close()
+            mooring_system.MooringElement._advance = advance
+        walls[label] = time.perf_counter() - t0
+        print(f"  {label:28s} {walls[label]:7.2f} s   peak |surge| barge1 "
+              f"{np.abs(r.response.motion[:, 0]).max():.3f} m")
+    base = walls["uncoupled, events path"]
+    coupled = walls["coupled (MoorDyn), ETDRK4"]
+    print(f"coupled / uncoupled (events path): {coupled / base:.2f}; coupled / uncoupled "
+          f"(ETDRK4): {coupled / walls['uncoupled, ETDRK4']:.2f}; MoorDyn's Step calls "
+          f"{timing['step']:.2f} s of the coupled run ({100 * timing['step'] / coupled:.0f} %)")
+
+
 def main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", help="the moored case to time (e.g. cases/float_over_mating_moored.toml)")
+    parser.add_argument("--results", default="results/float_over_mating_moored/results.h5")
+    parser.add_argument("--duration", type=float, default=60.0, help="[s] of the case's first run")
+    args = parser.parse_args()
+    if args.case:
+        case_benchmark(args.case, args.results, args.duration)
+        return
     m, c, lines, depth = _barge()
     db = _db()
     systems = build_systems(lines, db, water_depth=depth, rho=RHO, g=G)
