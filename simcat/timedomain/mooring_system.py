@@ -55,6 +55,12 @@ def _quiet() -> Iterator[None]:
         os.close(saved)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors (np.cross costs ~20 times more on one pair: it dominated a
+    coupled step of the mating case's 12 MoorDyn systems)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 @dataclass(frozen=True)
 class Coupling:
     """One MoorDyn coupled object: ``size`` 3 (point) or 6 (body) at ``position`` [m] at rest,
@@ -116,9 +122,9 @@ class MooringSystem:
         k = 0
         for c, (start, r0) in zip(self.couplings, self._levers, strict=True):
             fc = forces[k:k + 3]
-            lever = r0 + np.cross(x[start + 3:start + 6], r0)
+            lever = r0 + _cross(x[start + 3:start + 6], r0)
             out[start:start + 3] += fc
-            out[start + 3:start + 6] += np.cross(lever, fc)
+            out[start + 3:start + 6] += _cross(lever, fc)
             if c.size == 6:
                 out[start + 3:start + 6] += forces[k + 3:k + 6]
             k += c.size

@@ -36,6 +36,10 @@ from ..errors import CaseError
 KINDS = ("line", "hawser", "file")
 EARTH = "earth"
 
+DTM_FRACTION = 0.5
+"""MoorDyn's time step dtM as a fraction of a segment's axial wave transit time sqrt(m/EA) L/N
+(0.8 diverges on the snap-load rope of tests/test_moorings_dynamics.py: measured)."""
+
 SEABED_TOLERANCE = 0.01
 """[m] An anchor stands on the seabed when its z is within 1 cm of -water_depth."""
 
@@ -244,7 +248,7 @@ def moordyn_text(specs: tuple[MooringSpec, ...], *, water_depth: float, rho: flo
     """
     lines = [s for s in specs if s.kind != "file"]
     if dt is None:
-        dt = 0.5 * min(s.length / s.segments * np.sqrt(s.line_type.mass_per_length / s.line_type.ea)
+        dt = DTM_FRACTION * min(s.length / s.segments * np.sqrt(s.line_type.mass_per_length / s.line_type.ea)
                        for s in lines if s.line_type is not None)
     out = ["--------------------- MoorDyn Input File ------------------------------------",
            "written by simcat from [[moorings]]",
