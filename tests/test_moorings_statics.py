@@ -32,15 +32,18 @@ def _bar(name, anchor, fairlead, length, ea):
                        length=length, segments=10)
 
 
-def test_linear_spring_limit_offset_is_force_over_stiffness() -> None:
+@pytest.mark.parametrize("rigid", [1e6, 1e22])
+def test_linear_spring_limit_offset_is_force_over_stiffness(rigid) -> None:
     """Two taut weightless bars along x on one point (each EA / L axially, linear while both
     stay taut) and a surge spring k_s: under a surge force F the offset is F / (k_s + 2 EA/L)
-    (the Newton's tolerance 1e-4 m; the problem is linear, so to ~1e-9 relative)."""
+    (the Newton's tolerance 1e-4 m; the problem is linear, so to ~1e-9 relative); also with a
+    "rigid" heave of 1e22 N/m beside it (rigid connectors: a truncated least squares dropped
+    the soft surge there)."""
     ea, length, span = 1e8, 99.0, 100.0
     lines = (_bar("fwd", [span, 0, 0], [0, 0, 0], length, ea),
              _bar("aft", [-span, 0, 0], [0, 0, 0], length, ea))
     systems = build_systems(lines, _db(), water_depth=100.0, rho=RHO, g=G)
-    c = np.diag([3e5, 1e6, 1e6, 1e8, 1e8, 1e8])
+    c = np.diag([3e5, 1e6, rigid, 1e8, 1e8, 1e8])
     force = 2.0e5                                 # stretch 0.0196 m < the pretension's 1.01 m
     x, k = static_equilibrium(systems, c, np.array([force, 0, 0, 0, 0, 0]))
     k_axial = 2 * ea / length

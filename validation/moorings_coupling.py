@@ -92,7 +92,8 @@ def case_benchmark(case_path: str, results: str, duration: float) -> None:
     base = walls["uncoupled, events path"]
     coupled = walls["coupled (MoorDyn), ETDRK4"]
     print(f"coupled / uncoupled (events path): {coupled / base:.2f}; coupled / uncoupled "
-          f"(ETDRK4): {coupled / walls['uncoupled, ETDRK4']:.2f}; MoorDyn's Step calls "
+          f"(ETDRK4): {coupled / walls['uncoupled, ETDRK4']:.2f}; MoorDyn's advance (its Step "
+          "calls and the forces' mapping) "
           f"{timing['step']:.2f} s of the coupled run ({100 * timing['step'] / coupled:.0f} %)")
 
 

@@ -57,8 +57,10 @@ def catenary_tension(span: float, height: float, *, length: float, weight: float
                np.array([np.log(max(taut * span / chord, 1.0)), taut * height / chord + w * length / 2]))
     msg = ""
     for guess in guesses:
+        # fsolve may stop short of xtol on a taut line (V barely moves the ends) yet within
+        # the tolerance: the residual decides
         sol, info, ok, msg = scipy.optimize.fsolve(residual, guess, full_output=True, xtol=1e-12)
-        if ok == 1 and np.max(np.abs(residual(sol))) <= 1e-8:
+        if np.all(np.isfinite(sol)) and np.max(np.abs(residual(sol))) <= 1e-8:
             return float(np.exp(sol[0])), float(sol[1])
     raise ValueError(f"catenary not solved for span {span} m, height {height} m: {msg}")
 

@@ -282,14 +282,21 @@ def linearised_stiffness(systems: list[MooringSystem], motion: np.ndarray, *,
     return k
 
 
+MAX_STEP = (1.0, 0.01)
+"""The largest Newton step of :func:`static_equilibrium`: [m] in translation, [rad] in
+rotation."""
+
+
 def static_equilibrium(systems: list[MooringSystem], stiffness: np.ndarray,
                        mean_force: np.ndarray | None = None, *, tolerance: float = 1e-4,
-                       max_iterations: int = 20) -> tuple[np.ndarray, np.ndarray]:
+                       max_iterations: int = 50) -> tuple[np.ndarray, np.ndarray]:
     """The bodies' mean offset under the lines (and a mean force, e.g. the mean drift).
 
-    Solves C X = F_lines(X) + F_mean by Newton's method with the lines' stiffness taken at
-    rest, X <- X + (C + K_lin)^-1 (F_lines(X) + F_mean - C X), until the step is below
-    ``tolerance`` [m, rad].
+    Solves C X = F_lines(X) + F_mean by a damped Newton's method,
+    X <- X + a (C + K_lin)^-1 (F_lines(X) + F_mean - C X), until the step is below
+    ``tolerance`` [m, rad]: a step is cut (a < 1) to at most :data:`MAX_STEP` (1 m, 0.01 rad),
+    and K_lin is taken afresh after a cut step (a hawser pulled taut, a chain lifted: the
+    stiffness at rest no longer holds), else kept.
 
     Parameters
     ----------
@@ -311,10 +318,16 @@ def static_equilibrium(systems: list[MooringSystem], stiffness: np.ndarray,
     f_mean = np.zeros(n) if mean_force is None else np.asarray(mean_force, dtype=float)
     x = np.zeros(n)
     k = linearised_stiffness(systems, x)
+    limit = np.array([MAX_STEP[0] if j % 6 < 3 else MAX_STEP[1] for j in range(n)])
     for it in range(max_iterations):
         residual = mooring_force(systems, x) + f_mean - c @ x
-        dx = np.linalg.lstsq(c + k, residual, rcond=None)[0]
+        dx = _solve(c + k, residual)
+        cut = float(np.max(np.abs(dx) / limit))
+        if cut > 1.0:
+            dx = dx / cut
         x = x + dx
+        if cut > 1.0:
+            k = linearised_stiffness(systems, x)
         log.debug("mooring equilibrium iteration %d: |dX| = %.3g", it, float(np.max(np.abs(dx))))
         if np.max(np.abs(dx)) < tolerance:
             break
@@ -323,6 +336,16 @@ def static_equilibrium(systems: list[MooringSystem], stiffness: np.ndarray,
                     "check the lines' pretension against the bodies' stiffness", max_iterations,
                     float(np.max(np.abs(dx))))
     return x, linearised_stiffness(systems, x)
+
+
+def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x of a x = b by LU (a least-squares solution only where a is singular, a DOF nothing
+    restores). Not lstsq's truncated SVD: rigid connectors (1e16-1e19 against the lines'
+    1e4-1e5 N/m) put the soft modes below its cut-off, and it dropped them (a zero offset)."""
+    try:
+        return np.linalg.solve(a, b)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(a, b, rcond=None)[0]
 
 
 class MooringElement:
