@@ -107,3 +107,30 @@ def test_moored_pair_runs_through_the_pipeline(tmp_path) -> None:
         names = [n.decode() for n in f["simulations/regular/element_names"][()]]
     assert names == ["a_fwd", "a_aft", "b_fwd", "b_aft", "hawser"]
     assert tension.shape[1] == 5 and np.all(tension[1:] > 0)
+
+
+@pytest.mark.slow
+def test_check_runs_the_lines_against_the_rao_with_their_stiffness(tmp_path) -> None:
+    """``simcat check`` on the moored pair: its frequency domain is the system with the stored
+    moorings/stiffness added to K (and nothing else changed), its time domain MoorDyn's lines
+    from the stored equilibrium (the element's start); the table holds the regular rows."""
+    from simcat.app.loader import load_case
+    from simcat.app.moorings import moored_check
+    from simcat.app.pipeline import Pipeline
+
+    path = _case(tmp_path)
+    text = open(path).read() + ("\n[check]\nheading = 90.0\nperiods = [8.0]\nregular_duration = 200.0\n"
+                                "ramp = 50.0\ndt = 0.2\nwave_height = 0.5\n")
+    open(path, "w").write(text)
+    p = Pipeline(load_case(path), tmp_path / "out" / "results.h5")
+    fd, element = moored_check(p)
+    system = p.system()
+    with h5py.File(p.path, "r") as f:
+        k = np.asarray(f["moorings/stiffness"])
+        offset = np.asarray(f["moorings/offset"])
+    np.testing.assert_allclose(fd.model.stiffness, system.model.stiffness + k, rtol=1e-12, atol=1e-6)
+    np.testing.assert_array_equal(fd.model.mass, system.model.mass)
+    np.testing.assert_allclose(element.settle(), offset, rtol=0, atol=0)
+    element.close()
+    passed, table = p.check()
+    assert "regular T=" in table and "a.heave:amplitude" in table
