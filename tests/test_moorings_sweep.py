@@ -73,3 +73,31 @@ def test_moored_sweep_on_the_linear_path_is_refused(prepared) -> None:  # noqa: 
     message = str(err.value)
     assert message.startswith(f"{prepared[0].path}: simulations[0].integrator: ")
     assert "[[moorings]]" in message and "'ops'" in message and message.endswith("(got 'linear')")
+
+
+def test_moorings_element_ships_to_a_worker_without_its_files() -> None:
+    """A sweep ships its model to the workers (pickled): the element arrives without MoorDyn
+    instances and writes simcat's MoorDyn files again where they are missing (a worker on
+    another machine) and runs: its statics as shipped, a pulling tension in every chain."""
+    import pickle
+
+    from test_moorings import RHO, G, _barge, _db
+
+    from simcat.timedomain.mooring_system import MooringElement, build_systems, static_equilibrium
+
+    _, c, lines, depth = _barge()
+    systems = build_systems(lines, _db(), water_depth=depth, rho=RHO, g=G)
+    x0, k = static_equilibrium(systems, c)
+    element = MooringElement(systems, k, offset=x0, restoring=c)
+    shipped = pickle.dumps(element)
+    for s in systems:
+        s.path.unlink()
+    copy = pickle.loads(shipped)
+    assert copy.settle() == pytest.approx(x0, abs=0)
+    try:
+        f = copy(0.0, x0, np.zeros(6))
+        _, tension = copy.tension_record()
+    finally:
+        copy.close()
+    assert all(s.path.is_file() for s in copy.systems)
+    assert np.all(tension[0] > 0) and np.isfinite(f).all()
