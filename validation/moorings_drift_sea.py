@@ -7,8 +7,8 @@ drift), then prints from the results file:
 
 - the mean drift force on each body, the static equilibrium under it (simcat's statics) and the
   record's mean offset after the ramp beside it;
-- each body's horizontal offset (mean, std, largest) and each line's fairlead tension (mean,
-  std, largest, and the largest over the pretension at rest);
+- each body's horizontal offset (mean, std, largest) and each line's fairlead tension (at the
+  start, the equilibrium under the mean drift; mean, std, largest, and the largest over it);
 
 and draws ``<out>/moorings_drift_sea.png`` (the barges' and the spar's surge and sway, the
 chains' and the hawsers' tensions against time).
@@ -100,12 +100,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{d:14s} {mean_drift[i] / 1e3:12.1f}        {x_calm[i]:+10.4f}   {x_drift[i]:+14.4f}"
               f"               {x.mean():+10.4f}  {x.std():9.4f}  {np.abs(x - x_calm[i]).max():10.4f}")
     lines = [s.name for s in case.stages.moorings]
-    print("\nline                  pretension [kN]  mean [kN]  std [kN]  largest [kN]  largest / pretension")
+    print("\nline                  at the start [kN]  mean [kN]  std [kN]  largest [kN]  largest / start")
     cols = [enames.index(n) for n in lines]
     for n, j in zip(lines, cols, strict=True):
         ten = force[keep, j]
-        pre = force[0, j]
-        print(f"{n:20s} {pre / 1e3:14.1f}  {ten.mean() / 1e3:9.1f}  {ten.std() / 1e3:8.1f}  "
+        pre = force[0, j]            # at the equilibrium under the mean drift
+        print(f"{n:20s} {pre / 1e3:16.1f}  {ten.mean() / 1e3:9.1f}  {ten.std() / 1e3:8.1f}  "
               f"{ten.max() / 1e3:11.1f}  {ten.max() / max(pre, 1.0):10.2f}")
     import matplotlib
 
