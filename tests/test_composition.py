@@ -95,9 +95,9 @@ WORKS: dict[tuple[str, str], str] = {
     ("gap_lid", "contacts"): _FENDER, ("probes", "contacts"): _FENDER, ("newman", "contacts"): _FENDER,
     ("qtf_own", "contacts"): _FENDER, ("contacts", "moorings"): _FENDER,
     ("group", "newman"): _GROUP_DRIFT.format("Newman's", "design drift"),
-    ("group", "qtf_own"): _GROUP_DRIFT.format("the QTF's", "pressure-integrated drift"),
+    ("group", "qtf_own"): _GROUP_DRIFT.format("the QTF's", "mean drift (`rao/mean_drift`, the QTF's diagonal)"),
     ("newman", "qtf_own"): "each of the two simulations equals its feature's alone; in a regular wave "
-    "Newman's force is (H/2)^2 x the design drift, the QTF's (H/2)^2 x the pressure-integrated drift",
+    "both forces are (H/2)^2 x the design drift (the own QTF's diagonal is made `rao/mean_drift`)",
     ("qtf_own", "moorings"): "in a regular wave the moored run's QTF drift force is (H/2)^2 x the mean "
     "drift of the moored RAOs (the lines' K_lin), every DOF (it took the unmoored RAOs before)",
     **{(a, "sweeps"): _SWEPT for a in ("configurations", "group", "gap_lid", "probes", "mean_drift",
@@ -135,11 +135,11 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
     ("gap_lid", "newman"): (_REGULAR,
                             "a regular wave's mean Newman force is A^2 times rao/mean_drift"),
     ("gap_lid", "qtf_own"): (_REGULAR,
-                             "a regular wave's mean QTF force is A^2 times the QTF's diagonal"),
+                             "a regular wave's mean QTF force is A^2 times the QTF's diagonal, `rao/mean_drift`"),
     ("probes", "newman"): (_REGULAR,
                            "a regular wave's mean Newman force is A^2 times rao/mean_drift"),
     ("probes", "qtf_own"): (_REGULAR,
-                            "a regular wave's mean QTF force is A^2 times the QTF's diagonal"),
+                            "a regular wave's mean QTF force is A^2 times the QTF's diagonal, `rao/mean_drift`"),
     ("mean_drift", "hinge"): ("tests/test_drift_modes.py::test_the_hinge_modes_drift_is_the_hinged_pairs",
                               "the group's surge, sway and yaw drift equal the two boxes' tied by the "
                               "hinge connector (a stiff hinge: the rigid group's, all six)"),
