@@ -254,8 +254,15 @@ def test_preloaded_lmus_transfer_the_static_load(mating_db) -> None:
     # exactly: the settled motion is the static solution (C + K_c) X = R^T F at F = -k s
     s, _ = _hand_separation(case, mating_db, r.motion[-1], r.velocity[-1])
     np.testing.assert_allclose(force[:4], -k_lmu * s[:4], rtol=1e-9)
-    residual = model.stiffness @ r.motion[-1] - elements(0.0, r.motion[-1], 0 * r.motion[-1])
-    assert np.abs(residual).max() < 1e-6 * expected * 40
+    applied = elements(0.0, r.motion[-1], 0 * r.motion[-1])
+    residual = model.stiffness @ r.motion[-1] - applied
+    # the rigid trusses' penalty puts up to 4.6e19 into K, so K x sums terms of up to 6e15 N m
+    # (barge roll) whose round-off alone is ~1e-14 of them (255 N m measured; it was below 3
+    # while the barges' roll damping was taken from the trusses' stiffness, 1.5e5 times too
+    # large, which settled that direction harder): held to 1e-12 of those terms, far below what
+    # an unsettled run or a load not transferred would leave
+    terms = np.abs(model.stiffness) @ np.abs(r.motion[-1]) + np.abs(applied)
+    assert np.all(np.abs(residual) <= 1e-12 * terms + 1e-6 * expected * 40), np.abs(residual).max()
 
 
 @pytest.mark.slow
