@@ -266,8 +266,10 @@ def ensure_derived_errors(p: Pipeline, name: str, source: str) -> None:
 
 def ensure_motion_errors(p: Pipeline, run: Any) -> None:
     """Store ``rao/motion_error`` (:func:`motion_error`) of each configuration of ``run`` (a
-    :class:`~simcat.app.freqstage.FrequencyDomainRun`) whose database has its errors; written
-    only when missing or made from other RAOs or errors."""
+    :class:`~simcat.app.freqstage.FrequencyDomainRun`) whose database has its errors, and of
+    each variant (``variants/<v>/rao/motion_error``: the main configuration's database and
+    errors, the variant's own connectors and extra damping, so its impedance H); written only
+    when missing or made from other RAOs or errors."""
     import h5py
 
     from ..freqdomain import extra_damping
@@ -275,30 +277,33 @@ def ensure_motion_errors(p: Pipeline, run: Any) -> None:
     from . import freqstage, store
     from .pipeline import configuration_group
     from .results.file import update
-    from .results.h5 import write_dataset
     from .results.hydro import read_errors
+    from .results.rao import motion_error_key_of, write_motion_error
 
+    # (RAO group, configuration whose database and errors it uses, variant or None, RAOs, RAO key)
+    entries = [(configuration_group(p.case, n), n, None, r, run.keys[n]) for n, r in run.raos.items()]
+    variants = {v.name: v for v in p.case.stages.variants}
+    entries += [(f"variants/{n}", p.main, variants[n], r, run.keys[f"variant:{n}"])
+                for n, r in run.variants.items()]
     todo = {}
-    for name, result in run.raos.items():
-        group = configuration_group(p.case, name)
+    for group, name, variant, result, rao_key in entries:
+        source = configuration_group(p.case, name)
         with h5py.File(p.path, "r") as f:
-            errors = read_errors(f[group])
+            errors = read_errors(f[source])
             if errors is None:
                 continue
-            key = store.digest(np.frombuffer(f"{run.keys[name]}/{f[group]['hydro'].attrs['error_input_hash']}"
+            key = store.digest(np.frombuffer(f"{rao_key}/{f[source]['hydro'].attrs['error_input_hash']}"
                                              .encode(), np.uint8))
-            rao = f[group].get("rao")
-            if rao is not None and "motion_error" in rao and rao["motion_error"].attrs.get("input_hash") == key:
+            if motion_error_key_of(f, group) == key:
                 continue
         db = run.databases[name]
-        conn = freqstage._moored(p, name, p.connectors(name), db)
-        h = impedance_matrix(db, conn, extra_damping=extra_damping(p.case, db, conn))
+        conn = freqstage._moored(p, name, p.connectors(name, variant), db)
+        case = variant.case if variant is not None else p.case
+        h = impedance_matrix(db, conn, extra_damping=extra_damping(case, db, conn))
         todo[group] = (key, motion_error(h, db.omega, result.motion, errors))
     if not todo:
         return
     with update(p.path, case_text=p.case.text) as f:
         for group, (key, dx) in todo.items():
-            ds = write_dataset(f[group]["rao"], "motion_error", dx,
-                               "m/m, rad/m (by DOF; estimated error of motion from the BEM's)")
-            ds.attrs["input_hash"] = key
-    log.info("RAO error estimates stored (rao/motion_error) for %d configuration(s)", len(todo))
+            write_motion_error(f[group] if group else f, dx, key=key)
+    log.info("RAO error estimates stored (rao/motion_error) for %d configuration(s) or variant(s)", len(todo))

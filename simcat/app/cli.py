@@ -383,7 +383,7 @@ def _key_values(f: Any) -> list[str]:
     environment, body masses and the radiation fit's states."""
     import numpy as np
 
-    from .results.hydro import error_summary
+    from .results.rao import bem_error_lines, variant_error_lines
 
     lines = []
     for group in _database_groups(f):
@@ -409,8 +409,8 @@ def _key_values(f: Any) -> list[str]:
             lines.append(f"    radiation fit: {g['radiation']['A'].shape[0]} states")
         elif group == "/":
             lines.append("    radiation fit: none")
-        lines += error_summary(g)   # [mesh] error_estimate: the BEM's largest relative errors
-    return lines
+        lines += bem_error_lines(g)   # [mesh] error_estimate: the BEM's largest relative errors
+    return lines + variant_error_lines(f)
 
 
 def _cmd_info(args: argparse.Namespace) -> int:

@@ -246,8 +246,9 @@ def figure_errors(p: Pipeline, run: FrequencyDomainRun) -> tuple[dict[str, dict[
                                                                   dict[str, list[str]]]:
     """The error estimates the figures draw as bands, per configuration of ``run`` that has
     them stored (``[mesh] error_estimate``): ``added_mass``, ``radiation_damping``
-    (``hydro/*_error``) and ``motion`` (``rao/motion_error``); and the keys they were stored
-    under (for the figures' key)."""
+    (``hydro/*_error``) and ``motion`` (``rao/motion_error``), and per variant with a stored
+    ``variants/<v>/rao/motion_error``, under ``variant:<v>``, its ``motion``; and the keys they
+    were stored under (for the figures' key)."""
     from .pipeline import configuration_group
     from .results.hydro import read_errors
 
@@ -268,6 +269,11 @@ def figure_errors(p: Pipeline, run: FrequencyDomainRun) -> tuple[dict[str, dict[
                 ident.append(str(rao["motion_error"].attrs.get("input_hash", "")))
             if found:
                 errors[name], keys[name] = found, ident
+        for name in run.variants:       # a variant's RAOs on the main database: its motion only
+            ds = f.get(f"variants/{name}/rao/motion_error")
+            if ds is not None:
+                errors[f"variant:{name}"] = {"motion": ds[()]}
+                keys[f"variant:{name}"] = [str(ds.attrs.get("input_hash", ""))]
     return errors, keys
 
 

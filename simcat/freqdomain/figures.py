@@ -18,10 +18,11 @@ What a reader of the seed expects (Ch. 3-4):
   relative elevation |r/a| = |eta - u_z|/a (solid) beside the elevation |eta/a| (dashed) and
   the body point's vertical motion |u_z/a| (dotted), a line colour per configuration.
 
-With ``[mesh] error_estimate = true`` the coefficient, excitation and RAO figures draw each curve with its
-BEM error band, value +- the estimated error (``hydro/<quantity>_error``, ``rao/motion_error``,
-:mod:`simcat.app.bem_error`), shaded in the curve's colour; for a hull inside a rigid or hinged
-group the motion error is moved to the hull like the motion (the map is linear).
+With ``[mesh] error_estimate = true`` the coefficient, excitation, RAO and variant figures draw each curve
+with its BEM error band, value +- the estimated error (``hydro/<quantity>_error``, ``rao/motion_error``,
+``variants/<v>/rao/motion_error``; none for the free-floating line; :mod:`simcat.app.bem_error`),
+shaded in the curve's colour; for a hull inside a rigid or hinged group the motion error is moved
+to the hull like the motion (the map is linear).
 
 Each eps of a gap-lid sweep is a configuration of its own (``twin_eps0p02``), so the
 coefficient and RAO figures draw one line per eps beside the other configurations.
@@ -254,17 +255,22 @@ def plot_raos(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path
 
 
 def plot_variants(curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]], title: str,
-                  path: Path, *, arms: dict[str, float] | None = None) -> Path:
+                  path: Path, *, arms: dict[str, float] | None = None,
+                  bands: dict[str, dict[str, np.ndarray]] | None = None) -> Path:
     """RAOs, a column per hull, a line per case variant: ``curves[hull][label] = (omega, motion)``;
-    ``arms[hull]`` [m] as for :func:`plot_raos`."""
+    ``arms[hull]`` [m] as for :func:`plot_raos`; ``bands[hull][label]`` (nw, 6), the motion's
+    estimated error [m/m, rad/m], is drawn as a band."""
     hulls = list(curves)
     fig = Figure(figsize=(5.5 * len(hulls), 15))
     axes = np.atleast_2d(fig.subplots(6, len(hulls), squeeze=False))
     for c, hull in enumerate(hulls):
         for label, (omega, motion) in curves[hull].items():
             amp = _degrees(motion, (arms or {}).get(hull, 1.0))
+            error = ((bands or {}).get(hull) or {}).get(label)
+            band = None if error is None else band_amplitude(error)
             for k in range(6):
-                axes[k, c].plot(2 * np.pi / omega, amp[:, k], label=label)
+                (line,) = axes[k, c].plot(2 * np.pi / omega, amp[:, k], label=label)
+                _band(axes[k, c], 2 * np.pi / omega, amp[:, k], None if band is None else band[:, k], line)
         for k in range(6):
             axes[k, c].set_title(f"{hull} {RIGID_DOFS[k]}")
             axes[k, c].set_ylabel(f"|RAO| [{_RAO_UNITS[k]}]")
@@ -319,6 +325,9 @@ def write_figures(case: Case, run: Any, folder: Path, *, spec: FrequencyDomainSp
         for ib, beta in enumerate(db_main.heading):
             tag = _heading_label(beta)
             curves_v: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
+            bands_v: dict[str, dict[str, np.ndarray]] = {}
+            # the base case's error is the main configuration's, each variant's its own
+            tags = {"base": main, **{v: f"variant:{v}" for v in run.variants}}
             for hull in hulls:
                 if hull_motion(run.raos[main], db_main, case, hull) is None:
                     continue
@@ -326,14 +335,19 @@ def write_figures(case: Case, run: Any, folder: Path, *, spec: FrequencyDomainSp
                 results = {"base": run.raos[main], **run.variants}
                 if run.free_floating is not None:
                     results = {"free floating": run.free_floating, **results}
+                bands_v[hull] = {}
                 for name, result in results.items():
                     motion = hull_motion(result, db_main, case, hull)   # None for none or all
                     if motion is not None:
                         lines[name] = (db_main.omega, motion[ib])
+                        error = errors.get(tags.get(name, ""), {}).get("motion")
+                        if error is not None:
+                            bands_v[hull][name] = hull_motion_error(result, error, db_main, case, hull)[ib]
                 curves_v[hull] = lines
             written.append(plot_variants(curves_v, f"RAOs by variant, heading {tag} deg",
                                          folder / f"variants_{tag}deg.png",
-                                         arms={h: _hull_arm(run.databases, h) for h in curves_v}))
+                                         arms={h: _hull_arm(run.databases, h) for h in curves_v},
+                                         bands=bands_v))
     with_probes = {n: r for n, r in run.raos.items() if r.wave_elevation is not None}
     if with_probes:
         for ib, beta in enumerate(db_main.heading):

@@ -30,6 +30,9 @@ Layout (every dataset has a ``units`` attribute)::
     rao/mean_drift_control_surface (nb, nw, n) N/m^2 and N m/m^2 (control surface, each body;
                                             NaN where it has none, attribute ``nan_reason``)
     (all optional: with the drift operator)
+    rao/motion_error           (nb, nw, n)  complex, m/m and rad/m (``[mesh] error_estimate``:
+                                            the BEM's error propagated to the motion; attrs
+                                            input_hash)
 
 The same group stands under ``configurations/<name>/`` for the case's other configurations and
 under ``variants/<name>/`` for its variants.
@@ -49,6 +52,7 @@ from ...hydro.drift_control import NAN_REASON
 from ...hydro.drift_direct import LID_NAN_REASON
 from ...hydro.drift_modes import MODE_NAN_REASON
 from .h5 import read_strings, replace_group, write_dataset
+from .hydro import _relative, error_summary
 
 
 def write_rao(root: h5py.Group, result: RAOResult) -> h5py.Group:
@@ -174,3 +178,61 @@ def qtf_of_results(results: h5py.Group, db: HydroDB) -> tuple[np.ndarray, np.nda
     diagonal = results["rao/mean_drift"][()] if "mean_drift" in results["rao"] else None
     return qtf_matrix(op, results["rao/motion"][()], diagonal=diagonal), op.omega, op.heading
 
+
+
+def write_motion_error(root: h5py.Group, error: np.ndarray, *, key: str) -> None:
+    """Write ``root/rao/motion_error`` (nb, nw, n) complex [m/m, rad/m], the RAOs' error
+    propagated from the BEM's (:func:`simcat.app.bem_error.motion_error`), keyed by ``key``
+    (``input_hash``); ``root/rao`` must hold the RAOs it belongs to."""
+    g = root["rao"]
+    if error.shape != g["motion"].shape:
+        raise ValueError(f"motion error of shape {error.shape} for RAOs of shape {g['motion'].shape}")
+    ds = write_dataset(g, "motion_error", error, "m/m, rad/m (by DOF; estimated error of motion from the BEM's)")
+    ds.attrs["input_hash"] = key
+
+
+def motion_error_key_of(f: h5py.File, group: str) -> str | None:
+    """The ``input_hash`` of ``group``'s stored ``rao/motion_error`` (``"/"``: the main
+    configuration's, ``variants/<v>``: a variant's), or None."""
+    ds = f.get(f"{group.rstrip('/')}/rao/motion_error")
+    return None if ds is None else str(ds.attrs.get("input_hash", "")) or None
+
+
+def _length(bodies: h5py.Group | None) -> float:
+    """L [m], the cube root of the displaced volume of a database's bodies (1 m without)."""
+    volume = sum(float(b["volume"][()]) for b in bodies.values()) if bodies is not None else 1.0
+    return float(max(volume, 1e-9) ** (1 / 3))
+
+
+def motion_error_summary(root: h5py.Group, length: float) -> list[str]:
+    """The ``simcat info`` line of ``root/rao/motion_error``: its largest |dX| relative to the
+    peak |X| of the same DOF over headings and frequencies, and the DOF that has it (a
+    rotation's peak weighed by the arm ``length`` [m] when leaving out DOFs below 1 % of the
+    largest, as in :func:`simcat.app.results.hydro.error_summary`); none without it."""
+    g = root.get("rao")
+    if g is None or "motion_error" not in g:
+        return []
+    names = read_strings(g["dof_names"])
+    rotation = np.array([n.rsplit(".", 1)[-1] not in ("surge", "sway", "heave") for n in names])
+    rel = _relative(g["motion"][()], g["motion_error"][()], (0, 1), np.where(rotation, length, 1.0))
+    if not np.any(np.isfinite(rel)):
+        return []
+    i = int(np.nanargmax(rel))
+    return [f"    motion_error: largest {100 * rel[i]:.2g} % of the peak ({names[i]})"]
+
+
+def bem_error_lines(root: h5py.Group) -> list[str]:
+    """``simcat info``'s BEM error lines of one database group: the coefficients'
+    (:func:`~simcat.app.results.hydro.error_summary`) and its RAOs' (:func:`motion_error_summary`)."""
+    return error_summary(root) + motion_error_summary(root, _length(root.get("bodies")))
+
+
+def variant_error_lines(f: h5py.File) -> list[str]:
+    """``simcat info``'s lines of each variant's ``variants/<v>/rao/motion_error`` (the arm L of
+    the main configuration's bodies, whose database the variants share)."""
+    lines = []
+    for name, g in f.get("variants", {}).items():
+        found = motion_error_summary(g, _length(f.get("bodies")))
+        if found:
+            lines += [f"  variant {name!r} (variants/{name}):", *found]
+    return lines
