@@ -281,7 +281,8 @@ def ensure_motion_errors(p: Pipeline, run: Any) -> None:
     from .results.rao import motion_error_key_of, write_motion_error
 
     # (RAO group, configuration whose database and errors it uses, variant or None, RAOs, RAO key)
-    entries = [(configuration_group(p.case, n), n, None, r, run.keys[n]) for n, r in run.raos.items()]
+    entries: list[tuple[str, str, Any, Any, str]] = [(configuration_group(p.case, n), n, None, r, run.keys[n])
+                                                     for n, r in run.raos.items()]
     variants = {v.name: v for v in p.case.stages.variants}
     entries += [(f"variants/{n}", p.main, variants[n], r, run.keys[f"variant:{n}"])
                 for n, r in run.variants.items()]
