@@ -54,8 +54,8 @@ def test_a_variant_gets_the_motion_error_of_its_own_impedance(tmp_path: Path) ->
     """The stiff variant's stored motion error equals the derivative of its own RAO solve
     (its connectors) along the stored BEM errors, to 1e-5 of its largest entry (central
     difference at eps = 1e-6 of the errors: truncation ~eps^2, round-off ~1e-10 / eps); it
-    differs from the base's by more than 1 % of the base's largest entry (the stiffer tie
-    changes H); a second run solves and writes nothing new."""
+    differs from the base's by more than 10 % of the base's largest entry (the stiffer tie
+    changes H; 81 % when written); a second run solves and writes nothing new."""
     case = case_from_dict(_tied_boxes(), path=tmp_path / "case.toml")
     path = tmp_path / "results.h5"
     p = Pipeline(case, path)
@@ -77,7 +77,7 @@ def test_a_variant_gets_the_motion_error_of_its_own_impedance(tmp_path: Path) ->
     np.testing.assert_allclose(var_dx, by_hand, rtol=0, atol=1e-5 * scale)
     np.testing.assert_allclose(base_dx, _rao_derivative(db, conn_b, errors), rtol=0,
                                atol=1e-5 * np.abs(base_dx).max())
-    assert np.abs(var_dx - base_dx).max() > 1e-2 * np.abs(base_dx).max()
+    assert np.abs(var_dx - base_dx).max() > 0.1 * np.abs(base_dx).max()
     # rerun: nothing solved, the variant's error kept under the same key
     calls: list[str] = []
     solvers = dataclasses.replace(DEFAULT_SOLVERS, solve_case=lambda *a, **k: calls.append("bem"))
