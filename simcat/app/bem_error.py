@@ -14,7 +14,9 @@ stored database (the case's own mesh), signed: Q(h) - Q(0) estimated. It is stor
 the database as ``hydro/<quantity>_error``; the refined database itself under
 ``<c>/bem_error/`` with its own BEM key (reused like the database). The RAOs get theirs by
 linear propagation, dX = H^-1 (dF - dH X), dH = -omega^2 dA - i omega dB
-(:func:`motion_error`), stored as ``rao/motion_error``.
+(:func:`motion_error`), stored as ``rao/motion_error``; a variant's RAOs (the main
+configuration's database and errors, the variant's connectors and extra damping) get the same
+propagation through the variant's own H, stored as ``variants/<v>/rao/motion_error``.
 """
 
 from __future__ import annotations
