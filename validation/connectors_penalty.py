@@ -11,6 +11,8 @@ the mass per second, no added mass. Prints
 2. The twin barges with the seed's beams (cases/twin_barges_beams.toml): zero modes of K_c for
    hinged, C = 1e12 and rigid joints, and the distance of the rigid-beam response from the
    catamaran barge of cases/catamaran_tow.toml.
+
+The same figures go to validation/out/connectors_penalty.json (validation/figures_out.py).
 """
 
 from __future__ import annotations
@@ -23,6 +25,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "validation"))
+
+from figures_out import write_figures  # noqa: E402
 
 from simcat.app.loader import case_from_dict, load_case  # noqa: E402
 from simcat.case import with_overrides  # noqa: E402
@@ -42,7 +47,7 @@ def database(case, configuration=None, omega=OMEGA):
                            hydrostatic_stiffness=stiffness, omega=omega)
 
 
-def newman_hinge() -> None:
+def newman_hinge() -> dict:
     case = load_case(ROOT / "cases" / "newman_hinged_barges.toml")
     db = database(case)
     point, axis = np.zeros(3), np.array([0.0, 1.0, 0.0])
@@ -59,6 +64,7 @@ def newman_hinge() -> None:
     force = rng.normal(size=12) * 1e6 + 1j * rng.normal(size=12) * 1e6
     print("1. Newman's hinged barges: penalty hinge vs exact elimination, omega 0.2-2 rad/s")
     print(f"   {'penalty':>8s} {'max rel. error':>15s} {'penalty freq / omega_ref':>26s}")
+    figures = {}
     for penalty in (1e3, 1e4, 1e5, 1e6, 1e7, 1e8):
         spec = ConnectorSpec(name="hinge", kind="hinge", file="-", key="-",
                              bodies=(names[i_fore], names[i_aft]), point=point, axis=axis, penalty=penalty)
@@ -71,10 +77,13 @@ def newman_hinge() -> None:
             err = max(err, np.linalg.norm(x - x_exact) / np.linalg.norm(x_exact))
         # Highest natural frequency of the penalised system against omega_ref.
         lam = np.linalg.eigvals(np.linalg.solve(M, C + conn.stiffness)).real
-        print(f"   {penalty:8.0e} {err:15.2e} {np.sqrt(lam.max()) / OMEGA.max():26.0f}")
+        ratio = np.sqrt(lam.max()) / OMEGA.max()
+        print(f"   {penalty:8.0e} {err:15.2e} {ratio:26.0f}")
+        figures[f"{penalty:.0e}".replace("e+0", "e")] = {"error": float(err), "frequency_ratio": float(ratio)}
+    return figures
 
 
-def twin_beams() -> None:
+def twin_beams() -> dict:
     cat = load_case(ROOT / "cases" / "catamaran_tow.toml")
     twin, group = database(cat, "twin"), database(cat, "catamaran")
     case = load_case(ROOT / "cases" / "twin_barges_beams.toml")
@@ -88,9 +97,10 @@ def twin_beams() -> None:
     force = np.random.default_rng(1).normal(size=12) * 1e6
     print("2. Twin barges + two beams (seed Ch. 4), static+inertial response vs the catamaran barge")
     print(f"   {'joint':>22s} {'zero modes of K_c':>18s} {'max rel. distance from catamaran':>34s}")
-    for label, value in (("C = 0 (hinged)", [0.0, "rigid", "rigid"]),
-                         ("C = 1e12 N m/rad", [1.0e12, "rigid", "rigid"]),
-                         ("rigid", ["rigid"] * 3)):
+    figures = {}
+    for key, label, value in (("hinged", "C = 0 (hinged)", [0.0, "rigid", "rigid"]),
+                              ("c1e12", "C = 1e12 N m/rad", [1.0e12, "rigid", "rigid"]),
+                              ("rigid", "rigid", ["rigid"] * 3)):
         specs = variant(value)
         on_twin, on_group = build_connectors(specs, twin), build_connectors(specs, group)
         K = on_twin.stiffness
@@ -104,10 +114,13 @@ def twin_beams() -> None:
             x = np.linalg.solve(zt, force)
             dist = max(dist, np.linalg.norm(x - G @ np.linalg.solve(zg, G.T @ force)) / np.linalg.norm(x))
         print(f"   {label:>22s} {zeros:18d} {dist:34.2e}")
+        figures[key] = {"zero_modes": zeros, "distance_from_catamaran": float(dist)}
     c44 = twin.hydrostatic_stiffness[3, 3]
     print(f"   roll hydrostatic stiffness of one barge: {c44:.3e} N m/rad; 1e12 / C44 = {1e12 / c44:.0f}")
+    figures["c44"] = float(c44)
+    return figures
 
 
 if __name__ == "__main__":
-    newman_hinge()
-    twin_beams()
+    path = write_figures(__file__, {"hinge": newman_hinge(), "beams": twin_beams()})
+    print(f"wrote {path}")
