@@ -3,7 +3,9 @@
 Reads ../shared/data/wecsim_cubes with simcat's readers, brings AQWA into the WAMIT frame
 (turned by 90 deg, reference points at z = -2.5 m, rho 1025 -> 1000), and writes
 ``validation/out/formats_cubes.csv`` (max |X - X_WAMIT| / peak |X_WAMIT| per diagonal coefficient,
-omega in 0.1..1.8 rad/s) and ``formats_cubes.png``. Skips cleanly where the data are absent.
+omega in 0.1..1.8 rad/s), ``formats_cubes.png`` and ``formats_cubes.json`` (per code and coefficient
+the spread per DOF and its smallest and largest; ``nemoh_capytaine``: the range over both codes, also in percent;
+validation/figures_out.py). Skips cleanly where the data are absent.
 
 Run: ``python validation/formats_cubes.py``
 """
@@ -29,6 +31,9 @@ def main() -> int:
         print(f"skipped: reference data not found at {CANDIDATES[0]}")
         return 0
     sys.path.insert(0, str(ROOT))
+    sys.path.insert(0, str(ROOT / "validation"))
+    from figures_out import write_figures
+
     from simcat.io.common import change_reference_points, rotate_frame
     from simcat.io.formats import read_imported
 
@@ -55,6 +60,18 @@ def main() -> int:
             rows.append(f"{code},{key}," + ",".join(f"{s:.4f}" for s in spread))
     (OUT / "formats_cubes.csv").write_text("\n".join(rows) + "\n")
     print("\n".join(rows))
+    names = [f"{b}_{d}" for b in w.body_names for d in DOFS]
+    figures: dict = {code: {key: {"min": float(table[(code, key)].min()), "max": float(table[(code, key)].max()),
+                                  **dict(zip(names, map(float, table[(code, key)]), strict=True))}
+                            for key in ("added_mass", "radiation_damping")} for code in dbs}
+    both = {}
+    for key in ("added_mass", "radiation_damping"):
+        low = min(figures[c][key]["min"] for c in ("nemoh", "capytaine"))
+        high = max(figures[c][key]["max"] for c in ("nemoh", "capytaine"))
+        # the docs quote the range "0.06-2.4%": its lower end in percent too
+        both[key] = {"min": low, "max": high, "min_percent": 100 * low, "max_percent": 100 * high}
+    figures["nemoh_capytaine"] = both
+    print(f"wrote {write_figures(__file__, figures)}")
 
     import matplotlib
     matplotlib.use("Agg")
