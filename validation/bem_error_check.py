@@ -11,7 +11,8 @@
    meshes (order 1), for each significant diagonal entry of A, B and each excitation entry.
 
 Prints the coverage (share of the frequencies x entries where |true| <= |estimate|) and the
-observed orders. Run: ``python validation/bem_error_check.py`` (40 s on 2 busy cores).
+observed orders, and writes them to validation/out/bem_error_check.json (validation/figures_out.py).
+Run: ``python validation/bem_error_check.py`` (40 s on 2 busy cores).
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "validation"))
+
+from figures_out import write_figures  # noqa: E402
 
 from simcat.app.bem_error import SAFETY_FACTOR, effective_ratio, observed_order, refined_case, richardson_error  # noqa: E402
 from simcat.app.loader import load_case  # noqa: E402
@@ -119,6 +123,16 @@ def main() -> None:
           f"B {100 * b['radiation_damping']:.0f} %, F {100 * b['excitation_force']:.0f} %, "  # type: ignore[operator]
           f"all {100 * b['coverage']:.0f} %; median observed order A, B, F "  # type: ignore[operator]
           f"{np.round(b['median_order'], 2)}")
+    order = np.asarray(h["order"], dtype=float)
+    figures = {"hemisphere": {"panels": {str(i): n for i, n in enumerate(h["panels"])},  # type: ignore[call-overload]
+                              "coverage_percent": 100 * float(h["coverage"]),  # type: ignore[arg-type]
+                              "order_A11": {"min": float(np.nanmin(order[0])), "max": float(np.nanmax(order[0]))}},
+               "barge": {"ratios": {str(i): float(x) for i, x in enumerate(b["ratios"])},  # type: ignore[call-overload]
+                         "coverage_percent": {q: 100 * float(b[q])  # type: ignore[arg-type]
+                                              for q in ("added_mass", "radiation_damping", "excitation_force",
+                                                        "coverage")},
+                         "panel_sizes": {str(i): float(x) for i, x in enumerate(b["panel_sizes"])}}}  # type: ignore[call-overload]
+    print(f"wrote {write_figures(__file__, figures)}")
 
 
 if __name__ == "__main__":
