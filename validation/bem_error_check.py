@@ -125,12 +125,11 @@ def main() -> None:
           f"{np.round(b['median_order'], 2)}")
     order = np.asarray(h["order"], dtype=float)
     figures = {"hemisphere": {"panels": {str(i): n for i, n in enumerate(h["panels"])},  # type: ignore[call-overload]
-                              "coverage_percent": 100 * float(h["coverage"]),  # type: ignore[arg-type]
+                              "coverage": float(h["coverage"]),  # type: ignore[arg-type]
                               "order_A11": {"min": float(np.nanmin(order[0])), "max": float(np.nanmax(order[0]))}},
                "barge": {"ratios": {str(i): float(x) for i, x in enumerate(b["ratios"])},  # type: ignore[call-overload]
-                         "coverage_percent": {q: 100 * float(b[q])  # type: ignore[arg-type]
-                                              for q in ("added_mass", "radiation_damping", "excitation_force",
-                                                        "coverage")},
+                         "coverage": {"all" if q == "coverage" else q: float(b[q])  # type: ignore[arg-type]
+                                      for q in ("added_mass", "radiation_damping", "excitation_force", "coverage")},
                          "panel_sizes": {str(i): float(x) for i, x in enumerate(b["panel_sizes"])}}}  # type: ignore[call-overload]
     print(f"wrote {write_figures(__file__, figures)}")
 

@@ -10,12 +10,21 @@ field of the same motion, on
    as h^(1/3) to h^(1/2)), and panels graded towards the bilge on the same panel count.
 
 Run: ``PYTHONPATH=. python validation/drift_sharp_edges.py`` (about a minute). The numbers are
-quoted in docs/drift.md.
+quoted in docs/drift.md; the errors also go to validation/out/drift_sharp_edges.json
+(``figures.<hull>.<mesh>.<motion>.error``, a fraction, and ``error_percent``; validation/figures_out.py).
 """
 
 from __future__ import annotations
 
+import re
+import sys
+from pathlib import Path
+
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from figures_out import write_figures  # noqa: E402
 
 from simcat.hydro.drift import drift_operator, far_field_drift, mean_drift
 from simcat.hydro.meshing import cylinder_mesh
@@ -85,35 +94,47 @@ def ring_cylinder(radius: float, draft: float, n_theta: int, n_z: int, *, graded
     return cpt.Mesh(verts, np.array(faces), name="cylinder")
 
 
-def _rows(label: str, meshes: list) -> None:
+def _key(label: str) -> str:
+    """A JSON key of a mesh or motion label: 'h = 2.1 m' -> 'h2_1', 'graded 24 x 6' -> 'graded_24x6'."""
+    return re.sub(r"_+", "_", label.replace(" x ", "x").replace("=", "").replace(".", "_")
+                  .replace(" m", "").replace(" ", "_")).strip("_")
+
+
+def _rows(label: str, meshes: list) -> dict:
     motions = _motions()
+    figures: dict = {}
     print(f"\n{label}: surge drift F_x [kN/m^2], pressure integration (far field), error")
     print(f"   {'mesh':>16} {'panels':>6} | " + " | ".join(f"{m:>22}" for m in motions))
     for name, mesh in meshes:
         op = _operator(mesh)
         cells = []
-        for X in motions.values():
+        row = figures[_key(name)] = {"panels": int(mesh.nb_faces)}
+        for motion, X in motions.items():
             x = X[None, None, :]
             near = mean_drift(op, x)[0, 0, 0]
             far = far_field_drift(op, x, omega=np.array([OMEGA]), heading=np.array([HEADING]),
                                   water_depth=np.inf, rho=RHO, g=G)[0, 0, 0]
             cells.append(f"{near / 1e3:6.2f} ({far / 1e3:6.2f}) {100 * (near / far - 1):+5.1f}%")
+            row[_key(motion)] = {"near": float(near), "far": float(far), "error": float(near / far - 1),
+                                 "error_percent": float(100 * (near / far - 1))}
         print(f"   {name:>16} {mesh.nb_faces:6d} | " + " | ".join(cells))
+    return figures
 
 
 def main() -> None:
     import capytaine as cpt
 
-    _rows("1. floating hemisphere R = 4 m",
+    hemisphere = _rows("1. floating hemisphere R = 4 m",
           [(f"h = {2 * np.pi * 4 / n:.1f} m", cpt.mesh_sphere(radius=4.0, center=(0, 0, 0),
                                                                resolution=(n, n)).immersed_part())
            for n in (12, 25, 50)])
-    _rows("2. truncated cylinder R = 4 m, T = 3 m",
+    cylinder = _rows("2. truncated cylinder R = 4 m, T = 3 m",
           [(f"uniform {ps} m", cylinder_mesh(radius=4.0, draft=3.0, panel_size=ps).to_capytaine(name="c"))
            for ps in (2.0, 1.0, 0.5)]
           + [("uniform 24 x 6", ring_cylinder(4.0, 3.0, 24, 6, graded=False)),
              ("graded 24 x 6", ring_cylinder(4.0, 3.0, 24, 6, graded=True)),
              ("graded 48 x 12", ring_cylinder(4.0, 3.0, 48, 12, graded=True))])
+    print(f"wrote {write_figures(__file__, {'hemisphere': hemisphere, 'cylinder': cylinder})}")
 
 
 if __name__ == "__main__":
