@@ -6,7 +6,8 @@ the decay of the amplitude over two periods, for dt = 0.5, 0.25, 0.1 s, with the
 stiffness correction (F = F_k - K_lin (X - X_k), simcat's scheme) and without (F_k held over
 the step); beside them the frequency domain's period of (M, C + K_lin) and the cost of one
 MoorDyn Step and of a Serialize/Deserialize pair (what a predictor-corrector would add per
-step). Run from the repository root: ``python validation/moorings_coupling.py``.
+step). Run from the repository root: ``python validation/moorings_coupling.py``. The figures
+also go to validation/out/moorings_coupling.json (validation/figures_out.py).
 
 ``--case`` (the speed target of the moored mating case): on cases/float_over_mating_moored.toml
 (its BEM and fit from ``--results``, solved there if missing), the case's first simulation
@@ -25,8 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "tests")]
+sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "tests"),
+                str(Path(__file__).resolve().parent)]
 
+from figures_out import write_figures  # noqa: E402
 from test_moorings import RHO, G, _barge, _db  # noqa: E402
 
 from simcat.timedomain.integrate import simulate_general  # noqa: E402
@@ -116,6 +119,7 @@ def main() -> None:
     mode = int(np.argmax(np.abs(vec[0]) / np.linalg.norm(vec, axis=0)))
     period_fd = 2 * np.pi / np.sqrt(lam[mode].real)
     print(f"FD surge period (M, C + K_lin): {period_fd:.3f} s")
+    figures: dict = {"period_fd": float(period_fd)}
     model = CumminsModel(dof_names=db.dof_names, mass=m, damping=np.zeros((6, 6)), stiffness=c,
                          radiation_a=np.zeros((0, 0)), radiation_b=np.zeros((0, 6)),
                          radiation_c=np.zeros((6, 0)))
@@ -135,6 +139,12 @@ def main() -> None:
             tail = s[t > 1.5 * period_fd]
             print(f"{dt:5.2f}   {label:10s}  {period:9.3f}  {period / period_fd - 1:+9.4f}   "
                   f"{np.max(np.abs(tail)):8.4f}                       {wall:6.2f}")
+            figures.setdefault(f"dt{dt:g}".replace(".", "_"), {})[label] = {
+                "period_error": period / period_fd - 1, "amplitude": float(np.max(np.abs(tail))), "wall_s": wall}
+    held, corrected, fine = (figures["dt0_5"]["held"]["amplitude"], figures["dt0_5"]["corrected"]["amplitude"],
+                             figures["dt0_1"]["corrected"]["amplitude"])
+    figures["held_over_corrected_dt0_5"] = held / corrected - 1
+    figures["corrected_dt0_5_over_dt0_1_error"] = corrected / fine - 1
     import moordyn
     el = MooringElement(systems, k)
     el(0.0, x_eq, np.zeros(6))
@@ -151,6 +161,8 @@ def main() -> None:
     el.close()
     print(f"one MoorDyn Step of 0.5 s (4 lines, 30 segments): {step * 1e3:.2f} ms; "
           f"Serialize + Deserialize: {ser * 1e3:.3f} ms")
+    figures["step_ms"], figures["serialize_ms"] = step * 1e3, ser * 1e3
+    print(f"wrote {write_figures(__file__, figures)}")
 
 
 if __name__ == "__main__":
