@@ -13,6 +13,8 @@ both with ``wave_probes = true``). Prints:
    (trapezoid on the BEM grid), and the rms of (relative record - FD synthesis of eta - u_z)
    against the point motion's std.
 
+The figures also go to validation/out/wave_probe_records.json (validation/figures_out.py).
+
 Usage::
 
     python validation/wave_probe_records.py [folder]      # default: a temporary folder
@@ -29,6 +31,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "validation"))
+
+from figures_out import write_figures  # noqa: E402
 
 from simcat.app.loader import load_case  # noqa: E402
 from simcat.app.pipeline import Pipeline  # noqa: E402
@@ -65,9 +70,14 @@ def main(folder: Path) -> None:
     tail = t >= 150.0
     c = harmonic(t[tail], eta[tail], 2.0)
     print("1. regular beam wave, a = 1 m, omega = 2.0 rad/s")
+    regular: dict = {}
     for k, name in enumerate(("beside", "away")):
         print(f"   probe {name}: |record| / |a eta/a| = {abs(c[k] / h[k]):.6f}, "
               f"phase {np.angle(c[k] / h[k], deg=True):+.4f} deg")
+        regular[name] = {"amplitude_error": float(abs(c[k] / h[k]) - 1),
+                         "phase_deg": float(np.angle(c[k] / h[k], deg=True))}
+    regular["amplitude_error"] = max(abs(regular[n]["amplitude_error"]) for n in ("beside", "away"))
+    regular["phase_deg"] = max(abs(regular[n]["phase_deg"]) for n in ("beside", "away"))
     cr = harmonic(t[tail], rel[tail], 2.0)[0]
     w, beta = np.array([2.0]), np.array([np.pi / 2])
     x = system.frequency_response(w, beta, reciprocal=True).motion[0, 0]
@@ -75,21 +85,31 @@ def main(folder: Path) -> None:
     r_twin = system.probe_transfer(w, beta)[0, 0, 0] - u_twin
     print(f"   relative (beside): |r_TD - r_FD,twin| / |u_z| = {abs(cr - r_twin) / abs(u_twin):.4f}, "
           f"|r_TD - r_rao| / |u_z| = {abs(cr - rr[0]) / abs(h[0] - rr[0]):.4f}")
+    regular["relative_twin_error"] = float(abs(cr - r_twin) / abs(u_twin))
+    regular["relative_rao_error"] = float(abs(cr - rr[0]) / abs(h[0] - rr[0]))
+    irregular: dict = {}
     print("2. JONSWAP Hs = 1 m, Tp = 5 s, 1800 s")
     after = ti >= 40.0
     s = jonswap(omega, hs=1.0, tp=5.0)
     expected = np.trapezoid(s[:, None] * np.abs(h_all) ** 2, omega, axis=0)
     for k, name in enumerate(("beside", "away")):
         print(f"   probe {name}: var(record) / int S |eta/a|^2 = {etai[after, k].var() / expected[k]:.4f}")
+        irregular[name] = {"variance_error": float(etai[after, k].var() / expected[k] - 1)}
+    spread = [abs(irregular[n]["variance_error"]) for n in ("beside", "away")]
+    irregular["variance_error"] = {"min": min(spread), "max": max(spread),
+                                   "min_percent": 100 * min(spread), "max_percent": 100 * max(spread)}
     spec = next(s for s in case.stages.simulations if s.name == "irregular")
     waves = spec.sea.components(duration=spec.duration, dt=spec.dt)
     m = system.synthesise(waves, ti, reciprocal=True)["motion"]
     u_fd = m[:, 2] + m[:, 3] * POINT[1] - m[:, 4] * POINT[0]
     settled = ti >= 200.0
     err = reli[settled, 0] - (etai[settled, 0] - u_fd[settled])
-    print(f"   relative (beside): rms(r_TD - r_FD synthesis) / std(u_z) = "
-          f"{np.sqrt(np.mean(err**2)) / u_fd[settled].std():.4f}; var(r_TD) / int S |r/a|^2 = "
-          f"{reli[after, 0].var() / np.trapezoid(s * np.abs(rr_all[:, 0]) ** 2, omega):.4f}")
+    rms = float(np.sqrt(np.mean(err**2)) / u_fd[settled].std())
+    ratio = float(reli[after, 0].var() / np.trapezoid(s * np.abs(rr_all[:, 0]) ** 2, omega))
+    print(f"   relative (beside): rms(r_TD - r_FD synthesis) / std(u_z) = {rms:.4f}; "
+          f"var(r_TD) / int S |r/a|^2 = {ratio:.4f}")
+    irregular["relative_synthesis_error"], irregular["relative_variance_ratio"] = rms, ratio
+    print(f"wrote {write_figures(__file__, {'regular': regular, 'irregular': irregular})}")
 
 
 if __name__ == "__main__":
