@@ -12,7 +12,9 @@ log2(e(dt) / e(dt/2)):
 
 The events path integrates the linear part and each contact law exactly; what is left is the
 first-order hold of the sampled excitation (second order in dt) and the events' location (to
-h / 2**20). The figures in docs/timedomain.md are this script's output.
+h / 2**20). The figures in docs/timedomain.md are this script's output; they also go to
+validation/out/timedomain_impacts.json (``figures.<case>.<quantity>.<index of the step>``;
+validation/figures_out.py).
 
     python validation/timedomain_impacts.py
 """
@@ -26,6 +28,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "validation"))
+
+from figures_out import write_figures  # noqa: E402
 
 from simcat.timedomain.events import simulate_events  # noqa: E402
 from simcat.timedomain.model import CumminsModel  # noqa: E402
@@ -104,8 +109,10 @@ def convergence(case, dt: float) -> dict:
 
 
 def main() -> int:
+    figures: dict = {}
     for case, dt in ((stiff_lmu, 0.5), (mating, 0.4)):
         c = convergence(case, dt)
+        figures[case.__name__] = {key: {str(i): float(v) for i, v in enumerate(c[key])} for key in c}
         print(f"{case.__name__}: first impact at t = {c['reference'][0]:.4f} s "
               f"(reference dt/32 = {dt / 32:.4g} s)")
         print(f"  {'dt [s]':>8} {'peak force [N]':>16} {'error':>10} {'impulse [N s]':>15} "
@@ -115,6 +122,7 @@ def main() -> int:
                   f"{c['impulse'][i]:>15.6e} {c['impulse_error'][i]:>10.2e}")
         print("  observed order: peak force " + ", ".join(f"{p:.2f}" for p in c["peak_force_order"])
               + "; impulse " + ", ".join(f"{p:.2f}" for p in c["impulse_order"]))
+    print(f"wrote {write_figures(__file__, figures)}")
     return 0
 
 
