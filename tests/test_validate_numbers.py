@@ -119,3 +119,14 @@ def test_the_committed_report_passed_and_says_how_it_was_made():
     assert report["passed"] is True
     for key in ("generated", "quick", "machine", "simcat_version"):
         assert key in report
+
+
+def test_each_scripts_json_says_how_it_was_made():
+    files = sorted(OUT.glob("*.json"))
+    assert files, f"no JSON in {OUT.relative_to(ROOT)}"
+    for file in files:
+        record = json.loads(file.read_text())
+        for key in ("script", "generated", "machine", "figures"):
+            assert key in record, f"{file.relative_to(ROOT)}: no {key!r}"
+        assert (ROOT / record["script"]).is_file(), f"{file.relative_to(ROOT)}: script {record['script']} missing"
+        assert record["script"] == f"validation/{file.stem}.py"
