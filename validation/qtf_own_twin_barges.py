@@ -19,7 +19,8 @@ The second-order potential is not in the own QTF (docs/drift.md). Slow-drift for
 the barges are free floating here.
 
 Run: PYTHONPATH=. python validation/qtf_own_twin_barges.py   (output in
-validation/out/qtf_own_twin_barges.txt)
+validation/out/qtf_own_twin_barges.txt; the figures also in validation/out/qtf_own_twin_barges.json,
+validation/figures_out.py)
 """
 
 from __future__ import annotations
@@ -31,8 +32,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from conftest import shipped_case  # noqa: E402
+from figures_out import write_figures  # noqa: E402
 
 from simcat.freqdomain.solve import solve_rao  # noqa: E402
 from simcat.hydro.bem import solve_case  # noqa: E402
@@ -61,6 +64,8 @@ def main() -> None:
     newman = 0.5 * (diag[:, None, :] + diag[None, :, :])
     near = (OMEGA >= NEAR[0]) & (OMEGA <= NEAR[1])
     roll = np.abs(rao.motion[0, :, 3])
+    figures: dict = {"roll_rao_peak_deg_per_m": float(np.rad2deg(roll.max())),
+                     "roll_rao_peak_omega": float(OMEGA[np.argmax(roll)]), "newman_error": {}, "slow_force": {}}
     print(f"barge1 roll RAO: largest {np.rad2deg(roll.max()):.2f} deg/m at {OMEGA[np.argmax(roll)]} rad/s; "
           f"|sway RAO| {np.abs(rao.motion[0, 0, 1]):.2f}-{np.abs(rao.motion[0, -1, 1]):.2f} m/m")
     print("\n1. Newman's off-diagonal against the own T_ij: max |T_N - T| / max|T_ii| of the DOF "
@@ -76,6 +81,9 @@ def main() -> None:
             mid = near[i] | near[j]
             w = np.argmax(err)
             low = OMEGA[i] <= BELOW_ROLL + 1e-9
+            figures["newman_error"].setdefault(name, {})[f"steps{s}"] = {
+                "band": float(err.max()), "near_gap": float(err[mid].max()) if mid.any() else float("nan"),
+                "below_roll": float(err[low].max())}
             print(f"   barge1.{name:<5} {scale / 1e3:9.1f} {s:5d} {s * 0.025:6.3f} {err.max():7.1%} "
                   f"{OMEGA[i[w]]:6.3f}/{OMEGA[j[w]]:.3f} {err[mid].max() if mid.any() else np.nan:9.1%} "
                   f"{err[low].max():8.1%}")
@@ -96,6 +104,10 @@ def main() -> None:
         so, sn = own[:, k].std(), new[:, k].std()
         print(f"   barge1.{name:<5} {own[:, k].mean() / 1e3:10.1f} {so / 1e3:10.2f} {sn / 1e3:11.2f} "
               f"{so / sn if sn else np.nan:10.2f}")
+        figures["slow_force"][name] = {"mean_kN": float(own[:, k].mean() / 1e3), "std_own_kN": float(so / 1e3),
+                                       "std_newman_kN": float(sn / 1e3),
+                                       "own_over_newman": float(so / sn) if sn else float("nan")}
+    print(f"wrote {write_figures(__file__, figures)}")
 
 
 if __name__ == "__main__":
