@@ -186,7 +186,7 @@ def _lu_cube(n: float, planes: int) -> float:
 def time_algebra(panels: int, planes: int, *, repeats: int = 5) -> tuple[float, float]:
     """[s] One factorisation of K and one problem's linear algebra (LU solve, S @ sources) at
     this size, on random matrices of Capytaine's structure for ``planes`` (dense, block
-    circulant, nested block circulant), the median of ``repeats`` problems.
+    circulant, nested block circulant): the least of 3 factorisations and of ``repeats`` problems.
 
     Above :data:`ALGEBRA_BLOCK` panels a block, a block of that size is timed and the times
     scaled as m^3 and m^2 (the memory of a larger one is not spent on a timing).
@@ -205,16 +205,20 @@ def time_algebra(panels: int, planes: int, *, repeats: int = 5) -> tuple[float, 
                                           else NestedBlockCirculantMatrix(blocks))
 
     S, K = matrix(), matrix()
-    t0 = time.perf_counter()
-    lu = lu_decompose(K)
-    lu_seconds = time.perf_counter() - t0
+    # the least of a few timings: another process or the BLAS threads waking only add time
+    # (a median of five solves was measured 20x its least on an idle machine)
+    lu_times = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        lu = lu_decompose(K)
+        lu_times.append(time.perf_counter() - t0)
     times = []
     for _ in range(repeats):
         b = rng.standard_normal(nb * mt) + 1j * rng.standard_normal(nb * mt)
         t1 = time.perf_counter()
         S @ lu.solve(b)  # type: ignore[operator]
         times.append(time.perf_counter() - t1)
-    return lu_seconds * (m / mt) ** 3, float(np.median(times)) * (m / mt) ** 2
+    return min(lu_times) * (m / mt) ** 3, min(times) * (m / mt) ** 2
 
 
 def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: int, problems: int,
