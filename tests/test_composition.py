@@ -110,6 +110,11 @@ tests/test_composition_bem.py and tests/test_composition_timedomain.py, on the s
 _REGULAR = "tests/test_drift_compose.py::test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift"
 
 ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
+    ("mean_drift", "moorings"): ("tests/test_composition_timedomain.py::test_a_moored_runs_drift_is_"
+                                 "that_of_the_moored_motions", "the moored case's frequency-domain "
+                                 "mean drift is that of the moored RAOs (the lines' K_lin): a moored "
+                                 "run's regular-wave drift force is (H/2)^2 times it, and it differs "
+                                 "from the unmoored RAOs' by more than 2 % in sway or heave"),
     ("moorings", "sweeps"): ("tests/test_moorings_sweep.py::test_moored_sweep_tasks_are_the_runs_"
                              "made_directly", "each task runs MoorDyn's lines afresh and equals the "
                              "same run made directly; its mean offset is the moored equilibrium"),
@@ -224,6 +229,7 @@ def test_the_table_holds_known_pairs_only() -> None:
     assert set(REFUSED) <= set(PAIRS) and set(WORKS) <= set(PAIRS) and set(ELSEWHERE) <= set(PAIRS)
     assert set(IMPORTED_WORKS) <= set(IMPORTED_PAIRS)
     assert not [p for p in IMPORTED_PAIRS if outcome(p).startswith("open")]     # none left open
+    assert not [p for p in PAIRS if outcome(p).startswith("open")]              # nor among the features
     assert not set(REFUSED) & set(WORKS) and not set(REFUSED) & set(ELSEWHERE)
     assert not set(WORKS) & set(ELSEWHERE)
     assert len({*REFUSED, *WORKS, *ELSEWHERE, *SAME}) == len(REFUSED) + len(WORKS) + len(ELSEWHERE) + len(SAME)
