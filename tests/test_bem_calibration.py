@@ -8,6 +8,7 @@ pipeline logs the measured time beside the estimate.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 
 import numpy as np
@@ -193,3 +194,26 @@ def test_one_slowed_frequency_does_not_set_the_rates():
     got = calibrate(stalled)
     assert got.green_per_entry == pytest.approx(TRUE.green_per_entry, rel=1e-12)
     assert got.per_problem == pytest.approx(TRUE.per_problem, rel=1e-12)
+
+
+@pytest.mark.parametrize("p", [0, 2])
+def test_a_larger_probe_separates_the_builds_constant_from_its_cost_per_entry(p):
+    """A build costs c + g n^2 / 2^p: timings of two probe sizes made from known c and g give
+    them back, and the estimate at a third size is that build's time; from the small probe
+    alone g would carry c and overestimate a large mesh (the case measured in finite depth:
+    c = 60-90 ms of a 344-panel probe's 60-100 ms build)."""
+    c, n0, n1, n = 0.07, 344, 976, 2000
+    t = _timings(TRUE, n0=n0, p=p)
+    large = _timings(TRUE, n0=n1, p=p)
+    t = ProbeTimings(**{**t.__dict__, "first_solve": tuple(x + c for x in t.first_solve),
+                        "large_panels": n1, "large_first": tuple(x + c for x in large.first_solve)})
+    rates = calibrate(t)
+    assert rates.green_per_entry == pytest.approx(TRUE.green_per_entry, rel=1e-9)
+    assert rates.per_build == pytest.approx(c, rel=1e-9)
+    builds_only = dataclasses.replace(rates, lu_per_cube=0.0, per_problem=0.0, setup_per_panel=0.0,
+                                      fixed_per_panel=0.0, probe_algebra=0.0)
+    assert estimate_seconds(builds_only, panels=n, planes=p, builds=10, problems=0) == pytest.approx(
+        10 * (c + TRUE.green_per_entry * n * n / 2**p), rel=1e-9)
+    alone = calibrate(ProbeTimings(**{**t.__dict__, "large_panels": 0, "large_first": ()}))
+    assert alone.per_build == 0.0
+    assert alone.green_per_entry == pytest.approx(TRUE.green_per_entry + c / (n0 * n0 / 2**p), rel=1e-9)

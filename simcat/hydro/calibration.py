@@ -23,7 +23,12 @@ dense complex LU. :func:`calibrate` turns the probe's timings into :class:`Machi
 
 and :func:`estimate_seconds` scales them to the real mesh:
 
-    t = f n + builds (g n^2 / 2^p + L(n, p)) + problems (q - a0 + a(n, p) + s n)
+    t = f n + builds (c + g n^2 / 2^p + L(n, p)) + problems (q - a0 + a(n, p) + s n)
+
+with c a build's constant part: the probe also builds its hulls at four times its entries
+(:func:`_large_probe`) at the same frequencies, and g, c come from the two sizes (in finite
+depth c was 30-90 ms, most of a 344-panel probe's build, and g from the small probe alone made
+the main job's estimate 1.6-2.5x its solve on idle cores);
 
 with L(n, p) one factorisation of K and a(n, p) one problem's linear algebra (the LU solve and
 the potential S sigma), both timed by :func:`time_algebra` on random matrices of Capytaine's
@@ -54,7 +59,7 @@ log = logging.getLogger(__name__)
 
 PROBE_ENTRIES = 40_000
 """Evaluated influence-matrix entries of the probe, n0^2 / 2^p (n0 = 200 panels without
-symmetry, 400 with two planes): large enough for the per-build fixed cost to be a few percent."""
+symmetry, 400 with two planes); the second probe has four times as many (module docstring)."""
 
 PROBE_FREQUENCIES = 4
 """Frequencies of the probe: the 1/8, 3/8, 5/8 and 7/8 quantiles of the case's."""
@@ -98,6 +103,9 @@ class MachineRates:
         Where the rates come from, for the log.
     probe_algebra : float
         [s] a0, one problem's linear algebra at the probe's size (part of ``per_problem``).
+    per_build : float
+        [s] the part of an influence-matrix build that does not grow with its entries (from a
+        second, larger probe mesh; 0 without one).
     """
 
     green_per_entry: float
@@ -108,6 +116,7 @@ class MachineRates:
     probe_panels: int = 0
     source: str = ""
     probe_algebra: float = 0.0
+    per_build: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -137,6 +146,10 @@ class ProbeTimings:
     algebra : (float, float), optional
         [s] :func:`time_algebra` at the probe's size and planes: its factorisation and one
         problem's linear algebra (None: the factorisation from ``lu_seconds``, the algebra 0).
+    large_panels : int
+        n1 of the second, larger probe mesh with the same planes (0: none).
+    large_first : tuple of float
+        [s] its first problem at each sampled frequency (matrices built, K factorised, one solve).
     """
 
     panels: int
@@ -149,6 +162,8 @@ class ProbeTimings:
     lu_seconds: float
     lu_size: int
     algebra: tuple[float, float] | None = None
+    large_panels: int = 0
+    large_first: tuple[float, ...] = ()
 
 
 def calibrate(t: ProbeTimings, *, source: str = "") -> MachineRates:
@@ -171,11 +186,21 @@ def calibrate(t: ProbeTimings, *, source: str = "") -> MachineRates:
     per_problem = float(np.median(t.later_solves))
     factor, algebra = (lu * _lu_cube(n0, p), 0.0) if t.algebra is None else t.algebra
     builds = [max(0.0, first - per_problem - factor) for first in t.first_solve]
-    green = float(np.median(builds)) / (n0 * n0 / 2**p)
+    green, per_build = float(np.median(builds)) / (n0 * n0 / 2**p), 0.0
+    if t.large_panels and len(t.large_first) == len(t.first_solve):
+        # two sizes at each frequency: a build's cost per entry apart from its constant part
+        # (in finite depth the constant is most of a probe's build: 60-90 ms of 60-100 ms)
+        n1 = float(t.large_panels)
+        e0, e1 = n0 * n0 / 2**p, n1 * n1 / 2**p
+        large = [max(0.0, s - per_problem - lu * _lu_cube(n1, p)) for s in t.large_first]
+        if e1 > 2.0 * e0:   # a mesh too small to coarsen leaves the two probes alike: no fit
+            slope = float(np.median([(b1 - b0) / (e1 - e0) for b0, b1 in zip(builds, large, strict=True)]))
+            if 0 < slope < green:
+                green, per_build = slope, float(np.median(builds)) - slope * e0
     setup = t.setup / (len(t.first_solve) * t.problems * n0)
     return MachineRates(green_per_entry=green, lu_per_cube=lu, per_problem=per_problem,
                         setup_per_panel=setup, fixed_per_panel=t.fixed / n0, probe_panels=int(n0),
-                        source=source, probe_algebra=min(algebra, per_problem))
+                        source=source, probe_algebra=min(algebra, per_problem), per_build=per_build)
 
 
 def _lu_cube(n: float, planes: int) -> float:
@@ -256,7 +281,7 @@ def estimate_seconds(rates: MachineRates, *, panels: int, planes: int, builds: i
     # probe's size; scaled as panels x DOFs it overestimated a loaded machine 3x, where a
     # problem's time is mostly threads waiting for a core (module docstring)
     rest = max(0.0, rates.per_problem - rates.probe_algebra)
-    per_build = rates.green_per_entry * n * n / 2**p * green + lu
+    per_build = (rates.per_build + rates.green_per_entry * n * n / 2**p) * green + lu
     per_problem = rest + la + rates.setup_per_panel * n
     return rates.fixed_per_panel * n + (builds * per_build + problems * per_problem) / max(1, n_jobs)
 
@@ -265,7 +290,7 @@ _RATES: dict[tuple[bool, int], MachineRates] = {}
 """Rates measured in this process, by (finite depth, planes)."""
 
 
-def _probe_mesh(case: Case, configuration: str | None, planes: tuple[str, ...]):
+def _probe_mesh(case: Case, configuration: str | None, planes: tuple[str, ...], entries: float = PROBE_ENTRIES):
     """The probe's mesh: the configuration's box and cylinder hulls coarsened to about
     :data:`PROBE_ENTRIES` entries, else a 20 x 8 x 2 m box; with ``planes`` where it has them.
     Returns the PanelMesh and the planes it has."""
@@ -274,7 +299,7 @@ def _probe_mesh(case: Case, configuration: str | None, planes: tuple[str, ...]):
     from .meshing import box_mesh, hull_mesh
 
     hulls = configuration_hulls(case, configuration)
-    target = (PROBE_ENTRIES * 2 ** len(planes)) ** 0.5
+    target = (entries * 2 ** len(planes)) ** 0.5
     size = case.mesh.panel_size
     if all(h.hull.kind in ("box", "cylinder") for h in hulls):
         for _ in range(8):
@@ -288,6 +313,22 @@ def _probe_mesh(case: Case, configuration: str | None, planes: tuple[str, ...]):
     if planes and _symmetric_capytaine_mesh(mesh, planes, "probe") is None:
         planes = ()
     return mesh, planes
+
+
+def _large_probe(case: Case, configuration: str | None, planes: tuple[str, ...]):
+    """The probe's hulls at four times its entries with the same planes, as a Capytaine body
+    (None when that mesh has other planes): its build against the probe's separates a build's
+    constant part from its cost per entry (:func:`calibrate`)."""
+    import capytaine as cpt
+
+    from .bem import _symmetric_capytaine_mesh
+
+    panel_mesh, used = _probe_mesh(case, configuration, planes, entries=4 * PROBE_ENTRIES)
+    if tuple(used) != tuple(planes):
+        return None
+    mesh = (_symmetric_capytaine_mesh(panel_mesh, used, "probe_large") if used
+            else panel_mesh.to_capytaine(name="probe_large"))
+    return cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0.0, 0.0, 0.0)), name="probe_large")
 
 
 def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]) -> MachineRates:
@@ -317,12 +358,13 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
     p = len(used)
     mesh = _symmetric_capytaine_mesh(panel_mesh, used, "probe") if used else panel_mesh.to_capytaine(name="probe")
     body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0.0, 0.0, 0.0)), name="probe")
+    large = _large_probe(case, configuration, used)
     omega = np.sort(np.asarray(case.hydrodynamics.omega, dtype=float))
     sample = sorted({float(np.quantile(omega, (k + 0.5) / PROBE_FREQUENCIES, method="nearest"))
                      for k in range(PROBE_FREQUENCIES)})
     env = case.environment
     common = dict(body=body, water_depth=env.water_depth, rho=env.rho, g=env.g)
-    first, later, setup = [], [], 0.0
+    first, later, setup, large_first = [], [], 0.0, []
     checks = logging.getLogger("capytaine")
     level = checks.level
     checks.setLevel(logging.ERROR)
@@ -343,6 +385,11 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
                 t2 = time.perf_counter()
                 solver.solve(pb, keep_details=False, _check_wavelength=False)
                 later.append(time.perf_counter() - t2)
+            if large is not None:   # the larger mesh at the same frequency, a fresh solver
+                pb = cpt.RadiationProblem(**{**common, "body": large}, radiating_dof="Heave", omega=w)
+                t3 = time.perf_counter()
+                bem_solver().solve(pb, keep_details=False, _check_wavelength=False)
+                large_first.append(time.perf_counter() - t3)
     finally:
         checks.setLevel(level)
     rng = np.random.default_rng(0)
@@ -352,15 +399,30 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
     lu_seconds = time.perf_counter() - t0
     timings = ProbeTimings(panels=int(mesh.nb_faces), planes=p, first_solve=tuple(first),
                            later_solves=tuple(later), setup=setup, fixed=fixed, problems=PROBE_PROBLEMS,
-                           lu_seconds=lu_seconds, lu_size=LU_SIZE, algebra=time_algebra(int(mesh.nb_faces), p))
+                           lu_seconds=lu_seconds, lu_size=LU_SIZE, algebra=time_algebra(int(mesh.nb_faces), p),
+                           large_panels=int(large.mesh.nb_faces) if large is not None else 0,
+                           large_first=tuple(large_first))
     elapsed = time.perf_counter() - start
     rates = calibrate(timings, source=f"calibrated on this machine by a {timings.panels}-panel probe "
                       f"in {elapsed:.1f} s")
-    log.info("BEM cost rates %s: %.3g us per influence entry, %.3g ms per problem, %.3g ms per "
-             "panel fixed, LU %.3g ns per m^3", rates.source, rates.green_per_entry * 1e6,
-             rates.per_problem * 1e3, rates.fixed_per_panel * 1e3, rates.lu_per_cube * 1e9)
+    log.info("BEM cost rates %s: %.3g us per influence entry and %.3g ms per build, %.3g ms per "
+             "problem, %.3g ms per panel fixed, LU %.3g ns per m^3", rates.source, rates.green_per_entry * 1e6,
+             rates.per_build * 1e3, rates.per_problem * 1e3, rates.fixed_per_panel * 1e3, rates.lu_per_cube * 1e9)
     _RATES[(finite, len(planes))] = rates
+    _release_freed_memory()
     return rates
+
+
+def _release_freed_memory() -> None:
+    """Hand the probe's freed matrices back to the system (glibc's ``malloc_trim``), so that the
+    BEM's memory measured after it (:class:`simcat.app.guards.BEMMeter`, resident memory above
+    its start) is not taken from the probe's leftover heap; nothing where there is no glibc."""
+    import ctypes
+
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
 
 
 def calibrated_cost(case: Case, configuration: str | None, cost, *, rates: MachineRates | None = None,
