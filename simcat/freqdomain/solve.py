@@ -370,16 +370,13 @@ def rigid_motion(db: HydroDB, body: str, j: int) -> np.ndarray:
     p turns every body by it and moves its reference point q by e_j x (q - p) [m/rad].
     Generalised modes stay at rest.
     """
+    from ..conventions import point_transform
+
     out = np.zeros(db.n_dof)
     p = np.asarray(db.bodies[[b.name for b in db.bodies].index(body)].reference_point, dtype=float)
     for other in db.bodies:
         s = db.body_slice(other.name)
-        if j < 3:
-            out[s.start + j] = 1.0
-        else:
-            axis = np.eye(3)[j - 3]
-            out[s.start + j] = 1.0
-            out[s.start:s.start + 3] = np.cross(axis, np.asarray(other.reference_point, dtype=float) - p)
+        out[s.start:s.start + 6] = point_transform(np.asarray(other.reference_point, dtype=float) - p)[:, j]
     return out
 
 
