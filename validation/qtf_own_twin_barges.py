@@ -15,6 +15,13 @@ Prints, in one run:
    outside the grid zeroed): its standard deviation by the own QTF and by Newman's over the same
    strip, and their ratio, per DOF of barge1 (the mean is the same diagonal).
 
+The RAOs are the model's, as the time domain and ``simcat export`` take them: the bodies free
+floating with the case's extra damping (5 % of critical in roll, ``bodies[i].extra_damping``).
+Until 2026-12-22 the script took the RAOs without it (roll 9.1 deg/m at the band's top).
+Its figures moved once on a rerun (2026-12-22): the cause was the static second-order term's
+heave, roll and pitch rows (commit fe2fce0, ``simcat.hydro.drift._static_quadratic``), traced
+in validation/qtf_record.md.
+
 The second-order potential is not in the own QTF (docs/drift.md). Slow-drift force, not motion:
 the barges are free floating here.
 
@@ -37,7 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from conftest import shipped_case  # noqa: E402
 from figures_out import write_figures  # noqa: E402
 
-from simcat.freqdomain.solve import solve_rao  # noqa: E402
+from simcat.freqdomain.solve import extra_damping, solve_rao  # noqa: E402
 from simcat.hydro.bem import solve_case  # noqa: E402
 from simcat.hydro.qtf import qtf_matrix  # noqa: E402
 from simcat.timedomain.drift import qtf_drift_force  # noqa: E402
@@ -58,15 +65,20 @@ def main() -> None:
     db = solve_case(case, "twin")
     print(f"twin barges, 6 m panels, {len(OMEGA)} frequencies {OMEGA[0]}-{OMEGA[-1]} rad/s, beam sea, "
           f"strip {STRIP} rad/s: BEM with mean drift and QTF {time.perf_counter() - start:.0f} s")
-    rao = solve_rao(db)
+    bare = solve_rao(db)
+    rao = solve_rao(db, extra_damping=extra_damping(case, db))      # the model's RAOs (5 % roll)
     T = qtf_matrix(db.qtf_operator, rao.motion)[0]                     # (nw, nw, n)
     diag = np.diagonal(T, axis1=0, axis2=1).real.T                     # (nw, n)
     newman = 0.5 * (diag[:, None, :] + diag[None, :, :])
     near = (OMEGA >= NEAR[0]) & (OMEGA <= NEAR[1])
-    roll = np.abs(rao.motion[0, :, 3])
+    roll, roll_bare = np.abs(rao.motion[0, :, 3]), np.abs(bare.motion[0, :, 3])
     figures: dict = {"roll_rao_peak_deg_per_m": float(np.rad2deg(roll.max())),
-                     "roll_rao_peak_omega": float(OMEGA[np.argmax(roll)]), "newman_error": {}, "slow_force": {}}
-    print(f"barge1 roll RAO: largest {np.rad2deg(roll.max()):.2f} deg/m at {OMEGA[np.argmax(roll)]} rad/s; "
+                     "roll_rao_peak_omega": float(OMEGA[np.argmax(roll)]),
+                     "roll_rao_peak_undamped_deg_per_m": float(np.rad2deg(roll_bare.max())),
+                     "newman_error": {}, "slow_force": {}}
+    print(f"barge1 roll RAO with the case's extra damping (5 % of critical in roll): largest "
+          f"{np.rad2deg(roll.max()):.2f} deg/m at {OMEGA[np.argmax(roll)]} rad/s (without it "
+          f"{np.rad2deg(roll_bare.max()):.2f} deg/m at {OMEGA[np.argmax(roll_bare)]} rad/s); "
           f"|sway RAO| {np.abs(rao.motion[0, 0, 1]):.2f}-{np.abs(rao.motion[0, -1, 1]):.2f} m/m")
     print("\n1. Newman's off-diagonal against the own T_ij: max |T_N - T| / max|T_ii| of the DOF "
           "(worst pair's frequencies)")
