@@ -24,13 +24,14 @@ problems (:func:`simcat.hydro.drift._fields`, the same evaluation as the mean dr
 :func:`simcat.hydro.drift.mean_drift` does for the diagonal.
 
 **Left out: the second-order potential.** The force of the second-order (difference-frequency)
-potential, the incident one and its diffraction by the free-surface forcing integral, is not
-computed. It is zero on the diagonal (the mean drift has none) and grows with omega_i -
-omega_j; in deep water the unidirectional incident wave has no second-order difference-frequency
-potential, and what is left is the diffraction of the free-surface forcing, small in a strip
-near the diagonal. This is what many codes do in a narrow strip; docs/drift.md estimates its
-size on the twin barges (a few per cent within two steps, up to 15-25 % at 0.1-0.15 rad/s):
-keep the strip narrow.
+potential is not computed here. It is zero on the diagonal (its pressure is i mu rho phi2 at
+mu = omega_i - omega_j) and grows with mu. Its parts are the incident wave's phi2I (not zero in
+deep water for the difference frequency; only the sum-frequency one vanishes there) with its
+diffraction, the free-surface forcing integral, and the moving bodies' second-order body
+condition. ``validation/qtf_second_order.py`` computes the first two on the twin barges at the
+gap modes by the indirect method and bounds the free-surface integral's tail; docs/drift.md
+gives the figures (in sway and roll a few per cent of the quadratic part up to 0.1 rad/s and
+4.5-14 % at 0.15 rad/s, in heave 6-20 %, mostly phi2I): keep the strip narrow.
 
 **The diagonal.** The forms are the pressure integration's, so their own diagonal is that
 method's mean drift. ``qtf_matrix(..., diagonal=D)`` shifts every pair by Newman's form
