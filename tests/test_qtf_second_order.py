@@ -87,3 +87,49 @@ def test_cells_cover_the_disc_outside_the_waterplanes():
     assert abs(area.sum() - exact) <= 2 * np.pi * s.R * s.CELL / 2
     for yc in (-s.BARGE_Y[0], s.BARGE_Y[0]):
         assert not np.any((np.abs(xy[:, 0]) < s.HALF_LENGTH) & (np.abs(xy[:, 1] - yc) < s.HALF_BEAM))
+
+
+def test_incident_part_by_haskind_equals_the_direct_diffraction_of_phi2_incident():
+    """The script's incident part, -i mu rho int (phi2I n_k - psi_k dphi2I/dn) dS with psi_k of
+    unit velocity at mu, against the direct solve: phi2D with d phi2D/dn = -d phi2I/dn on a
+    floating box (20 x 10 x 4 m, 2 m panels, 50 m water, mu = 0.1 rad/s between 0.7 and 0.6
+    rad/s, beam and quartering sea), F = -i mu rho int (phi2I + phi2D) n_k dS, sway, heave,
+    roll and surge. Haskind's reciprocity holds for the discrete BEM to its discretisation:
+    measured 2e-4 (sway, surge) and 2e-5 (heave) of each mode's force, roll 1.7 % on these 2 m
+    panels and 0.96 % on 1 m panels (first order): 0.1 % allowed, roll 3 %. A sign or a factor
+    i mu wrong fails by O(1)."""
+    import capytaine as cpt
+    from capytaine.bem.problems_and_results import LinearPotentialFlowProblem
+
+    s = _script()
+    rtol = np.array([1e-3, 1e-3, 3e-2, 1e-3])      # sway, heave, roll, surge
+    rho, depth, wi, wj = 1025.0, 50.0, 0.7, 0.6
+    mu = wi - wj
+    mesh = cpt.mesh_parallelepiped(size=(20.0, 10.0, 8.0), center=(0.0, 0.0, 0.0),
+                                   resolution=(10, 5, 4)).immersed_part()
+    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0.0, 0.0, 0.0)))
+    solver = cpt.BEMSolver()
+    modes = ["Sway", "Heave", "Roll", "Surge"]
+    pbs = [cpt.RadiationProblem(body=body, water_depth=depth, rho=rho, g=G, radiating_dof=d, omega=mu)
+           for d in modes]
+    rr = [solver.solve(p) for p in pbs]
+    centres, normals, areas = (np.asarray(mesh.faces_centers), np.asarray(mesh.faces_normals),
+                               np.asarray(mesh.faces_areas))
+    psi = np.stack([np.asarray(r.potential) for r in rr], axis=1) / (-1j * mu)
+    nk = np.stack([np.asarray(p.boundary_condition) for p in pbs], axis=1) / (-1j * mu)
+    K = (wi ** 2 - wj ** 2) / G
+    C = 1j * mu * wi * wj / (G * K * np.tanh(K * depth) - mu ** 2)
+    for beta in (np.pi / 2, np.pi / 4):
+        haskind = s.incident_part(mu, wi, wj, depth, G, rho, beta, centres, normals, areas, psi, nk)
+        d = np.array([np.cos(beta), np.sin(beta)])
+        z = centres[:, 2]
+        phase = np.exp(1j * K * centres[:, :2] @ d)
+        p2 = C * np.cosh(K * (z + depth)) / np.cosh(K * depth) * phase
+        grad = np.stack([1j * K * d[0] * p2, 1j * K * d[1] * p2,
+                         C * K * np.sinh(K * (z + depth)) / np.cosh(K * depth) * phase], axis=1)
+        pb = LinearPotentialFlowProblem(body=body, water_depth=depth, rho=rho, g=G, omega=mu,
+                                            boundary_condition=-np.einsum("pk,pk->p", grad, normals))
+        p2d = np.asarray(solver.solve(pb).potential)
+        direct = -1j * mu * rho * np.einsum("p,pm->m", areas, (p2 + p2d)[:, None] * nk)
+        err = np.abs(haskind - direct)
+        assert np.all(err <= rtol * np.abs(direct) + 1e-9 * np.abs(direct).max()), (haskind, direct)
