@@ -71,6 +71,7 @@ import numpy as np
 from ..conventions import wavenumber as dispersion
 from . import drift_fields
 from .drift_control import NAN_REASON, control_surface_quadratic, control_surfaces, flux_quadratic
+from .drift_edges import EdgeRule, edge_rule, panel_average, squared_velocity
 from .drift_far import FAR_FIELD_KH, FAR_FIELD_NAN_REASON, design_drift, far_field_drift, far_field_valid
 from .drift_vertical import free_surface_points, vertical_quadratic
 
@@ -207,7 +208,8 @@ def _surface_panel(areas: np.ndarray, omega: np.ndarray, depth: float, g: float)
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
                    reference_points: np.ndarray, rho: float, g: float,
-                   control_surface: bool = True, surface_omega: np.ndarray | None = None) -> DriftOperator:
+                   control_surface: bool = True, surface_omega: np.ndarray | None = None,
+                   edge_quadrature: bool = False) -> DriftOperator:
     """Build the :class:`DriftOperator` from solved Capytaine problems (with their sources).
 
     Parameters
@@ -232,6 +234,9 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         [rad/s] the frequencies whose shortest wave sets the control surfaces' panel size
         (default ``omega``): a block of a case's frequencies passes all of them, so that each
         frequency's forms do not depend on the block it is built in.
+    edge_quadrature : bool
+        Integrate the velocity terms on the panels next to sharp edges by the edge-aware rule
+        (:mod:`simcat.hydro.drift_edges`); False: the midpoint rule everywhere.
 
     Returns
     -------
@@ -253,6 +258,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         raise RuntimeError("the merged mesh does not keep the face order")
     normals, areas = np.asarray(plain.faces_normals), np.asarray(plain.faces_areas)
     wl_face, wl_mid, wl_len = _waterline(mesh)
+    edges = (edge_rule(np.asarray(plain.vertices), np.asarray(plain.faces), centres, normals, areas)
+             if edge_quadrature else None)
     theta = kochin_theta()
     by_omega = _group_problems(results, omega, heading)
     Q = np.zeros((nb, nw, n, n + 1, n + 1), dtype=complex)
@@ -295,7 +302,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
             V = np.concatenate([(vel[:, :, n + m] + inc_vel)[:, :, None], vel[:, :, :n]], axis=2)
             W = np.concatenate([(phi_wl[:, n + m] + inc_wl)[:, None], phi_wl[:, :n]], axis=1)
             Q[m, k] = _pinkster(P, V, W, xi, xi_wl, owner, owner[wl_face], gen_normal, wl_normal,
-                                normals, areas, wl_len, omega=w, rho=rho, g=g)
+                                normals, areas, wl_len, omega=w, rho=rho, g=g, edges=edges)
             Q[m, k] += static
 
             if surfaces:
@@ -507,13 +514,16 @@ def _static_quadratic(owner: np.ndarray, arm: np.ndarray, z0: np.ndarray, normal
 
 
 def _pinkster(P, V, W, xi, xi_wl, owner, wl_owner, gen_normal, wl_normal, normals, areas, wl_len,
-              *, omega: float, rho: float, g: float) -> np.ndarray:
-    """Q (n, n+1, n+1) of one heading and frequency; see the module docstring for the terms."""
+              *, omega: float, rho: float, g: float, edges: EdgeRule | None = None) -> np.ndarray:
+    """Q (n, n+1, n+1) of one heading and frequency; see the module docstring for the terms.
+    ``edges``: the velocity terms II and III by :mod:`simcat.hydro.drift_edges`'s rule on the
+    panels next to sharp edges (None: the midpoint rule everywhere)."""
     n = P.shape[1] - 1
+    V_mean = V if edges is None else panel_average(edges, areas, V)
     Q = np.zeros((n, n + 1, n + 1), dtype=complex)
     zeta_r = (1j * omega / g) * W - xi_wl[:, 2, :]                       # (w, n+1)
     pressure = 1j * omega * rho * P - rho * g * xi[:, 2, :]             # first-order p, (p, n+1)
-    accel_grad = -1j * omega * V                                        # grad(dphi/dt), (p, 3, n+1)
+    accel_grad = -1j * omega * V_mean                                   # grad(dphi/dt), (p, 3, n+1)
     for b in range(n // 6):
         on, wl = owner == b, wl_owner == b
         s = slice(6 * b, 6 * b + 6)
@@ -521,8 +531,11 @@ def _pinkster(P, V, W, xi, xi_wl, owner, wl_owner, gen_normal, wl_normal, normal
         zr = zeta_r[wl]
         Q[s] += -(rho * g / 4) * np.einsum("w,wi,wa,wc->iac", wl_len[wl], wl_normal[wl], zr.conj(), zr)
         # II: squared velocity
-        v = V[on]
-        Q[s] += (rho / 4) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on], v.conj(), v)
+        if edges is None:
+            v = V[on]
+            Q[s] += (rho / 4) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on], v.conj(), v)
+        else:
+            Q[s] += (rho / 4) * squared_velocity(edges, areas, gen_normal * on[:, None], V, V)
         # III: motion times pressure gradient
         Q[s] += (rho / 2) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on],
                                       accel_grad[on].conj(), xi[on])
