@@ -52,6 +52,15 @@ NAMES = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 
 def free_floating(mesh):
     """(operator, RAO (1, nw, 6)) of a freely floating homogeneous body on ``mesh``."""
+    solver, results, motion, cog = solved_free_floating(mesh, OMEGA)
+    op = drift_operator(solver, results, omega=OMEGA, heading=np.array([0.0]), reference_points=cog[None],
+                        rho=RHO, g=G, control_surface=True)
+    return op, motion
+
+
+def solved_free_floating(mesh, omega: np.ndarray):
+    """(solver, solved problems, RAO (1, nw, 6), centre of gravity) of a freely floating
+    homogeneous body on ``mesh`` in head waves at ``omega``."""
     import capytaine as cpt
 
     rigid = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)))
@@ -63,14 +72,14 @@ def free_floating(mesh):
     dofs = {f"b__{NAMES[k]}": (np.broadcast_to(np.eye(3)[k], centres.shape).copy() if k < 3
                                else np.cross(np.eye(3)[k - 3], centres - cog)) for k in range(6)}
     body = cpt.FloatingBody(mesh=mesh, dofs=dofs, name="b")
-    problems = [cpt.RadiationProblem(body=body, radiating_dof=d, omega=w) for w in OMEGA for d in dofs]
-    problems += [cpt.DiffractionProblem(body=body, wave_direction=0.0, omega=w) for w in OMEGA]
+    problems = [cpt.RadiationProblem(body=body, radiating_dof=d, omega=w) for w in omega for d in dofs]
+    problems += [cpt.DiffractionProblem(body=body, wave_direction=0.0, omega=w) for w in omega]
     solver = cpt.BEMSolver()
     results = solver.solve_all(problems, keep_details=True)
     ds = cpt.assemble_dataset(results, hydrostatics=False)
     names = list(dofs)
-    motion = np.zeros((1, OMEGA.size, 6), dtype=complex)
-    for k, w in enumerate(OMEGA):
+    motion = np.zeros((1, len(omega), 6), dtype=complex)
+    for k, w in enumerate(omega):
         a = ds["added_mass"].sel(omega=w).sel(radiating_dof=names, influenced_dof=names).values
         b = ds["radiation_damping"].sel(omega=w).sel(radiating_dof=names, influenced_dof=names).values
         f = (ds["diffraction_force"] + ds["Froude_Krylov_force"]).sel(omega=w, wave_direction=0.0)
@@ -78,9 +87,7 @@ def free_floating(mesh):
         # rows: influenced DOF; Capytaine's added_mass is (radiating, influenced)
         h = -w ** 2 * (mass + a.T) - 1j * w * b.T + stiffness
         motion[0, k] = np.linalg.solve(h, f)
-    op = drift_operator(solver, results, omega=OMEGA, heading=np.array([0.0]), reference_points=cog[None],
-                        rho=RHO, g=G, control_surface=True)
-    return op, motion
+    return solver, results, motion, cog
 
 
 def _order(f: np.ndarray) -> tuple[float, float]:

@@ -80,10 +80,22 @@ def _divisions(length: float, panel_size: float, even: bool) -> int:
     return n
 
 
-def _grid(origin: np.ndarray, u: np.ndarray, v: np.ndarray, nu: int, nv: int) -> PanelMesh:
-    """Quads over the parallelogram origin + s u + t v, s, t in [0, 1]; normal along u x v."""
-    s = np.linspace(0.0, 1.0, nu + 1)
-    t = np.linspace(0.0, 1.0, nv + 1)
+def spacing(n: int, grading: str = "uniform") -> np.ndarray:
+    """n + 1 nodes on [0, 1]: ``"uniform"``, or ``"cosine"`` (both ends fine,
+    (1 - cos(pi k / n)) / 2: the end panels pi^2 / (4 n^2) of the side against 1 / n)."""
+    k = np.arange(n + 1) / n
+    if grading == "uniform":
+        return k
+    if grading == "cosine":
+        return 0.5 * (1.0 - np.cos(np.pi * k))
+    raise ValueError(f"grading must be 'uniform' or 'cosine' (got {grading!r})")
+
+
+def _grid(origin: np.ndarray, u: np.ndarray, v: np.ndarray, nu: int, nv: int, grading: str = "uniform") -> PanelMesh:
+    """Quads over the parallelogram origin + s u + t v, s, t in [0, 1] (nodes by
+    :func:`spacing`); normal along u x v."""
+    s = spacing(nu, grading)
+    t = spacing(nv, grading)
     S, T = np.meshgrid(s, t, indexing="ij")
     verts = origin + S[..., None] * u + T[..., None] * v
     verts = verts.reshape(-1, 3)
@@ -93,7 +105,7 @@ def _grid(origin: np.ndarray, u: np.ndarray, v: np.ndarray, nu: int, nv: int) ->
 
 
 def box_mesh(*, length: float, beam: float, draft: float, panel_size: float,
-             omit: tuple[str, ...] = ()) -> PanelMesh:
+             omit: tuple[str, ...] = (), grading: str = "uniform") -> PanelMesh:
     """Wetted surface of a box, hull frame (origin at the waterline centre), normals outward.
 
     Parameters
@@ -105,6 +117,11 @@ def box_mesh(*, length: float, beam: float, draft: float, panel_size: float,
     omit : tuple of str
         Faces left out (``"fore"`` is x = +L/2, ``"aft"`` x = -L/2, ``"port"`` y = +B/2,
         ``"starboard"`` y = -B/2), e.g. the cut face of a barge half.
+    grading : str
+        ``"uniform"`` panels, or ``"cosine"``: the same counts with the nodes of every side by
+        :func:`spacing` (fine at the bilges, the corners and the waterline, which the pressure
+        integration's drift needs; ``panel_size`` is then the mean side, the largest about
+        pi / 2 times it). The faces stay symmetric about the mid planes.
     """
     nx = _divisions(length, panel_size, even=True)
     ny = _divisions(beam, panel_size, even=True)
@@ -113,11 +130,11 @@ def box_mesh(*, length: float, beam: float, draft: float, panel_size: float,
     ex, ey, ez = np.eye(3)
     parts = {
         # each grid's u x v points out of the box
-        "bottom": _grid(np.array([-a, -b, -t]), ey * beam, ex * length, ny, nx),
-        "fore": _grid(np.array([a, -b, -t]), ey * beam, ez * t, ny, nz),
-        "aft": _grid(np.array([-a, -b, -t]), ez * t, ey * beam, nz, ny),
-        "port": _grid(np.array([-a, b, -t]), ez * t, ex * length, nz, nx),
-        "starboard": _grid(np.array([-a, -b, -t]), ex * length, ez * t, nx, nz),
+        "bottom": _grid(np.array([-a, -b, -t]), ey * beam, ex * length, ny, nx, grading),
+        "fore": _grid(np.array([a, -b, -t]), ey * beam, ez * t, ny, nz, grading),
+        "aft": _grid(np.array([-a, -b, -t]), ez * t, ey * beam, nz, ny, grading),
+        "port": _grid(np.array([-a, b, -t]), ez * t, ex * length, nz, nx, grading),
+        "starboard": _grid(np.array([-a, -b, -t]), ex * length, ez * t, nx, nz, grading),
     }
     mesh: PanelMesh | None = None
     for name in BOX_FACES:
@@ -129,17 +146,19 @@ def box_mesh(*, length: float, beam: float, draft: float, panel_size: float,
     return mesh
 
 
-def cylinder_mesh(*, radius: float, draft: float, panel_size: float) -> PanelMesh:
+def cylinder_mesh(*, radius: float, draft: float, panel_size: float, grading: str = "uniform") -> PanelMesh:
     """Wetted surface of a vertical circular cylinder, axis along z through the origin.
 
     The number of sectors is a multiple of 4 with vertices at 0, 90, 180 and 270 deg, so the
-    mesh is symmetric about both vertical planes of the hull frame.
+    mesh is symmetric about both vertical planes of the hull frame. ``grading = "cosine"``
+    keeps the counts and spaces the side's rows by :func:`spacing` (fine at the bilge and the
+    waterline) and the bottom's rings as radius sin(pi k / (2 nr)) (fine at the bilge).
     """
     n_theta = max(8, 4 * int(np.ceil(2 * np.pi * radius / panel_size / 4 - 1e-9)))
     nz = _divisions(draft, panel_size, even=False)
     nr = max(1, int(np.ceil(radius / panel_size - 1e-9)))
     theta = np.linspace(0.0, 2 * np.pi, n_theta + 1)[:-1]
-    z = np.linspace(-draft, 0.0, nz + 1)
+    z = -draft + draft * spacing(nz, grading)
     ring = np.stack([np.cos(theta), np.sin(theta), np.zeros_like(theta)], axis=-1) * radius
     verts = [ring + np.array([0.0, 0.0, zz]) for zz in z]
     side_v = np.concatenate(verts)
@@ -151,7 +170,8 @@ def cylinder_mesh(*, radius: float, draft: float, panel_size: float) -> PanelMes
             faces.append([k * n_theta + j, k * n_theta + j2, (k + 1) * n_theta + j2, (k + 1) * n_theta + j])
     side = PanelMesh(side_v, np.array(faces))
     # bottom: rings of quads, triangles at the centre, normal -z
-    radii = np.linspace(0.0, radius, nr + 1)
+    radii = (radius * np.sin(0.5 * np.pi * np.arange(nr + 1) / nr) if grading == "cosine"
+             else np.linspace(0.0, radius, nr + 1))
     bverts = [np.array([[0.0, 0.0, -draft]])]
     for r in radii[1:]:
         bverts.append(np.stack([np.cos(theta) * r, np.sin(theta) * r, np.full_like(theta, -draft)], axis=-1))
