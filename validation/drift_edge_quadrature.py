@@ -12,6 +12,7 @@ refined by 2:
    0.8 and 1.2 rad/s;
 4. the same barge on the same panel counts graded by the cosine law (``box_mesh(grading=
    "cosine")``: fine at the bilges, the corners and the waterline),
+5. the velocity the rule fits, above the keel of the fixed barge on two meshes,
 
 the surge, heave and pitch drift by pressure integration with the midpoint rule (``rao/
 mean_drift_pressure``) and with the edge-aware rule (:mod:`simcat.hydro.drift_edges`,
@@ -21,8 +22,8 @@ each method, the difference d = PI - CS relative to the reference (surge: over t
 far-field surge of the table, else over |CS|) on each mesh and its first-order extrapolation
 2 d3 - d2.
 
-Run: ``PYTHONPATH=. python validation/drift_edge_quadrature.py`` (about 8 minutes on one core);
-the output is kept in validation/out/drift_edge_quadrature.txt and .json
+Run: ``PYTHONPATH=. python validation/drift_edge_quadrature.py`` (about 8 minutes on one core;
+item 5 alone with the argument ``profile``); the output is kept in validation/out/drift_edge_quadrature.txt and .json
 (``figures.<hull>.<omega>.<mode>.{pi_mid,pi_edge,cs}`` lists over the meshes, kN/m^2 and
 kN m/m^2, ``d_mid``, ``d_edge`` the relative differences per mesh in per cent, ``extrapolated_mid``,
 ``extrapolated_edge`` in per cent), quoted in docs/drift.md.
@@ -100,6 +101,31 @@ def hull(label: str, key: str, meshes: list, omega: np.ndarray) -> dict:
     return out
 
 
+def profile() -> None:
+    """The velocity the rule fits: |v_z| at the panel centres of the aft face (x = -10 m, the
+    row at y = h / 2) of the fixed barge above the keel, 1 m and 0.5 m panels, diffraction at
+    1.2 rad/s, with the excess over the row at 1.75 m and its local slope."""
+    import capytaine as cpt
+    from capytaine.bem.airy_waves import airy_waves_velocity
+
+    from simcat.hydro.drift import _fields
+    from simcat.hydro.meshing import box_mesh
+
+    print("\n5. |v_z| [m/s per m] on the aft face above the keel, fixed barge, diffraction at 1.2 rad/s: "
+          "distance from the keel [m]: |v_z|")
+    for ps in (1.0, 0.5):
+        mesh = box_mesh(length=20.0, beam=10.0, draft=3.0, panel_size=ps).to_capytaine(name="barge")
+        body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)), name="b")
+        solver = cpt.BEMSolver()
+        res = [solver.solve(cpt.DiffractionProblem(body=body, wave_direction=0.0, omega=1.2), keep_details=True)]
+        _, vel, _ = _fields(solver, res, mesh, np.zeros((0, 3)), mesh.nb_faces)
+        c = np.asarray(mesh.faces_centers)
+        v = vel[:, :, 0] + airy_waves_velocity(c, res[0])
+        on = np.flatnonzero(np.isclose(c[:, 0], -10.0) & np.isclose(c[:, 1], ps / 2))
+        on = on[np.argsort(c[on, 2])]
+        print(f"  {ps} m panels: " + "  ".join(f"{c[i, 2] + 3.0:.2f}: {abs(v[i, 2]):.3f}" for i in on))
+
+
 def main() -> None:
     import capytaine as cpt
 
@@ -124,4 +150,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["profile"]:
+        profile()
+    else:
+        main()
+        profile()
