@@ -83,11 +83,10 @@ def _divisions(length: float, panel_size: float, even: bool) -> int:
 def spacing(n: int, grading: str = "uniform") -> np.ndarray:
     """n + 1 nodes on [0, 1]: ``"uniform"``, or ``"cosine"`` (both ends fine,
     (1 - cos(pi k / n)) / 2: the end panels pi^2 / (4 n^2) of the side against 1 / n)."""
-    k = np.arange(n + 1) / n
     if grading == "uniform":
-        return k
+        return np.linspace(0.0, 1.0, n + 1)
     if grading == "cosine":
-        return 0.5 * (1.0 - np.cos(np.pi * k))
+        return 0.5 * (1.0 - np.cos(np.pi * np.arange(n + 1) / n))
     raise ValueError(f"grading must be 'uniform' or 'cosine' (got {grading!r})")
 
 
@@ -158,7 +157,7 @@ def cylinder_mesh(*, radius: float, draft: float, panel_size: float, grading: st
     nz = _divisions(draft, panel_size, even=False)
     nr = max(1, int(np.ceil(radius / panel_size - 1e-9)))
     theta = np.linspace(0.0, 2 * np.pi, n_theta + 1)[:-1]
-    z = -draft + draft * spacing(nz, grading)
+    z = np.linspace(-draft, 0.0, nz + 1) if grading == "uniform" else -draft + draft * spacing(nz, grading)
     ring = np.stack([np.cos(theta), np.sin(theta), np.zeros_like(theta)], axis=-1) * radius
     verts = [ring + np.array([0.0, 0.0, zz]) for zz in z]
     side_v = np.concatenate(verts)
