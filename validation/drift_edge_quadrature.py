@@ -20,13 +20,15 @@ mean_drift_pressure``) and with the edge-aware rule (:mod:`simcat.hydro.drift_ed
 field in surge), the far field's surge, the observed order p = log2(|f1 - f2| / |f2 - f3|) of
 each method, the difference d = PI - CS relative to the reference (surge: over the hull's largest
 far-field surge of the table, else over |CS|) on each mesh and its first-order extrapolation
-2 d3 - d2.
+2 d3 - d2; and each hull held fixed (surge: the waterline and squared-velocity terms only)
+against its far field.
 
 Run: ``PYTHONPATH=. python validation/drift_edge_quadrature.py`` (about 8 minutes on one core;
 item 5 alone with the argument ``profile``); the output is kept in validation/out/drift_edge_quadrature.txt and .json
-(``figures.<hull>.<omega>.<mode>.{pi_mid,pi_edge,cs}`` lists over the meshes, kN/m^2 and
-kN m/m^2, ``d_mid``, ``d_edge`` the relative differences per mesh in per cent, ``extrapolated_mid``,
-``extrapolated_edge`` in per cent), quoted in docs/drift.md.
+(``figures.<hull>.<omega>.<mode>.mesh<i>.{pi_mid,pi_edge,cs}`` in kN/m^2 and kN m/m^2,
+``.mesh<i>.{d_mid,d_edge}`` the relative differences as fractions; ``.order_mid``, ``.order_edge``,
+``.extrapolated_mid``, ``.extrapolated_edge`` (fractions), ``.far`` for surge), quoted in
+docs/drift.md.
 """
 
 from __future__ import annotations
@@ -55,7 +57,12 @@ def _drifts(mesh, omega: np.ndarray) -> dict:
     edge = drift_operator(solver, results, **common, control_surface=False, edge_quadrature=True)
     rule = edge_rule(np.asarray(mesh.vertices), np.asarray(mesh.faces), np.asarray(mesh.faces_centers),
                      np.asarray(mesh.faces_normals), np.asarray(mesh.faces_areas))
+    fixed = np.zeros_like(motion)
     return {"panels": int(mesh.nb_faces), "edge_panels": len(rule),
+            "fixed": {"pi_mid": mean_drift(plain, fixed)[0, :, 0] / 1e3,
+                      "pi_edge": mean_drift(edge, fixed)[0, :, 0] / 1e3,
+                      "far": far_field_drift(plain, fixed, omega=omega, heading=np.array([0.0]), water_depth=np.inf,
+                                             rho=RHO, g=G)[0, :, 0] / 1e3},
             "pi_mid": mean_drift(plain, motion)[0], "pi_edge": mean_drift(edge, motion)[0],
             "cs": mean_drift(plain, motion, method="control_surface")[0],
             "far": far_field_drift(plain, motion, omega=omega, heading=np.array([0.0]), water_depth=np.inf,
@@ -84,9 +91,11 @@ def hull(label: str, key: str, meshes: list, omega: np.ndarray) -> dict:
             ref = scale / 1e3 if mode == 0 else max(abs(f["cs"][-1]), 1e-9)
             d = {q: [100 * (a - c) / ref for a, c in zip(f[q], f["cs"], strict=True)] for q in ("pi_mid", "pi_edge")}
             ext = {q: 2 * d[q][2] - d[q][1] for q in d}
-            slot[name] = {**f, "order_mid": _order(f["pi_mid"]), "order_edge": _order(f["pi_edge"]),
-                          "d_mid": d["pi_mid"], "d_edge": d["pi_edge"], "extrapolated_mid": ext["pi_mid"],
-                          "extrapolated_edge": ext["pi_edge"]}
+            slot[name] = {f"mesh{i + 1}": {"pi_mid": f["pi_mid"][i], "pi_edge": f["pi_edge"][i], "cs": f["cs"][i],
+                                           "d_mid": d["pi_mid"][i] / 100, "d_edge": d["pi_edge"][i] / 100}
+                          for i in range(3)}
+            slot[name].update(order_mid=_order(f["pi_mid"]), order_edge=_order(f["pi_edge"]),
+                              extrapolated_mid=ext["pi_mid"] / 100, extrapolated_edge=ext["pi_edge"] / 100)
             if mode == 0:
                 slot[name]["far"] = float(rows[-1]["far"][k, 0]) / 1e3
             far = f"{rows[-1]['far'][k, 0] / 1e3:8.3f}" if mode == 0 else " " * 8
@@ -98,6 +107,15 @@ def hull(label: str, key: str, meshes: list, omega: np.ndarray) -> dict:
                   f"{_order(f['pi_edge']):5.2f} | {three(f['cs'])} | {far} | "
                   + " ".join(f"{x:+6.1f}" for x in d["pi_mid"]) + f" ({ext['pi_mid']:+5.1f}) / "
                   + " ".join(f"{x:+6.1f}" for x in d["pi_edge"]) + f" ({ext['pi_edge']:+5.1f})")
+    print("  the same hull fixed, surge [kN/m^2]: PI midpoint / PI edge rule / far field on the three meshes")
+    for k, w in enumerate(omega):
+        fx = {q: [float(r["fixed"][q][k]) for r in rows] for q in ("pi_mid", "pi_edge", "far")}
+        out[f"w{w:g}".replace(".", "_")]["fixed_surge"] = {
+            f"mesh{i + 1}": {q: fx[q][i] for q in fx} | {"error_mid": fx["pi_mid"][i] / fx["far"][i] - 1,
+                                                         "error_edge": fx["pi_edge"][i] / fx["far"][i] - 1}
+            for i in range(3)}
+        print(f"  omega {w:g}: " + " | ".join(f"{fx['pi_mid'][i]:7.3f} / {fx['pi_edge'][i]:7.3f} / {fx['far'][i]:7.3f}"
+                                              for i in range(3)))
     return out
 
 

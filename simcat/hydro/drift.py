@@ -54,11 +54,15 @@ normal. On a smooth hull (a hemisphere) every motion converges
 as O(h). At a sharp bilge the velocity is singular (~ r^(-1/3) at a 270 deg edge): the
 |grad phi|^2 term at the panel centres converges as h^(1/3) only, worst for heave (whose flow
 turns round the bilge), so a box or a truncated cylinder needs panels graded towards its
-bilge, or the control-surface forms (:mod:`simcat.hydro.drift_control` for the flux,
+bilge (``hydro.meshing``'s ``grading = "cosine"``), or the control-surface forms
+(:mod:`simcat.hydro.drift_control` for the flux,
 :mod:`simcat.hydro.drift_vertical` for the free surface inside the surface, which heave, roll
 and pitch need), built in the same pass, which converge fast. ``validation/drift_near_far.py``
 prints both against the far field at two meshes, ``validation/drift_convergence.py`` all six
-DOFs of free bodies on three meshes.
+DOFs of free bodies on three meshes. ``drift_operator(edge_quadrature=True)`` integrates the
+velocity terms on the panels next to sharp edges by a singular fit (:mod:`simcat.hydro.drift_edges`);
+it is off by default: measured, it over-corrects on every hull tried
+(``validation/drift_edge_quadrature.py``).
 """
 
 from __future__ import annotations
