@@ -75,7 +75,7 @@ import numpy as np
 from ..conventions import wavenumber as dispersion
 from . import drift_fields
 from .drift_control import NAN_REASON, control_surface_quadratic, control_surfaces, flux_quadratic
-from .drift_edges import EdgeRule, edge_rule, panel_average, squared_velocity
+from .drift_edges import EdgeRule, mesh_edge_rule, panel_average, squared_velocity
 from .drift_far import FAR_FIELD_KH, FAR_FIELD_NAN_REASON, design_drift, far_field_drift, far_field_valid
 from .drift_vertical import free_surface_points, vertical_quadratic
 
@@ -239,8 +239,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         (default ``omega``): a block of a case's frequencies passes all of them, so that each
         frequency's forms do not depend on the block it is built in.
     edge_quadrature : bool
-        Integrate the velocity terms on the panels next to sharp edges by the edge-aware rule
-        (:mod:`simcat.hydro.drift_edges`); False: the midpoint rule everywhere.
+        The velocity terms next to sharp edges by :mod:`simcat.hydro.drift_edges` (else midpoint).
 
     Returns
     -------
@@ -254,29 +253,25 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     owner, names = _owner_and_reference(body)
     if n != 6 * len(names):
         raise ValueError(f"mean drift needs six rigid DOFs per body (got {n} DOFs for {len(names)} bodies)")
-    mesh = body.mesh
-    n_hull = int(mesh.nb_faces)
+    mesh, n_hull = body.mesh, int(body.mesh.nb_faces)
     plain = mesh.merged() if hasattr(mesh, "merged") else mesh
     centres = np.asarray(plain.faces_centers)
     if not np.allclose(centres, np.asarray(mesh.faces_centers)):
         raise RuntimeError("the merged mesh does not keep the face order")
     normals, areas = np.asarray(plain.faces_normals), np.asarray(plain.faces_areas)
     wl_face, wl_mid, wl_len = _waterline(mesh)
-    edges = (edge_rule(np.asarray(plain.vertices), np.asarray(plain.faces), centres, normals, areas)
-             if edge_quadrature else None)
+    edges = mesh_edge_rule(plain) if edge_quadrature else None
     theta = kochin_theta()
     by_omega = _group_problems(results, omega, heading)
     Q = np.zeros((nb, nw, n, n + 1, n + 1), dtype=complex)
-    H_dif = np.zeros((nb, nw, theta.size), dtype=complex)
-    H_rad = np.zeros((nw, n, theta.size), dtype=complex)
+    H_dif, H_rad = np.zeros((nb, nw, theta.size), dtype=complex), np.zeros((nw, n, theta.size), dtype=complex)
     # geometry of the rigid-body displacement xi = X + alpha x r on each panel / waterline point
     refs = np.asarray(reference_points, dtype=float)
     arm, gen_normal, wl_normal, xi, xi_wl = _kinematics(centres, normals, wl_mid, wl_face, owner, refs, n)
     # control surfaces around each body, panelled like the hull
-    n_bodies = n // 6
     verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
     panel = _surface_panel(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g)
-    surfaces = control_surfaces(verts, owner, n_bodies, panel_size=panel,
+    surfaces = control_surfaces(verts, owner, n // 6, panel_size=panel,
                                 water_depth=body_depth(results[0])) if control_surface else []
     wl_owner = owner[wl_face]
     hull_wl = _HullWaterline(mid=wl_mid, length=wl_len, owner=wl_owner, normal=normals[wl_face], xi=xi_wl)

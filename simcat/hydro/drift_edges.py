@@ -32,6 +32,7 @@ shared with one other panel; the others (a corner panel of a box, triangles) kee
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -173,6 +174,12 @@ def edge_rule(vertices: np.ndarray, faces: np.ndarray, centres: np.ndarray, norm
     return EdgeRule(first=np.array([r[0] for r in rows]), samples=np.array([r[1] for r in rows]),
                     quadratic=np.array([r[2] for r in rows]), linear=np.array([r[3] for r in rows]),
                     exponent=np.array([r[4] for r in rows]))
+
+
+def mesh_edge_rule(mesh: Any) -> EdgeRule:
+    """:func:`edge_rule` of a plain Capytaine mesh (its faces in their order)."""
+    return edge_rule(np.asarray(mesh.vertices), np.asarray(mesh.faces), np.asarray(mesh.faces_centers),
+                     np.asarray(mesh.faces_normals), np.asarray(mesh.faces_areas))
 
 
 def squared_velocity(rule: EdgeRule, areas: np.ndarray, weight: np.ndarray, Va: np.ndarray,
