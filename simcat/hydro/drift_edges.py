@@ -27,6 +27,13 @@ An edge is sharp when its two faces' normals differ by more than :data:`EDGE_ANG
 is convex (the neighbour lies behind F's plane) and not on the waterline z = 0. A panel takes
 the rule when it is a quadrilateral with exactly one sharp edge, its opposite edge not sharp and
 shared with one other panel; the others (a corner panel of a box, triangles) keep the midpoint.
+
+Measured (``validation/drift_edge_quadrature.py``, docs/drift.md) the rule over-corrects on
+every hull tried: the BEM's constant-strength panels do not carry the edge singularity, and the
+velocity at the centre of the panel next to the edge overshoots the field's, which the fit
+amplifies. It is therefore off by default (``drift_operator(edge_quadrature=False)``), and
+neither the QTF (:mod:`simcat.hydro.qtf`) nor the hinge-mode pieces (:mod:`simcat.hydro.drift_modes`)
+use it.
 """
 
 from __future__ import annotations
