@@ -14,8 +14,10 @@ also go to validation/out/moorings_coupling.json (validation/figures_out.py).
 (regular beam sea, dt = 0.025 s) shortened to ``--duration`` seconds, run three ways in the
 same process, one after the other: the uncoupled general path (the LMUs and fenders alone, on
 the events path the case would take without the moorings), the same on ETDRK4, and the coupled
-run (the contacts and MoorDyn's 8 chains and 4 hawsers, ETDRK4 with the staggered coupling);
-the wall times and their ratios are printed, with MoorDyn's own share (its Step calls).
+run (the contacts and MoorDyn's 8 chains and 4 hawsers, staggered) on the events path (the
+case's own) and on ETDRK4; each ``--repeats`` times in turn, the medians of the wall and CPU
+times and their ratios printed, with MoorDyn's own share (its Step calls), and written to
+validation/out/moorings_coupling_case.json.
 """
 
 from __future__ import annotations
@@ -41,8 +43,9 @@ from simcat.timedomain.mooring_system import (  # noqa: E402
 )
 
 
-def case_benchmark(case_path: str, results: str, duration: float) -> None:
-    """The coupled run's cost beside the uncoupled general path on the moored mating case."""
+def case_benchmark(case_path: str, results: str, duration: float, repeats: int = 3) -> None:
+    """The coupled run's cost beside the uncoupled general path on the moored mating case:
+    four runs, each ``repeats`` times in turn (medians of the wall and CPU times)."""
     import dataclasses
     import tomllib
 
@@ -50,7 +53,7 @@ def case_benchmark(case_path: str, results: str, duration: float) -> None:
     from simcat.app.moorings import mooring_statics
     from simcat.app.pipeline import Pipeline
     from simcat.timedomain import mooring_system
-    from simcat.timedomain.mooring_system import moored_elements
+    from simcat.timedomain.mooring_system import CombinedForce, moored_elements
     from simcat.timedomain.nonlinear import build_elements
     from simcat.timedomain.recipe import RunSpec, simulate
 
@@ -62,42 +65,67 @@ def case_benchmark(case_path: str, results: str, duration: float) -> None:
     sim = dataclasses.replace(case.stages.simulations[0], duration=float(duration))
     print(f"{case.name}: {sim.name} for {duration:g} s at dt = {sim.dt} s "
           f"({int(round(duration / sim.dt))} steps), {system.radiation.A.shape[0]} radiation states")
-    timing = {"step": 0.0}
     advance = mooring_system.MooringElement._advance
+    timing = {"step": 0.0}
 
     def timed(self, t, motion, dt):
         t0 = time.perf_counter()
         advance(self, t, motion, dt)
         timing["step"] += time.perf_counter() - t0
 
-    walls = {}
-    for label, method in (("uncoupled, events path", None), ("uncoupled, ETDRK4", "etdrk4"),
-                          ("coupled (MoorDyn), ETDRK4", "coupled")):
+    def elements_of(label):
         contacts = build_elements(case.stages.nonlinear_forces, system.db)
-        elements = contacts
-        if method == "coupled":
-            elements = moored_elements(case, system, case.stages.moorings, contacts, statics=statics)
+        if label == "uncoupled_events":
+            return contacts
+        if label == "uncoupled_etdrk4":
+            return CombinedForce([contacts])                   # not the events path
+        moored = moored_elements(case, system, case.stages.moorings, contacts, statics=statics)
+        if label == "coupled_etdrk4":                         # the contacts hidden: ETDRK4
+            return CombinedForce([CombinedForce([contacts]), moored.parts[1]])
+        return moored
+
+    labels = {"uncoupled_events": "uncoupled, events path", "uncoupled_etdrk4": "uncoupled, ETDRK4",
+              "coupled_events": "coupled (MoorDyn), events path",
+              "coupled_etdrk4": "coupled (MoorDyn), ETDRK4"}
+    walls: dict = {k: [] for k in labels}
+    cpus: dict = {k: [] for k in labels}
+    md_share: dict = {k: [] for k in labels}
+    impacts: dict = {}
+    for _ in range(repeats):
+        for label in labels:
+            elements = elements_of(label)
+            run = RunSpec.of_simulation(sim, elements=elements, outputs=())
             mooring_system.MooringElement._advance = timed
-        elif method == "etdrk4":
-            elements = mooring_system.CombinedForce([contacts])      # not the events path
-        run = RunSpec.of_simulation(sim, elements=elements, outputs=())
-        t0 = time.perf_counter()
-        try:
-            r = simulate(system, run)
-        finally:
-            close = getattr(elements, "close", None)
-            if close is not None:
-                close()
-            mooring_system.MooringElement._advance = advance
-        walls[label] = time.perf_counter() - t0
-        print(f"  {label:28s} {walls[label]:7.2f} s   peak |surge| barge1 "
-              f"{np.abs(r.response.motion[:, 0]).max():.3f} m")
-    base = walls["uncoupled, events path"]
-    coupled = walls["coupled (MoorDyn), ETDRK4"]
-    print(f"coupled / uncoupled (events path): {coupled / base:.2f}; coupled / uncoupled "
-          f"(ETDRK4): {coupled / walls['uncoupled, ETDRK4']:.2f}; MoorDyn's advance (its Step "
-          "calls and the forces' mapping) "
-          f"{timing['step']:.2f} s of the coupled run ({100 * timing['step'] / coupled:.0f} %)")
+            timing["step"] = 0.0
+            t0, c0 = time.perf_counter(), time.process_time()
+            try:
+                r = simulate(system, run)
+            finally:
+                close = getattr(elements, "close", None)
+                if close is not None:
+                    close()
+                mooring_system.MooringElement._advance = advance
+            walls[label].append(time.perf_counter() - t0)
+            cpus[label].append(time.process_time() - c0)
+            md_share[label].append(timing["step"])
+            impacts[label] = None if r.impacts is None else len(r.impacts)
+            print(f"  {labels[label]:32s} wall {walls[label][-1]:7.2f} s  CPU {cpus[label][-1]:7.2f} s  "
+                  f"MoorDyn {timing['step']:6.2f} s  impacts {impacts[label]}  peak |surge| barge1 "
+                  f"{np.abs(r.response.motion[:, 0]).max():.4f} m", flush=True)
+    med = {k: {"wall_s": float(np.median(walls[k])), "cpu_s": float(np.median(cpus[k])),
+               "moordyn_s": float(np.median(md_share[k]))} for k in labels}
+    base = med["uncoupled_events"]
+    figures: dict = {"duration_s": float(duration), "repeats": repeats, "runs": med}
+    for k in ("coupled_events", "coupled_etdrk4", "uncoupled_etdrk4"):
+        figures[f"{k}_over_uncoupled"] = {"wall": med[k]["wall_s"] / base["wall_s"],
+                                          "cpu": med[k]["cpu_s"] / base["cpu_s"]}
+    print(f"medians of {repeats}: " + "; ".join(f"{labels[k]} CPU {med[k]['cpu_s']:.2f} s" for k in labels))
+    print("coupled (events) / uncoupled (events): CPU "
+          f"{figures['coupled_events_over_uncoupled']['cpu']:.2f}, wall "
+          f"{figures['coupled_events_over_uncoupled']['wall']:.2f}; coupled (ETDRK4) / uncoupled "
+          f"(events): CPU {figures['coupled_etdrk4_over_uncoupled']['cpu']:.2f}; MoorDyn's advance "
+          f"{med['coupled_events']['moordyn_s']:.2f} s of the coupled events run")
+    print(f"wrote {write_figures('moorings_coupling_case.py', figures)}")
 
 
 def main() -> None:
@@ -107,9 +135,10 @@ def main() -> None:
     parser.add_argument("--case", help="the moored case to time (e.g. cases/float_over_mating_moored.toml)")
     parser.add_argument("--results", default="results/float_over_mating_moored/results.h5")
     parser.add_argument("--duration", type=float, default=60.0, help="[s] of the case's first run")
+    parser.add_argument("--repeats", type=int, default=3, help="runs of each kind (medians)")
     args = parser.parse_args()
     if args.case:
-        case_benchmark(args.case, args.results, args.duration)
+        case_benchmark(args.case, args.results, args.duration, args.repeats)
         return
     m, c, lines, depth = _barge()
     db = _db()

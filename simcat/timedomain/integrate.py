@@ -403,7 +403,10 @@ def simulate_general(model: CumminsModel, timepts: np.ndarray, force: np.ndarray
         ``final_state``); overrides motion0 and velocity0.
     method : str
         ``"auto"`` (events for :class:`~simcat.timedomain.nonlinear.UnilateralElements`,
-        ETDRK4 otherwise), ``"events"`` or ``"etdrk4"``.
+        alone or with the moorings beside them (a
+        :class:`~simcat.timedomain.mooring_system.CombinedForce` of the two:
+        :mod:`simcat.timedomain.events_moored`), ETDRK4 otherwise), ``"events"`` or
+        ``"etdrk4"``.
     carry : ImpactRecords, optional
         The previous chunk's impact records (events path).
     """
@@ -418,8 +421,18 @@ def simulate_general(model: CumminsModel, timepts: np.ndarray, force: np.ndarray
                                velocity0=velocity0, discretisation=discretisation,
                                progress=progress, keep_radiation_state=keep_radiation_state,
                                state0=state0, carry=carry)
+    split = getattr(nonlinear_force, "events_parts", None)
+    parts = split() if split is not None else None
+    if parts is not None and method != "etdrk4":
+        from .events_moored import simulate_moored_events
+
+        return simulate_moored_events(model, timepts, force, elements=parts[0], mooring=parts[1],
+                                      motion0=motion0, velocity0=velocity0, progress=progress,
+                                      keep_radiation_state=keep_radiation_state, state0=state0,
+                                      carry=carry)
     if method == "events":
-        raise ValueError("method 'events' needs contacts and lines (UnilateralElements)")
+        raise ValueError("method 'events' needs contacts and lines (UnilateralElements), "
+                         "alone or with the moorings")
     t, dt = _uniform(timepts)
     n = model.n_dof
     f = _check_force(force, len(t), n)

@@ -383,6 +383,7 @@ class MooringElement:
         self._ramp = 0.0
         self.tension_times: list[float] = []
         self.tensions: list[np.ndarray] = []
+        self.cache: dict = {}      # an integrator's operators of the model with K_lin
 
     def settle(self, mean_force: np.ndarray | None = None, ramp_duration: float = 0.0
                ) -> np.ndarray | None:
@@ -458,6 +459,16 @@ class MooringElement:
             f = f + self._hold * (1.0 - float(ramp(np.array([t]), self._ramp)[0]) ** 2)
         return f
 
+    def affine(self, t: float) -> np.ndarray:
+        """c(t) of the force within the current step, F(t, X) = c(t) - K_lin X [N, N m]:
+        F_k + K_lin X_k and the mean force held during the ramp (for the events path, which
+        puts K_lin into the model and c into the input). MoorDyn must have started (a call)."""
+        c = self._f + self.stiffness @ self._x
+        if self._ramp > 0 and t < self._ramp:
+            from ..waves import ramp
+            c = c + self._hold * (1.0 - float(ramp(np.array([t]), self._ramp)[0]) ** 2)
+        return c
+
     def accept(self, t: float, motion: np.ndarray, velocity: np.ndarray) -> None:
         """Advance MoorDyn to ``t`` [s] with the step's accepted motion and velocity."""
         if not self._md:
@@ -503,6 +514,18 @@ class CombinedForce:
     def __call__(self, t: float, motion: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """F on the DOFs [N, N m]."""
         return sum((np.asarray(p(t, motion, velocity)) for p in self.parts), np.zeros(np.shape(motion)))
+
+    def events_parts(self) -> tuple[Any, Any] | None:
+        """(the contacts and lines, the moorings) when the parts are one
+        :class:`~simcat.timedomain.nonlinear.UnilateralElements` and one
+        :class:`MooringElement` (the events path takes them: :mod:`simcat.timedomain.
+        events_moored`), else None."""
+        from .nonlinear import UnilateralElements
+        contacts = [p for p in self.parts if isinstance(p, UnilateralElements)]
+        moorings = [p for p in self.parts if isinstance(p, MooringElement)]
+        if len(contacts) == 1 and len(moorings) == 1 and len(self.parts) == 2:
+            return contacts[0], moorings[0]
+        return None
 
     def settle(self, mean_force: np.ndarray | None = None, ramp_duration: float = 0.0
                ) -> np.ndarray | None:
