@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from ..conventions import point_transform
+from .mooring_map import StackedMap
 from .moorings import EARTH, MooringSpec, coupled_bodies, moordyn_text
 
 log = logging.getLogger(__name__)
@@ -384,6 +385,7 @@ class MooringElement:
         self.tension_times: list[float] = []
         self.tensions: list[np.ndarray] = []
         self.cache: dict = {}      # an integrator's operators of the model with K_lin
+        self._map = StackedMap(systems)     # all systems' coupled objects at once
 
     def settle(self, mean_force: np.ndarray | None = None, ramp_duration: float = 0.0
                ) -> np.ndarray | None:
@@ -437,15 +439,18 @@ class MooringElement:
         straight path from the previous motion to ``motion`` (MoorDyn extrapolates the state
         it is given at a step's start by its velocity); ``dt = 0`` only reads the forces."""
         import moordyn
-        f = np.zeros(len(motion))
-        tens = []
         rate = (motion - self._x) / dt if dt > 0 else np.zeros_like(motion)
-        for s, md in zip(self.systems, self._md, strict=True):
-            x = s.x0 + s.gain @ self._x
-            out = moordyn.Step(md, x.tolist(), (s.gain @ rate).tolist(), self._t, dt)
-            f += s.dof_force(motion, np.asarray(out))
-            tens.extend(s.fairlead_tensions(md, np.asarray(out)))
-        self._t, self._x, self._f = t, np.array(motion, dtype=float), f
+        stack = self._map
+        x, v = stack.positions(self._x).tolist(), (stack.gain @ rate).tolist()
+        out = np.concatenate([moordyn.Step(md, x[sl], v[sl], self._t, dt)
+                              for md, sl in zip(self._md, stack.slices, strict=True)])
+        tn = stack.tensions(out)
+        tens = []
+        for s, md, sl, group in zip(self.systems, self._md, stack.slices, stack.tension_groups,
+                                    strict=True):
+            tens.extend(tn[group] if s.specs else s.fairlead_tensions(md, out[sl]))
+        self._t, self._x = t, np.array(motion, dtype=float)
+        self._f = stack.dof_force(motion, out)
         self.tension_times.append(t)
         self.tensions.append(np.array(tens))
 
