@@ -365,3 +365,33 @@ def test_weightless_hawser_is_an_elastic_bar() -> None:
     assert on_b == pytest.approx(-1e6 * 0.1 / 4.9 * np.array([0.6, 0.8, 0.0]), rel=1e-12)
     assert on_a == pytest.approx(-on_b, rel=1e-12)
     assert not np.any(end_forces(a, b, length=5.1, weight=0.0, ea=1e6, seabed=False)[1])
+
+
+def test_floating_hawser_warns_once_naming_the_line_and_its_wet_weight(caplog) -> None:
+    """A hawser lighter than the water it displaces (0.09 m, 6 kg/m: 1025 pi 0.045^2 = 6.52 kg/m
+    displaced) loads (a hawser may float, unlike an anchored line) with one warning naming the
+    file, the dotted key, the hawser and its wet weight (6 - 6.52) g = -5.1 N/m; loading it
+    again does not repeat it. The shipped case's nylon hawsers (3.09 N/m) do not warn."""
+    import logging
+
+    d, m = 0.09, 6.0
+    w = (m - RHO * np.pi * d ** 2 / 4) * G
+    hawser = {"name": "pp_hawser", "type": "hawser", "body": "barge1", "point": [0.0, -20.5, 1.0],
+              "body_b": "barge2", "point_b": [0.0, 20.5, 1.0], "length": 42.0,
+              "line_type": {"diameter": d, "mass_per_length": m, "ea": 5e7}}
+    with caplog.at_level(logging.WARNING):
+        for _ in range(2):
+            shipped_case("catamaran_tow", moorings=[_entry(), hawser])
+    found = [r.getMessage() for r in caplog.records if "pp_hawser" in r.getMessage()]
+    assert len(found) == 1
+    assert "catamaran_tow.toml" in found[0] and "moorings[1].line_type.mass_per_length" in found[0]
+    assert f"{w:.4g} N/m" in found[0] and w < -5.0
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        case = shipped_case("float_over_mating_moored")
+    assert not [r for r in caplog.records if "floats" in r.getMessage()]
+    hawsers = [s for s in case.stages.moorings if s.kind == "hawser"]
+    assert len(hawsers) == 4
+    for s in hawsers:
+        assert s.line_type.wet_weight(RHO, G) == pytest.approx((3.125 - RHO * np.pi * 0.0591 ** 2 / 4) * G)
+        assert s.line_type.wet_weight(RHO, G) > 3.0

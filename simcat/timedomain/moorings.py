@@ -32,6 +32,7 @@ import numpy as np
 from ..case import Case
 from ..casefile import Table
 from ..errors import CaseError
+from ..hydro.sanity_physics import warn_once
 
 KINDS = ("line", "hawser", "file")
 EARTH = "earth"
@@ -159,6 +160,8 @@ def _parse_line(t: Table, case: Case, name: str, kind: str, known: list[str], de
                       f"diameter {lt.diameter} m in rho = {case.environment.rho} kg/m^3): an anchored "
                       "line must sink; give its mass in air, or its volume-equivalent diameter",
                       lt.mass_per_length)
+    if kind == "hawser" and w < 0:
+        warn_floating_hawser(t, name, lt, w, case.environment.rho)
     length = t.float("length", positive=True)
     span = float(np.linalg.norm(point_b - point_a))
     if length < span:
@@ -168,6 +171,19 @@ def _parse_line(t: Table, case: Case, name: str, kind: str, known: list[str], de
     return MooringSpec(name=name, kind=kind, body=body_a, point=point_a, body_b=body_b,
                        point_b=point_b, line_type=lt, length=length, segments=segments,
                        source=t.file, key=t.key)
+
+
+def warn_floating_hawser(t: Table, name: str, lt: LineType, weight: float, rho: float) -> None:
+    """Warn once of a hawser lighter than the water it displaces (wet weight ``weight`` < 0
+    [N/m]): simcat's statics (the elastic catenary) take a line submerged all along, so a
+    floating one arches up between its ends as an inverted catenary, where a real floating
+    rope (polypropylene, HMPE) lies on the surface."""
+    warn_once(f"{t.file}: {t.path('line_type.mass_per_length')}: hawser {name!r} floats: wet "
+              f"weight {weight:.4g} N/m ({lt.mass_per_length:g} kg/m in air, diameter "
+              f"{lt.diameter:g} m in rho = {rho:g} kg/m^3); the statics take it submerged all "
+              "along, arching up between its ends, not lying on the surface: give its mass in air and "
+              "its volume-equivalent diameter (a nylon or polyester rope sinks), or keep it "
+              f"knowingly (got {lt.mass_per_length!r})")
 
 
 def _line_type(t: Table) -> LineType:
