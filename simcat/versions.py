@@ -19,7 +19,7 @@ STAGE_VERSIONS: dict[str, int] = {
     "freqdomain": 3,
     "radiation": 2,
     "waves": 1,
-    "timedomain": 6,
+    "timedomain": 7,
     "post": 1,
     "io": 3,
 }
