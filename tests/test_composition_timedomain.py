@@ -138,10 +138,10 @@ def _names(values) -> list[str]:
     return [v.decode() if isinstance(v, bytes) else str(v) for v in values]
 
 
-def _same_runs(a: dict, b: dict, what: str) -> None:
-    """The runs of two cases are the same: the same simulations, records equal to round-off
-    (relative to each record's largest value: the general path's element sums differ in the
-    last bits)."""
+def _same_runs(a: dict, b: dict, what: str, tol: float = 1e-12) -> None:
+    """The runs of two cases are the same: the same simulations, records equal to ``tol``
+    relative to each record's largest value (default round-off: the general path's element
+    sums differ in the last bits)."""
     assert sorted(a) == sorted(b), what
     for name in a:
         skip = {"impacts", "element_force", "element_names", "dof_names"}
@@ -153,7 +153,7 @@ def _same_runs(a: dict, b: dict, what: str) -> None:
             if y.size == 0:              # no connectors: no connector forces
                 assert x.size == 0, (what, name, k)
                 continue
-            np.testing.assert_allclose(x, y, rtol=0.0, atol=1e-12 * max(np.abs(y).max(), 1e-300),
+            np.testing.assert_allclose(x, y, rtol=0.0, atol=tol * max(np.abs(y).max(), 1e-300),
                                        err_msg=f"{what}: {name}.{k}")
 
 
@@ -196,13 +196,16 @@ def _short(raw: dict) -> dict:
 def test_a_fender_that_never_closes_leaves_the_run_of_a_feature(feature, simulate) -> None:
     """contacts x a feature: the fender between the boxes (6 m apart) never closes in this sea,
     so the run equals the same case's without the fender, on the same general path, to
-    round-off; its force stays zero and it records no impact."""
+    round-off; its force stays zero and it records no impact. With moorings the two runs take
+    the general path's two integrators (the fender and the lines: the events path, the lines'
+    K_lin in its exact exponential; the lines alone: ETDRK4, fourth order on their force):
+    equal to 1e-6 (measured 1.9e-7 at this dt = 0.2 s, 1.1e-8 at 0.1 s: ETDRK4's order 4)."""
     raw = raw_of(feature, "contacts")
     if feature == "moorings":
         raw = _short(raw)
     assert all(s.get("integrator") == "general" for s in raw["simulations"])
     both, without = simulate(raw), simulate(without_fender(raw))
-    _same_runs(both, without, f"{feature}+contacts")
+    _same_runs(both, without, f"{feature}+contacts", 1e-6 if feature == "moorings" else 1e-12)
     for run in both.values():
         assert _names(run["element_names"])[0] == "fender"
         assert np.all(run["element_force"][:, 0] == 0.0)
