@@ -107,7 +107,7 @@ def simulate_moored_events(model: CumminsModel, timepts: np.ndarray,
         out[k] = output @ yq[:ns]
         y1 = None if any(active) else _free_step(d, u, 0, yq, obs, elements, dt)
         if y1 is None:
-            states, done, _ = _engaged_steps(sys, tr, yq, active, u, 0, 1, m_sub, h)
+            states, done, _ = _engaged_steps(sys, tr, yq, active, u, 0, 1, m_sub, h, trim=True)
             if done:
                 y1 = states[1]
             else:

@@ -18,8 +18,13 @@ import numpy as np
 
 def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b row by row, (c, 3) each."""
-    return np.stack((a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), axis=1)
+    a0, a1, a2 = a.T
+    b0, b1, b2 = b.T
+    out = np.empty_like(a)
+    out[:, 0] = a1 * b2 - a2 * b1
+    out[:, 1] = a2 * b0 - a0 * b2
+    out[:, 2] = a0 * b1 - a1 * b0
+    return out
 
 
 class StackedMap:
@@ -71,6 +76,16 @@ class StackedMap:
         self._b_idx = np.asarray(body_rows, dtype=int)[:, None] + three
         self._bd_idx = np.asarray(body_dofs, dtype=int)[:, None] + three
         self._tension_idx = np.asarray(tension_rows, dtype=int)[:, None] + three
+        # the scatter of the couplings' forces, moments and bodies' moments onto the DOFs
+        self._to_force = self._scatter(self._t_idx)
+        self._to_moment = self._scatter(self._r_idx)
+        self._to_body = self._scatter(self._bd_idx)
+
+    def _scatter(self, idx: np.ndarray) -> np.ndarray:
+        """(n, 3 c): row i sums the (c, 3) entries whose DOF in ``idx`` is i."""
+        out = np.zeros((self.n_dof, idx.size))
+        out[idx.ravel(), np.arange(idx.size)] = 1.0
+        return out
 
     def positions(self, motion: np.ndarray) -> np.ndarray:
         """The coupled objects' positions x_0 + G X, stacked (m,) [m, rad]."""
@@ -81,11 +96,9 @@ class StackedMap:
         fc = forces[self._f_idx]                                   # (c, 3)
         theta = np.asarray(motion, dtype=float)[self._r_idx]
         lever = self._levers + _cross_rows(theta, self._levers)
-        out = np.zeros(self.n_dof)
-        np.add.at(out, self._t_idx, fc)
-        np.add.at(out, self._r_idx, _cross_rows(lever, fc))
+        out = self._to_force @ fc.ravel() + self._to_moment @ _cross_rows(lever, fc).ravel()
         if len(self._b_idx):
-            np.add.at(out, self._bd_idx, forces[self._b_idx])
+            out += self._to_body @ forces[self._b_idx].ravel()
         return out
 
     def tensions(self, forces: np.ndarray) -> np.ndarray:

@@ -234,10 +234,21 @@ class _PiecewiseLTI:
         w_all, const = self._cache[key]
         return (w_all @ np.concatenate((y, ua, ub)) + const).reshape(SCAN, 3, self.ne)
 
-    def scan_steps(self, y: np.ndarray, law: tuple[int, ...], h: float, u: np.ndarray
-                   ) -> np.ndarray:
-        """[R x; R v; force rate] (SCAN, 3, e) at the ends of SCAN steps of h from y, the
-        input ``u`` (SCAN + 1, n) at their bounds."""
+    def scan_steps(self, y: np.ndarray, law: tuple[int, ...], h: float, u: np.ndarray,
+                   points: int = SCAN) -> np.ndarray:
+        """[R x; R v; force rate] (points, 3, e) at the ends of the first ``points`` of SCAN
+        steps of h from y, the input ``u`` (SCAN + 1, n) at their bounds (fewer points: the
+        rows of the full scan's operator that they need, made once)."""
+        if points < SCAN:
+            key = ("steps", law, points)
+            if key not in self._cache:
+                self.scan_steps(y, law, h, u)           # the full operator, cached
+                w_full, c_full = self._cache[("steps", law)]
+                rows, cols = points * 3 * self.ne, len(y) + (points + 1) * self.n
+                self._cache[key] = (np.ascontiguousarray(w_full[:rows, :cols]), c_full[:rows])
+            w_all, const = self._cache[key]
+            v = np.concatenate((y, u[:points + 1].ravel()))
+            return (w_all @ v + const).reshape(points, 3, self.ne)
         key = ("steps", law)
         if key not in self._cache:
             py, q0, q1 = self._powers(law, 0, h)
@@ -379,11 +390,14 @@ def _advance(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[int, ..
 
 
 def _engaged_steps(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[int, ...],
-                   f: np.ndarray, k: int, count: int, m_sub: int, h: float
-                   ) -> tuple[np.ndarray, int, bool]:
+                   f: np.ndarray, k: int, count: int, m_sub: int, h: float, *,
+                   trim: bool = False) -> tuple[np.ndarray, int, bool]:
     """Whole steps from step k (at most ``count``, at most :data:`SCAN` sub-steps of h) while
     the law holds: one scan of their sub-step ends (the test :func:`_advance` makes at each
     sub-step's end first), the state moved by the law's exact steps over h.
+
+    ``trim``: scan only the sub-steps of those steps (the moored path's one step at a time),
+    not all SCAN points.
 
     Returns the states at the starts of the steps advanced and after the last one
     (done + 1, N+e), the number done, and whether all that were scanned held (else the next
@@ -399,7 +413,7 @@ def _engaged_steps(sys: _PiecewiseLTI, tr: _Records, y: np.ndarray, law: tuple[i
     u = f[base] + (f[nxt] - f[base]) * ((i % m_sub) / m_sub)[:, None]
     upad = np.zeros((SCAN + 1, f.shape[1]))
     upad[:n_sub + 1] = u
-    z = sys.scan_steps(y, law, h, upad)[:n_sub]
+    z = sys.scan_steps(y, law, h, upad, n_sub if trim else SCAN)[:n_sub]
     bad, g = sys.flagged(z, law, sys.force_rate(y, law, u[0]))
     done = (int(np.argmax(bad)) if bad.any() else n_sub) // m_sub
     states = np.empty((done + 1, len(y)))
