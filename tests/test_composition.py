@@ -51,6 +51,10 @@ _UNSEEN = "the simulations equal those of `{}` alone, record by record ({})"
 _VARIANT = "a variant acts in the frequency domain and in sweeps, not in `[[simulations]]`"
 _FENDER = ("the fender never closes its 6 m gap: the run equals the same case's without it on the "
            "general path, zero force, no impact")
+_FENDER_MOORED = ("the fender never closes its 6 m gap: the run (on the events path, the lines beside "
+                  "the contacts) equals the same case's without it (ETDRK4) to 1e-6 (measured "
+                  "1.9e-7 at dt = 0.2 s, ETDRK4's fourth order on the lines' force), zero force, "
+                  "no impact")
 _GROUP_DRIFT = ("in a regular wave {} drift force is (H/2)^2 x the group's frequency-domain {} on its "
                 "six DOFs")
 _SWEPT = "the sweep's one task has the mean and std of its base simulation run by `simcat simulate`"
@@ -93,7 +97,7 @@ WORKS: dict[tuple[str, str], str] = {
     ("mean_drift", "contacts"): _UNSEEN.format("contacts", "without a `drift_force` the mean drift is "
                                                "a frequency-domain output"),
     ("gap_lid", "contacts"): _FENDER, ("probes", "contacts"): _FENDER, ("newman", "contacts"): _FENDER,
-    ("qtf_own", "contacts"): _FENDER, ("contacts", "moorings"): _FENDER,
+    ("qtf_own", "contacts"): _FENDER, ("contacts", "moorings"): _FENDER_MOORED,
     ("group", "newman"): _GROUP_DRIFT.format("Newman's", "design drift"),
     ("group", "qtf_own"): _GROUP_DRIFT.format("the QTF's", "mean drift (`rao/mean_drift`, the QTF's diagonal)"),
     ("newman", "qtf_own"): "each of the two simulations equals its feature's alone; in a regular wave "
