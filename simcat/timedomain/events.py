@@ -357,9 +357,11 @@ def _checked(model: CumminsModel, dt: float, d: Discretisation | None) -> Discre
     return d
 
 
-def _free_step(d: Discretisation, f: np.ndarray, k: int, yq: np.ndarray, obs: np.ndarray,
+def _free_step(d: Any, f: np.ndarray, k: int, yq: np.ndarray, obs: np.ndarray,
                elements: UnilateralElements, dt: float) -> np.ndarray | None:
-    """Step k on the free model when no element is engaged or near in it (None when one is)."""
+    """Step k on the free model when no element is engaged or near in it (None when one is);
+    ``d`` has the one-step operators ``phi``, ``gamma0``, ``gamma1`` (a
+    :class:`~simcat.timedomain.integrate.Discretisation`)."""
     ns, ne = d.phi.shape[0], len(elements.names)
     y1 = d.phi @ yq[:ns] + d.gamma0 @ f[k] + d.gamma1 @ f[k + 1]
     o0, o1 = obs @ yq[:ns], obs @ y1

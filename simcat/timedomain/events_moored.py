@@ -26,20 +26,20 @@ from __future__ import annotations
 import dataclasses
 import logging
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .events import ImpactRecords, _free_step, _outputs, _Tracker, substeps
 from .integrate import (
-    Discretisation,
     TimeResponse,
     _check_force,
     _full_state,
     _initial_state,
+    _phi_functions,
     _response,
     _uniform,
-    discretise,
 )
 from .model import CumminsModel
 from .nonlinear import UnilateralElements
@@ -55,19 +55,34 @@ def with_lines(model: CumminsModel, mooring: Any) -> CumminsModel:
                                + np.asarray(mooring.stiffness, dtype=float))
 
 
-def _operators(model: CumminsModel, mooring: Any, dt: float
-               ) -> tuple[CumminsModel, Discretisation]:
-    """The model with K_lin and its discretisation at dt, kept in ``mooring.cache`` while the
-    model, dt and K_lin are the same (a run's chunks)."""
+@dataclass(frozen=True)
+class _OneStep:
+    """The exact first-order-hold step of the model with K_lin over dt (what the free steps
+    use of a :class:`~simcat.timedomain.integrate.Discretisation`)."""
+
+    phi: np.ndarray
+    gamma0: np.ndarray
+    gamma1: np.ndarray
+
+
+def _operators(model: CumminsModel, mooring: Any, elements: UnilateralElements, dt: float
+               ) -> tuple[CumminsModel, _OneStep, _PiecewiseLTI]:
+    """The model with K_lin, its one-step operators at dt and its closed loops with the
+    contacts (their per-law operators made as the run meets the laws), kept in
+    ``mooring.cache`` while the model, the contacts, dt and K_lin are the same: a run's chunks
+    reuse them."""
     cache = mooring.cache
     key = (float(dt), np.asarray(mooring.stiffness, dtype=float).tobytes())
     held = cache.get("events")
-    if held is not None and held[0] is model and held[1] == key:
-        return held[2], held[3]
+    if held is not None and held[0] is model and held[1] is elements and held[2] == key:
+        return held[3], held[4], held[5]
     lin = with_lines(model, mooring)
-    d = discretise(lin, dt)
-    cache["events"] = (model, key, lin, d)
-    return lin, d
+    big_l, big_g = lin.state_space()
+    e, p1, p2 = _phi_functions(big_l, big_g, dt, 2)
+    step = _OneStep(phi=e, gamma0=dt * (p1 - p2), gamma1=dt * p2)
+    sys = _PiecewiseLTI(lin, elements)
+    cache["events"] = (model, elements, key, lin, step, sys)
+    return lin, step, sys
 
 
 def simulate_moored_events(model: CumminsModel, timepts: np.ndarray,
@@ -88,9 +103,8 @@ def simulate_moored_events(model: CumminsModel, timepts: np.ndarray,
     t, dt = _uniform(timepts)
     n, ns, nt = model.n_dof, model.n_states, len(t)
     f = np.ascontiguousarray(_check_force(force, nt, n))
-    lin, d = _operators(model, mooring, dt)
+    lin, d, sys = _operators(model, mooring, elements, dt)
     y = _initial_state(model, motion0, velocity0) if state0 is None else _full_state(state0, ns)
-    sys = _PiecewiseLTI(lin, elements)
     m_sub = substeps(lin, elements, dt)
     h = dt / m_sub
     output = _outputs(model, keep_radiation_state)
