@@ -445,7 +445,7 @@ class MooringElement:
         out = np.concatenate([moordyn.Step(md, x[sl], v[sl], self._t, dt)
                               for md, sl in zip(self._md, stack.slices, strict=True)])
         tn = stack.tensions(out)
-        tens = []
+        tens: list[float] = []
         for s, md, sl, group in zip(self.systems, self._md, stack.slices, stack.tension_groups,
                                     strict=True):
             tens.extend(tn[group] if s.specs else s.fairlead_tensions(md, out[sl]))

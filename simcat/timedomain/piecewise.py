@@ -240,13 +240,13 @@ class _PiecewiseLTI:
         steps of h from y, the input ``u`` (SCAN + 1, n) at their bounds (fewer points: the
         rows of the full scan's operator that they need, made once)."""
         if points < SCAN:
-            key = ("steps", law, points)
-            if key not in self._cache:
+            trimmed = ("steps", law, points)
+            if trimmed not in self._cache:
                 self.scan_steps(y, law, h, u)           # the full operator, cached
                 w_full, c_full = self._cache[("steps", law)]
                 rows, cols = points * 3 * self.ne, len(y) + (points + 1) * self.n
-                self._cache[key] = (np.ascontiguousarray(w_full[:rows, :cols]), c_full[:rows])
-            w_all, const = self._cache[key]
+                self._cache[trimmed] = (np.ascontiguousarray(w_full[:rows, :cols]), c_full[:rows])
+            w_all, const = self._cache[trimmed]
             v = np.concatenate((y, u[:points + 1].ravel()))
             return (w_all @ v + const).reshape(points, 3, self.ne)
         key = ("steps", law)
