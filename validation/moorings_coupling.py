@@ -17,7 +17,8 @@ the events path the case would take without the moorings), the same on ETDRK4, a
 run (the contacts and MoorDyn's 8 chains and 4 hawsers, staggered) on the events path (the
 case's own) and on ETDRK4; each ``--repeats`` times in turn, the medians of the wall and CPU
 times and their ratios printed, with MoorDyn's own share (its Step calls), and written to
-validation/out/moorings_coupling_case.json.
+validation/out/moorings_coupling.json under ``case`` (another ``--duration``: under
+``case_<duration>s``).
 """
 
 from __future__ import annotations
@@ -69,9 +70,9 @@ def case_benchmark(case_path: str, results: str, duration: float, repeats: int =
     timing = {"step": 0.0}
 
     def timed(self, t, motion, dt):
-        t0 = time.perf_counter()
+        t0 = time.process_time()           # CPU: the machine is shared
         advance(self, t, motion, dt)
-        timing["step"] += time.perf_counter() - t0
+        timing["step"] += time.process_time() - t0
 
     def elements_of(label):
         contacts = build_elements(case.stages.nonlinear_forces, system.db)
@@ -110,10 +111,10 @@ def case_benchmark(case_path: str, results: str, duration: float, repeats: int =
             md_share[label].append(timing["step"])
             impacts[label] = None if r.impacts is None else len(r.impacts)
             print(f"  {labels[label]:32s} wall {walls[label][-1]:7.2f} s  CPU {cpus[label][-1]:7.2f} s  "
-                  f"MoorDyn {timing['step']:6.2f} s  impacts {impacts[label]}  peak |surge| barge1 "
+                  f"MoorDyn CPU {timing['step']:6.2f} s  impacts {impacts[label]}  peak |surge| barge1 "
                   f"{np.abs(r.response.motion[:, 0]).max():.4f} m", flush=True)
     med = {k: {"wall_s": float(np.median(walls[k])), "cpu_s": float(np.median(cpus[k])),
-               "moordyn_s": float(np.median(md_share[k]))} for k in labels}
+               "moordyn_cpu_s": float(np.median(md_share[k]))} for k in labels}
     base = med["uncoupled_events"]
     figures: dict = {"duration_s": float(duration), "repeats": repeats, "runs": med}
     for k in ("coupled_events", "coupled_etdrk4", "uncoupled_etdrk4"):
@@ -124,8 +125,18 @@ def case_benchmark(case_path: str, results: str, duration: float, repeats: int =
           f"{figures['coupled_events_over_uncoupled']['cpu']:.2f}, wall "
           f"{figures['coupled_events_over_uncoupled']['wall']:.2f}; coupled (ETDRK4) / uncoupled "
           f"(events): CPU {figures['coupled_etdrk4_over_uncoupled']['cpu']:.2f}; MoorDyn's advance "
-          f"{med['coupled_events']['moordyn_s']:.2f} s of the coupled events run")
-    print(f"wrote {write_figures('moorings_coupling_case.py', figures)}")
+          f"{med['coupled_events']['moordyn_cpu_s']:.2f} s CPU of the coupled events run")
+    name = "case" if duration == 60.0 else f"case_{duration:g}s"
+    print(f"wrote {write_figures(__file__, {**_stored(), name: figures})}")
+
+
+def _stored() -> dict:
+    """The figures in validation/out/moorings_coupling.json so far (each mode keeps the
+    other's)."""
+    import json
+
+    path = Path(__file__).resolve().parent / "out" / "moorings_coupling.json"
+    return json.loads(path.read_text())["figures"] if path.is_file() else {}
 
 
 def main() -> None:
@@ -191,7 +202,8 @@ def main() -> None:
     print(f"one MoorDyn Step of 0.5 s (4 lines, 30 segments): {step * 1e3:.2f} ms; "
           f"Serialize + Deserialize: {ser * 1e3:.3f} ms")
     figures["step_ms"], figures["serialize_ms"] = step * 1e3, ser * 1e3
-    print(f"wrote {write_figures(__file__, figures)}")
+    kept = {k: v for k, v in _stored().items() if k.startswith("case")}
+    print(f"wrote {write_figures(__file__, {**kept, **figures})}")
 
 
 if __name__ == "__main__":
