@@ -104,3 +104,47 @@ def test_moorings_element_ships_to_a_worker_without_its_files() -> None:
         copy.close()
     assert all(s.path.is_file() for s in copy.systems)
     assert np.all(tension[0] > 0) and np.isfinite(f).all()
+
+
+def test_moored_sweep_with_a_fender_counts_its_impacts_from_the_records(prepared, tmp_path) -> None:  # noqa: F811
+    """The chains and a fender between barge1 and the earth (tests/test_sweeps.py's): the task
+    runs on the events path with MoorDyn beside it; its fender columns are the impact records'
+    (impacts, time in contact, the located peak), those of the chains' tensions their
+    samples' as without contacts, each equal to the same run made directly."""
+    from simcat.post.extremes import contact_statistics, impact_statistics
+
+    raw = tomllib.loads(prepared[0].path.read_text())
+    raw["simulations"][0]["integrator"] = "general"
+    raw["moorings"] = [_chain("bow", 645.72, 45.72, 750.0), _chain("stern", -645.72, -45.72, 760.0)]
+    raw["sweeps"][0].update(hs=[2.0], tp=[10.0], seeds=[1])
+    raw["nonlinear_forces"] = [{"name": "fender", "type": "contact", "body": "barge1",
+                                "point": [0.0, -20.5, 0.0], "body_b": "earth",
+                                "point_b": [0.0, -20.2, 0.0], "normal": [0.0, 1.0, 0.0],
+                                "stiffness": 1.0e6, "damping": 1.0e5}]
+    both = case_from_dict(raw, path=prepared[0].path)
+    p = _pipeline((both, prepared[1]), tmp_path)
+    spec = both.stages.sweeps[0]
+    out = run_sweep(p, spec, workers=0)
+    assert list(out.output_names)[-3:] == ["fender.force", "bow.force", "stern.force"]
+    assert not out.failures, out.failures
+    tasks = _tasks(p.path)
+    model = variant_model(p, spec, "base")
+    sim = spec.simulation
+    run = RunSpec.of_simulation(sim, sea=spec.sea(spec.tasks()[0]), elements=model.elements,
+                                outputs=("connector_force",))
+    try:
+        r = simulate(p.system(), run, discretisation=model.discretisation)
+    finally:
+        model.elements.close()
+    assert r.impacts is not None                       # the events path, with the chains
+    t = r.timepts
+    impacts, contact, peak = impact_statistics(r.impacts, sim.ramp, float(t[-1]), float(t[0]))
+    lines, lines_contact = contact_statistics(r.element_force[r.after_ramp][:, 1:], sim.dt)
+    assert impacts[0] >= 1
+    np.testing.assert_array_equal(tasks["impacts"][0], np.concatenate((impacts, lines)))
+    np.testing.assert_allclose(tasks["time_in_contact"][0], np.concatenate((contact, lines_contact)),
+                               rtol=1e-9)
+    fender = len(tasks["maximum"][0]) - 3
+    sampled = r.element_force[r.after_ramp][:, 0].max()
+    np.testing.assert_allclose(tasks["maximum"][0, fender], max(peak[0], sampled), rtol=1e-9)
+    assert np.all(tasks["minimum"][0, -2:] > 0)        # the chains pull all the time

@@ -164,21 +164,36 @@ def run_task(model: SweepModel, task: SweepTask, sea: SeaSpec) -> TaskResult:
         st = record_statistics(np.concatenate(columns, axis=1))
         maximum, minimum, absolute = st.maximum, st.minimum, st.absolute_maximum
         if sim.impacts is not None:
-            # the events path's records: peaks located between the samples
+            # the events path's records: peaks located between the samples; the contacts'
+            # columns come first among the elements' (the moorings' tensions after them)
             t = sim.timepts
             impacts, contact, peak = impact_statistics(sim.impacts, sim.ramp_duration,
                                                        float(t[-1]), float(t[0]))
             e = len(peak)
-            line = np.array([k == "slack_line" for k in model.elements.kinds])
+            first = len(maximum) - element_force.shape[1]
+            cols = slice(first, first + e)
+            line = np.array([k == "slack_line" for k in _contacts(model.elements).kinds])
             maximum, minimum, absolute = maximum.copy(), minimum.copy(), absolute.copy()
-            maximum[-e:] = np.where(line, maximum[-e:], np.maximum(maximum[-e:], peak))
-            minimum[-e:] = np.where(line, np.minimum(minimum[-e:], -peak), minimum[-e:])
-            absolute[-e:] = np.maximum(absolute[-e:], peak)
+            maximum[cols] = np.where(line, maximum[cols], np.maximum(maximum[cols], peak))
+            minimum[cols] = np.where(line, np.minimum(minimum[cols], -peak), minimum[cols])
+            absolute[cols] = np.maximum(absolute[cols], peak)
+            if element_force.shape[1] > e:          # the lines' tensions: from their samples
+                more, more_contact = contact_statistics(element_force[:, e:], run.dt)
+                impacts = np.concatenate((impacts, more))
+                contact = np.concatenate((contact, more_contact))
         else:
             impacts, contact = contact_statistics(element_force, run.dt)
     return TaskResult(maximum=maximum, minimum=minimum, mean=st.mean, std=st.std,
                       absolute_maximum=absolute, impacts=impacts,
                       time_in_contact=contact, wall_time=time.perf_counter() - t0)
+
+
+def _contacts(elements: Any) -> Any:
+    """The contacts and slack lines of a run's elements (those beside the moorings, when the
+    events path took them with MoorDyn's lines)."""
+    split = getattr(elements, "events_parts", None)
+    parts = split() if split is not None else None
+    return elements if parts is None else parts[0]
 
 
 # -- the models ----------------------------------------------------------------------------------
