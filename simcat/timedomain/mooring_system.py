@@ -498,11 +498,12 @@ class MooringElement:
         return np.array(self.tension_times), np.array(self.tensions)
 
     def close(self) -> None:
-        """Release the MoorDyn instances."""
+        """Release the MoorDyn instances (and the integrator's operators kept for the run)."""
         import moordyn
         for md in self._md:
             moordyn.Close(md)
         self._md = []
+        self.cache.clear()
 
 
 class CombinedForce:
