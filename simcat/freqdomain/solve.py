@@ -166,10 +166,13 @@ def _matrix(conn: Any, name: str, n: int) -> np.ndarray:
 
 
 def impedance_matrix(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None = None,
-                     extra_stiffness: np.ndarray | None = None) -> np.ndarray:
+                     extra_stiffness: np.ndarray | None = None,
+                     extra_impedance: np.ndarray | None = None) -> np.ndarray:
     """The left-hand side H(omega) of the coupled equation, (nw, n, n) complex.
 
-    H = -omega^2 (M_bb + A + M_c) - i omega (B + B_v + B_c) + C_bb + K_c (+ extra_stiffness).
+    H = -omega^2 (M_bb + A + M_c) - i omega (B + B_v + B_c) + C_bb + K_c (+ extra_stiffness)
+    (+ extra_impedance (nw, n, n), a frequency-dependent K(omega) - i omega B(omega): the
+    mooring lines' dynamic stiffness and damping, :mod:`simcat.timedomain.mooring_dynamics`).
     """
     conn = _connectors_or_none(db, conn)
     n = db.n_dof
@@ -181,12 +184,16 @@ def impedance_matrix(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray
     if extra_stiffness is not None:
         stiffness = stiffness + np.asarray(extra_stiffness, dtype=float).reshape(n, n)
     w = db.omega[:, None, None]
-    return (-w**2 * (mass + db.added_mass) - 1j * w * (db.radiation_damping + damping)
-            + stiffness).astype(complex)
+    h = (-w**2 * (mass + db.added_mass) - 1j * w * (db.radiation_damping + damping)
+         + stiffness).astype(complex)
+    if extra_impedance is not None:
+        h = h + np.asarray(extra_impedance, dtype=complex).reshape(h.shape)
+    return h
 
 
 def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None = None,
               extra_stiffness: np.ndarray | None = None,
+              extra_impedance: np.ndarray | None = None,
               relative_to: Sequence[Any] = ()) -> RAOResult:
     """RAOs of the bodies of ``db`` tied by the connectors ``conn`` (seed Eq. 16-18).
 
@@ -203,6 +210,10 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
         Extra linear damping B_v [kg/s, kg m/s, kg m^2/s] (see :func:`extra_damping`).
     extra_stiffness : ndarray (n, n), optional
         Any further linear stiffness (moorings) [N/m, N, N m/rad].
+    extra_impedance : ndarray (nw, n, n) complex, optional
+        A frequency-dependent K(omega) - i omega B(omega) added to the left-hand side at the
+        database's frequencies (the lines' dynamic stiffness and damping beyond K_lin)
+        [N/m, N, N m/rad].
     relative_to : sequence of WaveProbe, optional
         The case's ``[[wave_probes]]``; those with ``relative_body`` give
         ``relative_elevation`` (:func:`relative_elevation`).
@@ -214,7 +225,8 @@ def solve_rao(db: HydroDB, conn: Any = None, *, extra_damping: np.ndarray | None
     conn = _connectors_or_none(db, conn)
     n = db.n_dof
     b_v = np.zeros((n, n)) if extra_damping is None else np.asarray(extra_damping, dtype=float)
-    h = impedance_matrix(db, conn, extra_damping=b_v, extra_stiffness=extra_stiffness)
+    h = impedance_matrix(db, conn, extra_damping=b_v, extra_stiffness=extra_stiffness,
+                         extra_impedance=extra_impedance)
     rhs = np.transpose(db.excitation_force, (1, 2, 0))          # (nw, n, nb)
     try:
         motion = np.linalg.solve(h, rhs)

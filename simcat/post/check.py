@@ -201,7 +201,11 @@ def _model_rows(system: Any, sim: Any, t: np.ndarray, tail: np.ndarray, w: float
     from ..timedomain.excitation import excitation_coefficients
 
     force = excitation_coefficients(system.db, waves, method=spec.interpolation)[0]
-    motion = system.model.transfer(np.array([w]))[0] @ force
+    transfer = system.model.transfer(np.array([w]))[0]
+    excess = getattr(system, "line_excess", lambda _: None)(np.array([w]))
+    if excess is not None:       # the lines' dynamic stiffness and damping beyond K_lin
+        transfer = np.linalg.inv(np.linalg.inv(transfer) + excess[0])
+    motion = transfer @ force
     td = _harmonic_fit(t[tail], sim.response.motion[tail], w)
     keep = significant(system.dof_names, np.abs(motion), spec.significance,
                        length=length_scale(system.db))

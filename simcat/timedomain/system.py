@@ -76,6 +76,13 @@ class CoupledSystem:
         they are not ``connectors``: a moored run's add the lines' linearised stiffness at
         their equilibrium (the lines act in the run as elements, not through K_c, but the
         first-order motions the drift is quadratic in are the moored ones); None: ``connectors``.
+    line_impedance : LineImpedance or None
+        The lines' dynamic stiffness and damping (:mod:`simcat.timedomain.mooring_dynamics`):
+        :meth:`frequency_response` adds it less ``line_static``, the stiffness already in the
+        connectors (K_lin); the Cummins model keeps the connectors' (the lines act in a run as
+        MoorDyn's elements).
+    line_static : ndarray (n, n) or None
+        See ``line_impedance`` [N/m, N, N m/rad].
     """
 
     db: Any
@@ -84,6 +91,15 @@ class CoupledSystem:
     model: CumminsModel
     radiation: Any = None
     drift_connectors: Any = None
+    line_impedance: Any = None
+    line_static: np.ndarray | None = None
+
+    def line_excess(self, omega: np.ndarray) -> np.ndarray | None:
+        """The lines' K_dyn - i omega B_dyn less ``line_static`` (nw, n, n) complex at
+        ``omega`` [rad/s]; None without ``line_impedance``."""
+        if self.line_impedance is None:
+            return None
+        return self.line_impedance.impedance(omega, without=self.line_static)
 
     def _drift_rao(self) -> Any:
         """The RAOs the drift is built from (:attr:`drift_connectors`)."""
@@ -252,8 +268,9 @@ class CoupledSystem:
         :meth:`interpolated_db`)."""
         from ..freqdomain import solve_rao
 
-        return solve_rao(self.interpolated_db(omega, heading, method=method, reciprocal=reciprocal),
-                         self.connectors, extra_damping=self.extra_damping)
+        db = self.interpolated_db(omega, heading, method=method, reciprocal=reciprocal)
+        return solve_rao(db, self.connectors, extra_damping=self.extra_damping,
+                         extra_impedance=self.line_excess(db.omega))
 
     def probe_transfer(self, omega: np.ndarray, heading: np.ndarray, *,
                        method: str = "dephased") -> np.ndarray:
