@@ -16,7 +16,7 @@ from __future__ import annotations
 STAGE_VERSIONS: dict[str, int] = {
     "hydro": 3,
     "connectors": 1,
-    "freqdomain": 3,
+    "freqdomain": 4,
     "radiation": 2,
     "waves": 1,
     "timedomain": 7,

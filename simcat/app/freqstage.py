@@ -36,7 +36,12 @@ from ..freqdomain import RAOResult, extra_damping
 from ..freqdomain.case import FrequencyDomainSpec
 from ..hydro.database import HydroDB
 from . import store
-from .moorings import mooring_statics, moorings_key, with_mooring_stiffness
+from .moorings import (
+    mooring_dynamics_key,
+    mooring_impedance,
+    mooring_statics,
+    with_mooring_stiffness,
+)
 from .results.file import update
 from .results.rao import read_rao, write_rao
 
@@ -118,7 +123,7 @@ def rao_key(p: Pipeline, name: str, variant: Variant | None = None) -> str:
     """The key of a configuration's (or, on the main configuration, a variant's) RAOs."""
     case = variant.case if variant is not None else p.case
     conn = p.connectors_key(name, variant) if name == p.main else None
-    moor = {"moorings": moorings_key(p)} if name == p.main and p.case.stages.moorings else {}
+    moor = {"moorings": mooring_dynamics_key(p)} if name == p.main and p.case.stages.moorings else {}
     return store.artefact_key("rao", format=RAO_FORMAT, database=database_identity(p, name),
                               connectors=conn, extra_damping=_damping_specs(case), **moor,
                               probes=p.case.wave_probes,
@@ -130,6 +135,23 @@ def _moored(p: Pipeline, name: str, conn: Any, db: HydroDB) -> Any:
     the main case's mooring statics)."""
     statics = mooring_statics(p, name)
     return with_mooring_stiffness(conn, None if statics is None else statics[1], tuple(db.dof_names))
+
+
+def _line_excess(p: Pipeline, name: str, db: HydroDB) -> np.ndarray | None:
+    """The lines' dynamic stiffness and damping beyond K_lin (in :func:`_moored`'s connectors)
+    at ``db``'s frequencies, K_dyn - K_lin - i omega B_dyn (nw, n, n); None without moorings on
+    that configuration."""
+    statics = mooring_statics(p, name)
+    imp = mooring_impedance(p, name)
+    if statics is None or imp is None:
+        return None
+    return imp.impedance(db.omega, without=statics[1])
+
+
+def _excess_arg(excess: np.ndarray | None) -> dict[str, Any]:
+    """``extra_impedance`` for the RAO solve when there is one (a solver without moorings is
+    called as before)."""
+    return {} if excess is None else {"extra_impedance": excess}
 
 
 def _stored(p: Pipeline, group: str, key: str, what: str) -> RAOResult | None:
@@ -160,7 +182,8 @@ def raos(p: Pipeline, spec: FrequencyDomainSpec) -> FrequencyDomainRun:
         stored = _stored(p, group, keys[name], f"configuration {name!r}")
         if stored is None:
             stored = p.solvers.solve_rao(db, conn, extra_damping=extra_damping(case, db, conn),
-                                         relative_to=case.wave_probes)
+                                         relative_to=case.wave_probes,
+                                         **_excess_arg(_line_excess(p, name, db)))
             fresh[name] = (group, stored)
             log.info("RAOs of configuration %r: %d DOFs, %d frequencies, %d headings",
                      name, db.n_dof, len(db.omega), len(db.heading))
@@ -175,7 +198,8 @@ def raos(p: Pipeline, spec: FrequencyDomainSpec) -> FrequencyDomainRun:
             conn = _moored(p, main, p.connectors(main, variant), db_main)
             stored = p.solvers.solve_rao(db_main, conn,
                                          extra_damping=extra_damping(variant.case, db_main, conn),
-                                         relative_to=case.wave_probes)
+                                         relative_to=case.wave_probes,
+                                         **_excess_arg(_line_excess(p, main, db_main)))
             fresh[tag] = (f"variants/{variant.name}", stored)
             log.info("RAOs of variant %r", variant.name)
         variants[variant.name] = stored

@@ -2,7 +2,9 @@
 its ``[[moorings]]`` and the lines' linearised stiffness there, stored in ``moorings/`` and
 reused while the database, the bodies, the connectors and the lines are unchanged; the
 frequency domain adds the stiffness to the connectors' (:func:`with_mooring_stiffness`), the
-time domain starts its MoorDyn element from it."""
+time domain starts its MoorDyn element from it; and the lines' dynamic stiffness and damping
+about that equilibrium on the main database's frequencies (:func:`mooring_impedance`, stored in
+``mooring_dynamics/``), which the frequency domain adds beyond K_lin."""
 
 from __future__ import annotations
 
@@ -14,11 +16,17 @@ import h5py
 import numpy as np
 
 from ..connectors import Connectors
+from ..timedomain.mooring_dynamics import AMPLITUDE, LineImpedance, line_impedance
 from ..timedomain.mooring_system import build_systems, moored_elements, static_equilibrium
 from ..timedomain.system import coupled_system
 from . import store
 from .results.file import update
-from .results.moorings import read_moorings, write_moorings
+from .results.moorings import (
+    read_mooring_dynamics,
+    read_moorings,
+    write_mooring_dynamics,
+    write_moorings,
+)
 
 log = logging.getLogger(__name__)
 
@@ -62,6 +70,36 @@ def mooring_statics(p: Any, configuration: str | None = None) -> tuple[np.ndarra
     return offset, k
 
 
+def mooring_dynamics_key(p: Any) -> str:
+    """The key of the lines' dynamic stiffness and damping: the statics' key, the main
+    database's frequencies and the linearisation's amplitude."""
+    db = p.database(p.main)
+    return store.artefact_key("mooring_dynamics", statics=moorings_key(p),
+                              omega=store.digest(db.omega), amplitude=AMPLITUDE)
+
+
+def mooring_impedance(p: Any, configuration: str | None = None) -> LineImpedance | None:
+    """The lines' :class:`~simcat.timedomain.mooring_dynamics.LineImpedance` about the main
+    configuration's equilibrium on its database's frequencies (stored or computed and stored:
+    one MoorDyn drive per coupled DOF); None where :func:`mooring_statics` is None."""
+    statics = mooring_statics(p, configuration)
+    if statics is None:
+        return None
+    key = mooring_dynamics_key(p)
+    if store.current(p.path, "mooring_dynamics", key, what="moorings' dynamics"):
+        with h5py.File(p.path, "r") as f:
+            omega, k, b, amplitude = read_mooring_dynamics(f)
+        log.info("moorings: stored dynamic stiffness and damping reused")
+        return LineImpedance(omega=omega, stiffness=k, damping=b, amplitude=amplitude)
+    db = p.database(p.main)
+    env = p.case.environment
+    systems = build_systems(p.case.stages.moorings, db, water_depth=env.water_depth, rho=env.rho, g=env.g)
+    imp = line_impedance(systems, statics[0], db.omega, amplitude=AMPLITUDE)
+    with update(p.path, case_text=p.case.text) as f:
+        store.mark(write_mooring_dynamics(f, imp.omega, imp.stiffness, imp.damping, imp.amplitude), key)
+    return imp
+
+
 def with_mooring_stiffness(conn: Connectors | None, stiffness: np.ndarray | None,
                            dof_names: tuple[str, ...]) -> Connectors | None:
     """The connectors with the moorings' linearised stiffness added to their summed K_c
@@ -92,14 +130,16 @@ def with_moored_drift(system: Any, statics: tuple[np.ndarray, np.ndarray] | None
 
 def moored_check(p: Any, configuration: str | None = None) -> tuple[Any, Any] | None:
     """``simcat check`` with the lines: (the frequency domain's system, the bodies with the
-    lines' linearised stiffness K_lin added to their connectors; the time domain's element,
-    MoorDyn's lines from their static equilibrium), or None without moorings on that
-    configuration. The extra damping is the time-domain system's (fractions of critical
-    taken without K_lin), so that both domains damp alike."""
+    lines' linearised stiffness K_lin added to their connectors and their dynamic stiffness
+    and damping beyond it in its frequency response, :func:`mooring_impedance`; the time
+    domain's element, MoorDyn's lines from their static equilibrium), or None without
+    moorings on that configuration. The extra damping is the time-domain system's (fractions
+    of critical taken without K_lin), so that both domains damp alike."""
     statics = mooring_statics(p, configuration)
     if statics is None:
         return None
     system = p.system(configuration)
     conn = with_mooring_stiffness(system.connectors, statics[1], tuple(system.dof_names))
-    fd = coupled_system(system.db, conn, system.extra_damping, system.radiation)
+    fd = dataclasses.replace(coupled_system(system.db, conn, system.extra_damping, system.radiation),
+                             line_impedance=mooring_impedance(p, configuration), line_static=statics[1])
     return fd, moored_elements(p.case, system, p.case.stages.moorings, statics=statics)

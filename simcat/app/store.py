@@ -83,6 +83,7 @@ KIND_STAGES: dict[str, tuple[str, ...]] = {
     "rao_figures": ("freqdomain",),
     "gap_resonance": ("freqdomain",),
     "moorings": ("timedomain",),
+    "mooring_dynamics": ("timedomain",),
     "simulation": ("waves", "timedomain", "post"),
     "sweep_model": ("waves", "timedomain"),
     "sweep_task": ("waves", "timedomain", "post"),

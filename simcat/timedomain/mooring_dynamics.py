@@ -41,6 +41,12 @@ AMPLITUDE = 0.1
 ROTATION_AMPLITUDE = 1e-3
 """The same for a coupled body's rotations [rad]."""
 
+DRIVE_STEP = 0.01
+"""The largest step of a drive [s] (each a MoorDyn ``Step``, sub-stepped at its dtM): MoorDyn's
+response to a coupled point depends on the step it is given, to first order (a chain's
+dynamic surge stiffness at 0.68 rad/s: -5.6, -2.9, -2.4 and -2.0 kN/m at steps of 0.1, 0.037,
+0.023 and 0.012 s); 0.01 s is within about 0.5 kN/m of that limit there."""
+
 
 @dataclass(frozen=True)
 class LineImpedance:
@@ -110,20 +116,22 @@ def _harmonics(t: np.ndarray, y: np.ndarray, omega: np.ndarray) -> np.ndarray:
 
 def fairlead_impedance(system: MooringSystem, offset: np.ndarray, omega: np.ndarray, *,
                        amplitude: float = AMPLITUDE, rotation_amplitude: float = ROTATION_AMPLITUDE,
-                       steps_per_period: int = 40) -> tuple[np.ndarray, np.ndarray]:
+                       steps_per_period: int = 40, max_step: float = DRIVE_STEP
+                       ) -> tuple[np.ndarray, np.ndarray]:
     """Z_md = dF/dx (nw, m, m) complex of one MoorDyn system's coupled objects about the
     bodies' ``offset`` (n,) [m, rad], and their mean force there (m,) [N, N m].
 
     Each of the m coupled DOFs is driven by its own multi-sine (see the module) from
     MoorDyn's static solve at the equilibrium, restored for each by ``Deserialize``;
-    ``steps_per_period`` simcat steps of the shortest period (MoorDyn sub-steps at its dtM).
+    ``steps_per_period`` steps of the shortest period, at most ``max_step`` [s] each (MoorDyn
+    sub-steps at its dtM; :data:`DRIVE_STEP`).
     Column k holds the forces per unit motion of coupled DOF k.
     """
     import moordyn
 
     w = np.asarray(omega, dtype=float)
     ramp, window = drive_duration(w)
-    dt = 2 * np.pi / w.max() / steps_per_period
+    dt = min(2 * np.pi / w.max() / steps_per_period, max_step)
     t = np.arange(0.0, 2 * ramp + window + dt / 2, dt)
     nw = len(w)
     phase = -np.pi * np.arange(nw) * (np.arange(nw) + 1) / nw        # Schroeder's phases

@@ -1,0 +1,95 @@
+"""The lines' dynamic stiffness and damping in the frequency domain
+(:mod:`simcat.timedomain.mooring_dynamics`): the low-frequency limit, passivity, the map to the
+DOFs, and ``simcat check`` with catenary chains within its tolerance."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+
+import numpy as np
+import pytest
+from test_moorings import _db
+from test_moorings_statics import _bar, _moored_synthetic
+from timedomain_synthetic import OMEGA
+
+from simcat.post.check import regular_checks
+from simcat.timedomain.case import CheckSpec
+from simcat.timedomain.mooring_dynamics import LineImpedance, line_impedance, passive
+from simcat.timedomain.mooring_system import build_systems, linearised_stiffness, moored_elements
+from simcat.timedomain.system import coupled_system
+
+pytest.importorskip("moordyn")
+
+RHO, G = 1025.0, 9.81
+
+
+def test_taut_bars_low_frequency_limit_is_k_lin_and_passive() -> None:
+    """Two taut weightless bars (elastic, EA/L each) along x on a fairlead 5 m below the
+    reference point, driven at 0.05 and 0.1 rad/s: K_dyn equals K_lin of the closed form
+    (2 EA/L in surge, and the lever arm's and the pretension's terms in pitch) to 1 % of
+    its largest entry of each kind, the bars being massless there (their inertia is
+    m L omega^2 ~ 1e-5 of EA/L); B_dyn >= 0 (the internal damping, positive)."""
+    ea, length, span = 1e8, 99.0, 100.0
+    lines = (_bar("fwd", [span, 0, -5.0], [0, 0, -5.0], length, ea),
+             _bar("aft", [-span, 0, -5.0], [0, 0, -5.0], length, ea))
+    systems = build_systems(lines, _db(), water_depth=100.0, rho=RHO, g=G)
+    offset = np.zeros(6)
+    imp = line_impedance(systems, offset, np.array([0.05, 0.1]))
+    k_lin = linearised_stiffness(systems, offset)
+    assert k_lin[0, 0] == pytest.approx(2 * ea / length, rel=1e-6)
+    for k in imp.stiffness:
+        np.testing.assert_allclose(k[:3, :3], k_lin[:3, :3], atol=1e-2 * k_lin[0, 0])
+        np.testing.assert_allclose(k[3:, :], k_lin[3:, :], atol=1e-2 * np.abs(k_lin[3:, :]).max())
+    sym = 0.5 * (imp.damping + np.swapaxes(imp.damping, 1, 2))
+    assert np.linalg.eigvalsh(sym).min() >= -1e-9 * np.abs(sym).max()
+    assert imp.damping[0, 0, 0] > 0
+
+
+def test_passive_projection_and_interpolation() -> None:
+    """:func:`passive` keeps a positive semi-definite B as it is, zeroes a negative eigenvalue
+    of the symmetric part and keeps the antisymmetric part; :meth:`LineImpedance.at` is linear
+    between the grid's frequencies and held outside."""
+    b = np.array([[[2.0, 0.5], [0.5, 1.0]], [[1.0, 0.0], [0.0, -0.2]]])
+    b[1] += np.array([[0.0, 0.3], [-0.3, 0.0]])
+    out = passive(b)
+    np.testing.assert_allclose(out[0], b[0], atol=1e-14)
+    np.testing.assert_allclose(out[1], [[1.0, 0.3], [-0.3, 0.0]], atol=1e-14)
+    k = np.array([np.eye(2), 3 * np.eye(2)])
+    imp = LineImpedance(omega=np.array([1.0, 2.0]), stiffness=k, damping=out)
+    kk, bb = imp.at(np.array([0.5, 1.5, 3.0]))
+    np.testing.assert_allclose(kk[:, 0, 0], [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(bb[1], 0.5 * (out[0] + out[1]))
+    z = imp.impedance(np.array([1.5]), without=np.eye(2))
+    np.testing.assert_allclose(z[0], np.eye(2) - 1j * 1.5 * 0.5 * (out[0] + out[1]))
+
+
+@pytest.mark.slow
+def test_check_with_catenary_chains_passes_with_their_dynamics() -> None:
+    """The synthetic pair on four catenary chains (150 kg/m, 330-340 m in 100 m of water),
+    beam sea of 0.5 m at 9.24 s: the time domain (MoorDyn's lines) against the RAO with the
+    lines' dynamic stiffness and damping, every line within the check's tolerances (1 %,
+    2 deg); against the RAO with the static K_lin alone, b2.surge misses by more than 1 %
+    (measured -1.25 %). The chains' surge stiffness at 9.24 s is below half their static one
+    (their inertia); their damping positive at every frequency."""
+    system, lines, case = _moored_synthetic()
+    element = moored_elements(case, system, lines)
+    imp = line_impedance(element.systems, element.offset, OMEGA)
+    sym = 0.5 * (imp.damping + np.swapaxes(imp.damping, 1, 2))
+    assert np.linalg.eigvalsh(sym).min() >= -1e-9 * np.abs(sym).max()
+    w = float(OMEGA[np.argmin(np.abs(OMEGA - 2 * np.pi / 9.0))])
+    k_w = imp.at(np.array([w]))[0][0]
+    assert k_w[0, 0] < 0.5 * element.stiffness[0, 0]
+    conn = copy.copy(system.connectors)
+    conn.stiffness = conn.stiffness + element.stiffness
+    static = coupled_system(system.db, conn, system.extra_damping, system.radiation)
+    fd = dataclasses.replace(static, line_impedance=imp, line_static=element.stiffness)
+    spec = CheckSpec(heading=np.pi / 2, periods=np.array([9.0]), dt=0.1, regular_duration=450.0,
+                     wave_height=0.5)
+    rows = regular_checks(system, spec, elements=element, fd_system=fd)
+    assert len(rows) > 20 and all(r.passed for r in rows), [r for r in rows if not r.passed]
+    j = system.dof_names.index("b2.surge")
+    td = next(r.time_domain for r in rows if r.quantity == "b2.surge:amplitude")
+    quasi = abs(static.frequency_response(np.array([w]), np.array([np.pi / 2]),
+                                          reciprocal=True).motion[0, 0, j])
+    assert abs(td / quasi - 1) > 0.01
