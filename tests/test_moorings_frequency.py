@@ -69,8 +69,8 @@ def test_check_with_catenary_chains_passes_with_their_dynamics() -> None:
     """The synthetic pair on four catenary chains (150 kg/m, 330-340 m in 100 m of water),
     beam sea of 0.5 m at 9.24 s: the time domain (MoorDyn's lines) against the RAO with the
     lines' dynamic stiffness and damping, every line within the check's tolerances (1 %,
-    2 deg); against the RAO with the static K_lin alone, b2.surge misses by more than 1 %
-    (measured -1.25 %). The chains' surge stiffness at 9.24 s is below half their static one
+    2 deg; measured +0.10 % on b2.surge, the largest); against the RAO with the static K_lin
+    alone, b2.surge misses by more than 1 % (measured -1.30 %). The chains' surge stiffness at 9.24 s is below half their static one
     (their inertia); their damping positive at every frequency."""
     system, lines, case = _moored_synthetic()
     element = moored_elements(case, system, lines)
@@ -93,3 +93,49 @@ def test_check_with_catenary_chains_passes_with_their_dynamics() -> None:
     quasi = abs(static.frequency_response(np.array([w]), np.array([np.pi / 2]),
                                           reciprocal=True).motion[0, 0, j])
     assert abs(td / quasi - 1) > 0.01
+
+
+@pytest.mark.slow
+def test_moored_pair_raos_take_the_stored_line_dynamics(tmp_path, monkeypatch) -> None:
+    """The moored pair of tests/test_moorings_pipeline.py through the frequency-domain stage:
+    ``mooring_dynamics/`` holds K_dyn, B_dyn on the database's frequencies (B_dyn >= 0); the
+    stored RAOs are the solve with K_lin in the connectors and K_dyn - K_lin - i omega B_dyn
+    beside it (to 1e-10), not those of K_lin alone (they differ by more than 1e-4 in the
+    boxes' sway); a second pipeline reuses the stored dynamics (MoorDyn not driven again)."""
+    import h5py
+    from test_moorings_pipeline import _case
+
+    import simcat.app.moorings as app_moorings
+    from simcat.app.loader import load_case
+    from simcat.app.pipeline import Pipeline
+    from simcat.freqdomain import extra_damping, solve_rao
+
+    path = _case(tmp_path)
+    out = tmp_path / "out" / "results.h5"
+    p = Pipeline(load_case(path), out)
+    run = p.raos()
+    db = p.database(p.main)
+    with h5py.File(out, "r") as f:
+        omega = np.asarray(f["mooring_dynamics/omega"])
+        k_dyn = np.asarray(f["mooring_dynamics/stiffness"])
+        b_dyn = np.asarray(f["mooring_dynamics/damping"])
+        k_lin = np.asarray(f["moorings/stiffness"])
+    np.testing.assert_array_equal(omega, db.omega)
+    assert np.linalg.eigvalsh(0.5 * (b_dyn + np.swapaxes(b_dyn, 1, 2))).min() >= -1e-9 * np.abs(b_dyn).max()
+    conn = app_moorings.with_mooring_stiffness(p.connectors(p.main), k_lin, tuple(db.dof_names))
+    excess = k_dyn - k_lin - 1j * omega[:, None, None] * b_dyn
+    b_v = extra_damping(p.case, db, conn)
+    ref = solve_rao(db, conn, extra_damping=b_v, extra_impedance=excess).motion
+    quasi = solve_rao(db, conn, extra_damping=b_v).motion
+    got = run.raos[p.main].motion
+    np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+    sway = [db.dof_names.index(d) for d in ("a.sway", "b.sway")]
+    assert np.abs(got[..., sway] - quasi[..., sway]).max() > 1e-4 * np.abs(quasi[..., sway]).max()
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the stored dynamics should be reused")
+
+    monkeypatch.setattr(app_moorings, "line_impedance", refuse)
+    again = app_moorings.mooring_impedance(Pipeline(load_case(path), out))
+    assert again is not None
+    np.testing.assert_array_equal(again.stiffness, k_dyn)
