@@ -70,8 +70,9 @@ def test_check_with_catenary_chains_passes_with_their_dynamics() -> None:
     beam sea of 0.5 m at 9.24 s: the time domain (MoorDyn's lines) against the RAO with the
     lines' dynamic stiffness and damping, every line within the check's tolerances (1 %,
     2 deg; measured +0.10 % on b2.surge, the largest); against the RAO with the static K_lin
-    alone, b2.surge misses by more than 1 % (measured -1.30 %). The chains' surge stiffness at 9.24 s is below half their static one
-    (their inertia); their damping positive at every frequency."""
+    alone, b2.surge misses by more than 1 % (measured -1.30 %). The chains' surge stiffness
+    at 9.24 s is below half their static one (their inertia); their damping positive at
+    every frequency."""
     system, lines, case = _moored_synthetic()
     element = moored_elements(case, system, lines)
     imp = line_impedance(element.systems, element.offset, OMEGA)
@@ -139,3 +140,45 @@ def test_moored_pair_raos_take_the_stored_line_dynamics(tmp_path, monkeypatch) -
     again = app_moorings.mooring_impedance(Pipeline(load_case(path), out))
     assert again is not None
     np.testing.assert_array_equal(again.stiffness, k_dyn)
+
+
+def test_line_amplitude_refused_by_key_and_value(tmp_path) -> None:
+    """``[frequency_domain] line_amplitude`` must be positive: refused on load in one line
+    naming the file, the dotted key and the value."""
+    from test_moorings_pipeline import _case
+
+    from simcat.app.loader import load_case
+    from simcat.errors import CaseError
+
+    path = _case(tmp_path)
+    text = open(path).read().replace("figures = false\n", "figures = false\nline_amplitude = -0.1\n")
+    open(path, "w").write(text)
+    with pytest.raises(CaseError) as err:
+        load_case(path)
+    msg = str(err.value)
+    assert "moored_pair.toml" in msg and "frequency_domain.line_amplitude" in msg and "-0.1" in msg
+
+
+def test_line_dynamics_false_keeps_k_lin_alone(tmp_path, monkeypatch) -> None:
+    """``line_dynamics = false``: no MoorDyn drive, no dynamics (the RAOs' moorings key is the
+    statics' own); the default takes them, at ``line_amplitude`` (0.1 m)."""
+    from test_moorings_pipeline import _case
+
+    import simcat.app.moorings as app_moorings
+    from simcat.app.loader import load_case
+
+    path = _case(tmp_path)
+    text = open(path).read().replace("figures = false\n", "figures = false\nline_dynamics = false\n")
+    open(path, "w").write(text)
+    case = load_case(path)
+    assert case.stages.frequency_domain.line_dynamics is False
+    p = type("P", (), {"case": case})()
+    monkeypatch.setattr(app_moorings, "mooring_statics", lambda p, c=None: (np.zeros(12), np.eye(12)))
+    monkeypatch.setattr(app_moorings, "moorings_key", lambda p: "statics-key")
+    monkeypatch.setattr(app_moorings, "line_impedance", lambda *a, **k: pytest.fail("driven"))
+    assert app_moorings.mooring_impedance(p) is None
+    assert app_moorings.mooring_dynamics_key(p) == "statics-key"
+    other = tmp_path / "default"
+    other.mkdir()
+    default = load_case(_case(other))
+    assert app_moorings.line_dynamics(type("P", (), {"case": default})()) == (True, 0.1)

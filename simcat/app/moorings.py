@@ -70,20 +70,36 @@ def mooring_statics(p: Any, configuration: str | None = None) -> tuple[np.ndarra
     return offset, k
 
 
+def line_dynamics(p: Any) -> tuple[bool, float]:
+    """(``[frequency_domain] line_dynamics``, ``line_amplitude`` [m]): whether the frequency
+    domain takes the lines' dynamics, and their linearisation's amplitude (defaults: True,
+    :data:`~simcat.timedomain.mooring_dynamics.AMPLITUDE`)."""
+    spec = p.case.stages.frequency_domain
+    if spec is None:
+        return True, AMPLITUDE
+    return bool(spec.line_dynamics), float(spec.line_amplitude)
+
+
 def mooring_dynamics_key(p: Any) -> str:
     """The key of the lines' dynamic stiffness and damping: the statics' key, the main
-    database's frequencies and the linearisation's amplitude."""
+    database's frequencies and the linearisation's amplitude; the statics' key alone when
+    the case asks for K_lin alone (``line_dynamics = false``)."""
+    wanted, amplitude = line_dynamics(p)
+    if not wanted:
+        return moorings_key(p)
     db = p.database(p.main)
     return store.artefact_key("mooring_dynamics", statics=moorings_key(p),
-                              omega=store.digest(db.omega), amplitude=AMPLITUDE)
+                              omega=store.digest(db.omega), amplitude=amplitude)
 
 
 def mooring_impedance(p: Any, configuration: str | None = None) -> LineImpedance | None:
     """The lines' :class:`~simcat.timedomain.mooring_dynamics.LineImpedance` about the main
     configuration's equilibrium on its database's frequencies (stored or computed and stored:
-    one MoorDyn drive per coupled DOF); None where :func:`mooring_statics` is None."""
+    one MoorDyn drive per coupled DOF); None where :func:`mooring_statics` is None or the case
+    sets ``[frequency_domain] line_dynamics = false``."""
     statics = mooring_statics(p, configuration)
-    if statics is None:
+    wanted, amplitude = line_dynamics(p)
+    if statics is None or not wanted:
         return None
     key = mooring_dynamics_key(p)
     if store.current(p.path, "mooring_dynamics", key, what="moorings' dynamics"):
@@ -94,7 +110,7 @@ def mooring_impedance(p: Any, configuration: str | None = None) -> LineImpedance
     db = p.database(p.main)
     env = p.case.environment
     systems = build_systems(p.case.stages.moorings, db, water_depth=env.water_depth, rho=env.rho, g=env.g)
-    imp = line_impedance(systems, statics[0], db.omega, amplitude=AMPLITUDE)
+    imp = line_impedance(systems, statics[0], db.omega, amplitude=amplitude)
     with update(p.path, case_text=p.case.text) as f:
         store.mark(write_mooring_dynamics(f, imp.omega, imp.stiffness, imp.damping, imp.amplitude), key)
     return imp

@@ -7,6 +7,8 @@
     figures = true                                       # PNGs under <output>/figures/
     plot_hulls = ["barge1"]                              # hulls the figures show (default: the first)
     gap_resonance = { body = "barge1", modes = 7 }       # optional: sloshing-mode analysis
+    line_dynamics = true                                 # [[moorings]]: K_dyn, B_dyn from MoorDyn
+    line_amplitude = 0.1                                 # their linearisation's rms motion [m]
 
 ``[[variants]]`` (the same analysis for other values of some parameters, the BEM done once)
 is read by the application, :func:`simcat.app.loader.parse_variants`.
@@ -41,12 +43,19 @@ class FrequencyDomainSpec:
     plot_hulls : tuple of str
         Hulls whose motions the figures show (default: the main configuration's first hull).
     gap_resonance : GapResonanceSpec or None
+    line_dynamics : bool
+        With ``[[moorings]]``: add the lines' dynamic stiffness and damping from MoorDyn beyond
+        K_lin (:mod:`simcat.timedomain.mooring_dynamics`); False: K_lin alone.
+    line_amplitude : float
+        The root-mean-square fairlead motion the lines' dynamics are linearised at [m].
     """
 
     configurations: tuple[str, ...]
     figures: bool = True
     plot_hulls: tuple[str, ...] = ()
     gap_resonance: GapResonanceSpec | None = None
+    line_dynamics: bool = True
+    line_amplitude: float = 0.1
 
 
 def _hulls_of(case: Case, member: str) -> tuple[str, ...]:
@@ -85,6 +94,8 @@ def parse_frequency_domain(t: Table, case: Case) -> FrequencyDomainSpec:
         gap = GapResonanceSpec(body=body, modes=g.int("modes", 7, min=1, max=50))
         g.finish()
     spec = FrequencyDomainSpec(configurations=tuple(ordered), figures=t.bool("figures", True),
-                               plot_hulls=tuple(plot), gap_resonance=gap)
+                               plot_hulls=tuple(plot), gap_resonance=gap,
+                               line_dynamics=t.bool("line_dynamics", True),
+                               line_amplitude=t.float("line_amplitude", 0.1, positive=True, max=10.0))
     t.finish()
     return spec

@@ -42,10 +42,10 @@ ROTATION_AMPLITUDE = 1e-3
 """The same for a coupled body's rotations [rad]."""
 
 DRIVE_STEP = 0.01
-"""The largest step of a drive [s] (each a MoorDyn ``Step``, sub-stepped at its dtM): MoorDyn's
-response to a coupled point depends on the step it is given, to first order (a chain's
-dynamic surge stiffness at 0.68 rad/s: -5.6, -2.9, -2.4 and -2.0 kN/m at steps of 0.1, 0.037,
-0.023 and 0.012 s); 0.01 s is within about 0.5 kN/m of that limit there."""
+"""The largest step of a drive [s] (each a MoorDyn ``Step``, sub-stepped at its dtM): the force
+MoorDyn returns at a step's end is biased to first order in the step when the coupled point's
+velocity jumps between steps (a chain's dF_x/dx at 0.68 rad/s: -5.7, -2.9, -2.4 and -2.0 kN/m
+at steps of 0.1, 0.037, 0.023 and 0.012 s; docs/moorings.md)."""
 
 
 @dataclass(frozen=True)
