@@ -182,3 +182,34 @@ def test_line_dynamics_false_keeps_k_lin_alone(tmp_path, monkeypatch) -> None:
     other.mkdir()
     default = load_case(_case(other))
     assert app_moorings.line_dynamics(type("P", (), {"case": default})()) == (True, 0.1)
+
+
+def test_coupled_body_and_coupled_point_give_the_same_dynamics(tmp_path) -> None:
+    """The same chain (tests/test_moorings.py's user file: 450 m, 40 segments, fairlead 5 m
+    under the reference point) as a user's file on a coupled body (six drives) and as simcat's
+    line on a coupled point (three drives). The body's moments from its translations are
+    r x its forces (r the fairlead's arm, 0, 0, -5 m), to 1 % of the block's largest entry
+    (MoorDyn's body and the map to the DOFs); at 0.3 rad/s the two systems' K_dyn and B_dyn
+    of the translations agree to 5 % of the block's largest entry (measured about 2 %; at
+    0.6 rad/s they differ by up to 7 %, the two files' lines not the same discretisation in
+    time: dtM 2 ms against 2.2 ms, and MoorDyn's default static solve in the user's)."""
+    from test_moorings import USER_FILE, _line
+
+    from simcat.conventions import point_transform
+    from simcat.timedomain.moorings import MooringSpec
+
+    path = tmp_path / "lines.txt"
+    path.write_text(USER_FILE)
+    user = build_systems((MooringSpec(name="u", kind="file", file=path, bodies=("b",)),), _db(),
+                         water_depth=100.0, rho=RHO, g=G)
+    ours = build_systems((_line("l1", [400.0, 0, -100.0], [0, 0, -5.0], 450.0),), _db(),
+                         water_depth=100.0, rho=RHO, g=G)
+    omega = np.array([0.3, 0.6])
+    a = line_impedance(user, np.zeros(6), omega)
+    arm = -point_transform(np.array([0.0, 0.0, -5.0]))[:3, 3:]        # [r]x: u = u_0 - r x theta
+    for m in (a.stiffness, a.damping):
+        np.testing.assert_allclose(m[:, 3:, :3], np.einsum("ij,wjk->wik", arm, m[:, :3, :3]),
+                                   atol=0.01 * np.abs(m[:, 3:, :3]).max())
+    b = line_impedance(ours, np.zeros(6), omega)
+    for m_a, m_b in ((a.stiffness, b.stiffness), (a.damping, b.damping)):
+        np.testing.assert_allclose(m_a[0, :3, :3], m_b[0, :3, :3], atol=0.05 * np.abs(m_b[0, :3, :3]).max())

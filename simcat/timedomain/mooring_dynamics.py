@@ -38,8 +38,10 @@ log = logging.getLogger(__name__)
 AMPLITUDE = 0.1
 """Root-mean-square of the multi-sine fairlead motion the lines are linearised at [m]."""
 
-ROTATION_AMPLITUDE = 1e-3
-"""The same for a coupled body's rotations [rad]."""
+ROTATION_ARM = 5.0
+"""A coupled body's rotations are driven at ``amplitude / ROTATION_ARM`` [rad] (0.02 rad at
+0.1 m): a point 5 m from the body's origin moves as much as in a translation's drive (at
+1e-3 rad a 5-m fairlead's 5 mm left the rotation columns in the fit's noise)."""
 
 DRIVE_STEP = 0.01
 """The largest step of a drive [s] (each a MoorDyn ``Step``, sub-stepped at its dtM): the force
@@ -106,16 +108,18 @@ def drive_duration(omega: np.ndarray) -> tuple[float, float]:
 
 
 def _harmonics(t: np.ndarray, y: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Y (nw, m) complex with y(t) ~ c + sum_j Re{Y_j exp(-i omega_j t)}, least squares."""
-    basis = np.concatenate([np.ones((len(t), 1)), np.cos(np.outer(t, omega)),
+    """Y (nw, m) complex with y(t) ~ c_0 + c_1 t + sum_j Re{Y_j exp(-i omega_j t)}, least
+    squares (the trend takes a static solve's residual drift)."""
+    tau = (t - t.mean()) / max(float(np.ptp(t)), 1e-12)
+    basis = np.concatenate([np.ones((len(t), 1)), tau[:, None], np.cos(np.outer(t, omega)),
                             np.sin(np.outer(t, omega))], axis=1)
     coef = np.linalg.lstsq(basis, y, rcond=None)[0]
     nw = len(omega)
-    return coef[1:1 + nw] + 1j * coef[1 + nw:]
+    return coef[2:2 + nw] + 1j * coef[2 + nw:]
 
 
 def fairlead_impedance(system: MooringSystem, offset: np.ndarray, omega: np.ndarray, *,
-                       amplitude: float = AMPLITUDE, rotation_amplitude: float = ROTATION_AMPLITUDE,
+                       amplitude: float = AMPLITUDE, rotation_amplitude: float | None = None,
                        steps_per_period: int = 40, max_step: float = DRIVE_STEP
                        ) -> tuple[np.ndarray, np.ndarray]:
     """Z_md = dF/dx (nw, m, m) complex of one MoorDyn system's coupled objects about the
@@ -123,6 +127,8 @@ def fairlead_impedance(system: MooringSystem, offset: np.ndarray, omega: np.ndar
 
     Each of the m coupled DOFs is driven by its own multi-sine (see the module) from
     MoorDyn's static solve at the equilibrium, restored for each by ``Deserialize``;
+    ``amplitude`` [m] (rms of a translation's drive), ``rotation_amplitude`` [rad] (a coupled
+    body's rotations; default ``amplitude /`` :data:`ROTATION_ARM`);
     ``steps_per_period`` steps of the shortest period, at most ``max_step`` [s] each (MoorDyn
     sub-steps at its dtM; :data:`DRIVE_STEP`).
     Column k holds the forces per unit motion of coupled DOF k.
@@ -130,6 +136,8 @@ def fairlead_impedance(system: MooringSystem, offset: np.ndarray, omega: np.ndar
     import moordyn
 
     w = np.asarray(omega, dtype=float)
+    if rotation_amplitude is None:
+        rotation_amplitude = amplitude / ROTATION_ARM
     ramp, window = drive_duration(w)
     dt = min(2 * np.pi / w.max() / steps_per_period, max_step)
     t = np.arange(0.0, 2 * ramp + window + dt / 2, dt)
