@@ -45,8 +45,8 @@ _GROUP_CONFIGURATION = ("a configuration `cat` of the group, derived from the pa
                         "has the database and RAOs of the group solved alone")
 
 _LINES = ("the moored RAOs are the {} database's with the spring tie and the lines' K_lin at "
-          "equilibrium, which moves sway; the probe elevation the diffracted wave plus the wave "
-          "radiated by the moored motions")
+          "equilibrium and their dynamics, which moves sway; the probe elevation the diffracted wave "
+          "plus the wave radiated by the moored motions")
 _UNSEEN = "the simulations equal those of `{}` alone, record by record ({})"
 _VARIANT = "a variant acts in the frequency domain and in sweeps, not in `[[simulations]]`"
 _FENDER = ("the fender never closes its 6 m gap: the run equals the same case's without it on the "
@@ -103,7 +103,7 @@ WORKS: dict[tuple[str, str], str] = {
     ("newman", "qtf_own"): "each of the two simulations equals its feature's alone; in a regular wave "
     "both forces are (H/2)^2 x the design drift (the own QTF's diagonal is made `rao/mean_drift`)",
     ("qtf_own", "moorings"): "in a regular wave the moored run's QTF drift force is (H/2)^2 x the mean "
-    "drift of the moored RAOs (the lines' K_lin), every DOF (it took the unmoored RAOs before)",
+    "drift of the moored RAOs (the lines' K_lin and dynamics), every DOF (it took the unmoored RAOs before)",
     **{(a, "sweeps"): _SWEPT for a in ("configurations", "group", "gap_lid", "probes", "mean_drift",
                                        "hinge")},
     ("qtf_own", "sweeps"): _SWEPT + " (the base: the QTF's run; its drift force acts in the task)",
@@ -116,7 +116,7 @@ _REGULAR = "tests/test_drift_compose.py::test_the_slow_drift_in_a_regular_wave_i
 ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
     ("mean_drift", "moorings"): ("tests/test_composition_timedomain.py::test_a_moored_runs_drift_is_"
                                  "that_of_the_moored_motions", "the moored case's frequency-domain "
-                                 "mean drift is that of the moored RAOs (the lines' K_lin): a moored "
+                                 "mean drift is that of the moored RAOs (the lines' K_lin and dynamics): a moored "
                                  "run's regular-wave drift force is (H/2)^2 times it, and it differs "
                                  "from the unmoored RAOs' by more than 2 % in sway or heave"),
     ("moorings", "sweeps"): ("tests/test_moorings_sweep.py::test_moored_sweep_tasks_are_the_runs_"
@@ -178,7 +178,7 @@ PAIRS = FEATURE_PAIRS + IMPORTED_PAIRS
 _IMPORTED_VARIANT = ("the variant's RAOs on the imported database equal those of its set applied "
                      "directly and move roll; the base's are the imported case's alone")
 _IMPORTED_LINES = ("the moored RAOs are the imported database's (the files at 60 m) with the spring "
-                   "tie and the lines' K_lin at equilibrium, which moves sway")
+                   "tie and the lines' K_lin at equilibrium and their dynamics, which moves sway")
 IMPORTED_WORKS: dict[tuple[str, str], str] = {
     ("imported", "variants"): _IMPORTED_VARIANT, ("imported_qtf", "variants"): _IMPORTED_VARIANT,
     ("imported", "newman"): "in a regular wave Newman's force is (H/2)^2 x the file's mean drift "
@@ -197,7 +197,7 @@ IMPORTED_WORKS: dict[tuple[str, str], str] = {
     ("imported_modes", "contacts"): "a fender from the group to the earth 50 m off never closes: the run "
     "equals the same case's without it, zero force",
     ("imported_modes", "moorings"): "the moored RAOs (hinge included) are the imported database's (the "
-    "files at 60 m) with the lines' K_lin at equilibrium, which moves sway",
+    "files at 60 m) with the lines' K_lin at equilibrium and their dynamics, which moves sway",
     ("imported_modes", "sweeps"): _SWEPT + " (hinge included)",
 }
 """Imported pairs that run and pass a physics check in tests/test_composition_imported.py."""

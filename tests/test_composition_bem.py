@@ -176,10 +176,11 @@ def test_the_lines_act_on_the_lid_and_probe_database(feature, tmp_path) -> None:
     """gap_lid x moorings, probes x moorings (frequency domain; the time domain refuses probe
     records with lines, and runs the lid's database like any other): the moored RAOs are the
     lid's (probes') database solved with the spring tie plus the lines' linearised stiffness at
-    their equilibrium, to round-off, and the lines move them (sway by more than 5 % of its peak:
+    their equilibrium and their dynamics beyond it (the stored ``mooring_dynamics/``), to
+    round-off, and the lines move them (sway by more than 5 % of its peak:
     nearly taut lines); the elevation at the probes is the incident + diffracted wave plus the wave
     radiated by the moored motions."""
-    from simcat.app.moorings import mooring_statics, with_mooring_stiffness
+    from simcat.app.moorings import mooring_impedance, mooring_statics, with_mooring_stiffness
     from simcat.freqdomain import extra_damping, solve_rao
 
     p = Pipeline(case_from_dict(pair_raw(feature, "moorings"), path=tmp_path / "pair.toml"),
@@ -191,7 +192,9 @@ def test_the_lines_act_on_the_lid_and_probe_database(feature, tmp_path) -> None:
         assert db.gap_lid_epsilon == 0.02
     _, k_lines = mooring_statics(p)
     damping = extra_damping(p.case, db, conn)
-    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping)
+    excess = mooring_impedance(p).impedance(db.omega, without=k_lines)     # the lines' dynamics
+    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping,
+                       extra_impedance=excess)
     free = solve_rao(db, conn, extra_damping=damping)
     _close(rao.motion, moored.motion, f"{feature} x moorings: motions", tol=1e-9)
     sway = [db.dof_names.index("a.sway"), db.dof_names.index("b.sway")]

@@ -155,8 +155,8 @@ def test_a_fender_that_never_closes_on_an_imported_database(imported, simulate) 
 def test_the_lines_on_an_imported_database(imported, memo, tmp_path) -> None:
     """imported x moorings (the WAMIT files of the case at 60 m): the moored RAOs are the
     imported database's with the spring tie and the lines' linearised stiffness at their
-    equilibrium, which moves sway."""
-    from simcat.app.moorings import mooring_statics, with_mooring_stiffness
+    equilibrium and their dynamics beyond it, which moves sway."""
+    from simcat.app.moorings import mooring_impedance, mooring_statics, with_mooring_stiffness
     from simcat.freqdomain import extra_damping, solve_rao
 
     raw = imported_raw(imported, "moorings")
@@ -166,7 +166,9 @@ def test_the_lines_on_an_imported_database(imported, memo, tmp_path) -> None:
     assert db.water_depth == 60.0 and p.case.hydrodynamics.source is not None
     _, k_lines = mooring_statics(p)
     damping = extra_damping(p.case, db, conn)
-    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping)
+    excess = mooring_impedance(p).impedance(db.omega, without=k_lines)     # the lines' dynamics
+    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping,
+                       extra_impedance=excess)
     free = solve_rao(db, conn, extra_damping=damping)
     np.testing.assert_allclose(rao.motion, moored.motion, rtol=1e-9, atol=1e-12 * np.abs(rao.motion).max())
     sway = [db.dof_names.index("a.sway"), db.dof_names.index("b.sway")]
@@ -250,9 +252,9 @@ def test_a_fender_that_never_closes_on_imported_modes(simulate) -> None:
 @pytest.mark.slow
 def test_the_lines_on_imported_modes(memo, tmp_path) -> None:
     """imported_modes x moorings (the hinged group's files at 60 m): the moored RAOs are the
-    imported database's (hinge included) with the lines' linearised stiffness at equilibrium,
-    which moves sway."""
-    from simcat.app.moorings import mooring_statics, with_mooring_stiffness
+    imported database's (hinge included) with the lines' linearised stiffness at equilibrium
+    and their dynamics beyond it, which moves sway."""
+    from simcat.app.moorings import mooring_impedance, mooring_statics, with_mooring_stiffness
     from simcat.freqdomain import extra_damping, solve_rao
 
     run, p, _ = fd_run(modes_case("moorings"), memo, tmp_path / "fd")
@@ -261,7 +263,9 @@ def test_the_lines_on_imported_modes(memo, tmp_path) -> None:
     assert db.water_depth == 60.0 and "cat.hinge" in db.dof_names
     _, k_lines = mooring_statics(p)
     damping = extra_damping(p.case, db, conn)
-    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping)
+    excess = mooring_impedance(p).impedance(db.omega, without=k_lines)     # the lines' dynamics
+    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping,
+                       extra_impedance=excess)
     free = solve_rao(db, conn, extra_damping=damping)
     np.testing.assert_allclose(rao.motion, moored.motion, rtol=1e-9, atol=1e-12 * np.abs(rao.motion).max())
     sway = db.dof_names.index("cat.sway")

@@ -339,8 +339,8 @@ def test_a_moored_runs_drift_is_that_of_the_moored_motions(drift, simulate, memo
     """qtf_own x moorings (and Newman's drift with the lines): the drift is quadratic in the
     first-order motions, which the nearly taut lines change: in a regular beam sea the moored
     run's drift force is (H/2)^2 times the mean drift of the frequency domain's moored RAOs
-    (the lines' linearised stiffness at their equilibrium), to round-off, and differs from the
-    unmoored RAOs' by more than 2 % of its sway/heave peak. Before, the drift took the RAOs
+    (the lines' linearised stiffness at their equilibrium and their dynamics), to round-off,
+    and differs from the unmoored RAOs' by more than 2 % of its sway/heave peak. Before, the drift took the RAOs
     without the lines (box a at 0.9 rad/s: the QTF's sway drift 93 % off, its heave 300 %;
     Newman's sway 4 %, heave 37 %)."""
     feature = "qtf_own" if drift == "qtf" else "newman"

@@ -132,16 +132,20 @@ def with_mooring_stiffness(conn: Connectors | None, stiffness: np.ndarray | None
     return dataclasses.replace(conn, stiffness=conn.stiffness + stiffness)
 
 
-def with_moored_drift(system: Any, statics: tuple[np.ndarray, np.ndarray] | None) -> Any:
+def with_moored_drift(system: Any, statics: tuple[np.ndarray, np.ndarray] | None,
+                      impedance: LineImpedance | None = None) -> Any:
     """The coupled system of a moored run with its drift built from the moored RAOs: its
     ``drift_connectors`` are its connectors plus the lines' linearised stiffness at their
-    equilibrium (``statics`` of :func:`mooring_statics`; the system as it is when None). The
-    lines act in the run as MoorDyn's elements; the drift (Newman's T, simcat's own QTF) is
+    equilibrium (``statics`` of :func:`mooring_statics`; the system as it is when None), and
+    its ``drift_impedance`` the lines' dynamics beyond it (``impedance`` of
+    :func:`mooring_impedance`, none when None): the frequency domain's moored RAOs. The lines
+    act in the run as MoorDyn's elements; the drift (Newman's T, simcat's own QTF) is
     quadratic in the first-order motions, which they change (docs/drift.md)."""
     if statics is None:
         return system
+    excess = None if impedance is None else impedance.impedance(system.db.omega, without=statics[1])
     return dataclasses.replace(system, drift_connectors=with_mooring_stiffness(
-        system.connectors, statics[1], tuple(system.dof_names)))
+        system.connectors, statics[1], tuple(system.dof_names)), drift_impedance=excess)
 
 
 def moored_check(p: Any, configuration: str | None = None) -> tuple[Any, Any] | None:

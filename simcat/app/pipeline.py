@@ -58,7 +58,7 @@ from ..timedomain.system import CoupledSystem, coupled_system
 from . import bem_error, freqstage, guards, store
 from .freqstage import FrequencyDomainRun
 from .loader import LoadedCase, Variant
-from .moorings import moored_check, mooring_statics, with_moored_drift
+from .moorings import line_dynamics, moored_check, mooring_impedance, mooring_statics, with_moored_drift
 from .preflight import check_attachments, check_configuration, check_database, check_simulation_paths
 from .results.connectors import read_connectors, write_connectors
 from .results.file import update
@@ -479,7 +479,8 @@ class Pipeline:
         name = spec.configuration
         return store.artefact_key("simulation", radiation=self.fit_key(name), system=self.system_key(name),
                                   spec=spec, elements=self.case.stages.nonlinear_forces,
-                                  **({"moorings": self.case.stages.moorings}
+                                  **({"moorings": self.case.stages.moorings,
+                                      "line_dynamics": line_dynamics(self)}   # the moored drift's RAOs
                                      if self.case.stages.moorings else {}),
                                   **({"probes": self.case.wave_probes} if spec.wave_probes else {}))
 
@@ -520,7 +521,9 @@ class Pipeline:
             if mooring_specs:
                 statics = mooring_statics(self, spec.configuration)
                 elements = moored_elements(case, system, mooring_specs, elements, statics=statics)
-                system = with_moored_drift(system, statics)    # the drift of the moored RAOs
+                system = with_moored_drift(system, statics,    # the drift of the moored RAOs
+                                           mooring_impedance(self, spec.configuration)
+                                           if spec.drift_force != "none" else None)
             t0 = time.perf_counter()
             try:
                 stats = self.solvers.simulate(system, spec, self.path, nonlinear_force=elements,

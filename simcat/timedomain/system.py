@@ -83,6 +83,10 @@ class CoupledSystem:
         MoorDyn's elements).
     line_static : ndarray (n, n) or None
         See ``line_impedance`` [N/m, N, N m/rad].
+    drift_impedance : ndarray (nw, n, n) complex or None
+        The lines' K_dyn - i omega B_dyn less the K_lin of ``drift_connectors``, on the
+        database's frequencies, added to the drift's RAOs (a moored run's: the first-order
+        motions the drift is quadratic in are the frequency domain's moored ones).
     """
 
     db: Any
@@ -93,6 +97,7 @@ class CoupledSystem:
     drift_connectors: Any = None
     line_impedance: Any = None
     line_static: np.ndarray | None = None
+    drift_impedance: np.ndarray | None = None
 
     def line_excess(self, omega: np.ndarray) -> np.ndarray | None:
         """The lines' K_dyn - i omega B_dyn less ``line_static`` (nw, n, n) complex at
@@ -106,7 +111,8 @@ class CoupledSystem:
         from ..freqdomain import solve_rao
 
         conn = self.connectors if self.drift_connectors is None else self.drift_connectors
-        return solve_rao(self.db, conn, extra_damping=self.extra_damping)
+        return solve_rao(self.db, conn, extra_damping=self.extra_damping,
+                         extra_impedance=self.drift_impedance)
 
     @property
     def dof_names(self) -> tuple[str, ...]:
