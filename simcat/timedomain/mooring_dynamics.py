@@ -219,7 +219,7 @@ def line_impedance(systems: list[MooringSystem], offset: np.ndarray, omega: np.n
 def passive(damping: np.ndarray) -> np.ndarray:
     """B (nw, n, n) with the negative eigenvalues of its symmetric part set to zero (the lines
     are passive: a drive's unsettled transient and the drag's intermodulation leave small
-    negative ones, measured at most 3 % of the largest at that frequency on the synthetic
+    negative ones, measured at most 2e-4 of the largest at that frequency on the synthetic
     chains); the antisymmetric part, which does no work, kept."""
     b = np.asarray(damping, dtype=float)
     sym = 0.5 * (b + np.swapaxes(b, 1, 2))
