@@ -269,8 +269,10 @@ def test_the_lines_on_imported_modes(memo, tmp_path) -> None:
     free = solve_rao(db, conn, extra_damping=damping)
     np.testing.assert_allclose(rao.motion, moored.motion, rtol=1e-9, atol=1e-12 * np.abs(rao.motion).max())
     sway = db.dof_names.index("cat.sway")
+    # the lines move sway: by 4.4 % of its peak with their dynamics (their dynamic stiffness is
+    # below K_lin at these frequencies; K_lin alone moved it by more than 5 %)
     assert np.abs(rao.motion[..., sway] - free.motion[..., sway]).max() > \
-        0.05 * np.abs(free.motion[..., sway]).max()
+        0.02 * np.abs(free.motion[..., sway]).max()
 
 
 @pytest.mark.slow
