@@ -42,6 +42,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from drift_sharp_edges import ring_cylinder  # noqa: E402
+from figures_out import write_figures  # noqa: E402
 
 from simcat.hydro.drift import drift_operator, far_field_drift, mean_drift  # noqa: E402
 
@@ -185,13 +186,14 @@ def pairs(rows: list, k: int) -> None:
                       f"{d[1]:8.2f} {d[2]:8.2f}")
 
 
-def margins() -> None:
+def margins() -> dict:
     """The cylinder's control-surface drift at 1.5 rad/s (512 panels) with three box margins."""
     import simcat.hydro.drift as drift_module
 
     global OMEGA
     keep, OMEGA = OMEGA, np.array([1.5])
     plain = drift_module.control_surfaces
+    found = {}
     print("\n4. the reference: control surface of the cylinder at 1.5 rad/s, 512 panels, box margin "
           "[m] -> surge, heave, pitch [kN/m^2, kN m/m^2]")
     try:
@@ -200,12 +202,14 @@ def margins() -> None:
             op, motion = free_floating(ring_cylinder(4.0, 3.0, 32, 8, graded=True))
             cs = mean_drift(op, motion, method="control_surface")[0, 0, [0, 2, 4]] / 1e3
             print(f"  margin {margin:3.0f} m: {cs[0]:8.3f} {cs[1]:9.3f} {cs[2]:10.3f}")
+            found[f"m{margin:.0f}"] = dict(zip(("surge", "heave", "pitch"), map(float, cs), strict=True))
     finally:
         drift_module.control_surfaces = plain
         OMEGA = keep
+    return found
 
 
-def unit_hemisphere() -> None:
+def unit_hemisphere() -> dict:
     """The heave drift of a free hemisphere R = 1 m at omega = 1 rad/s over rho g R, 3 meshes."""
     import capytaine as cpt
 
@@ -221,19 +225,50 @@ def unit_hemisphere() -> None:
     print(f"\n3. hemisphere R = 1 m, omega = 1 rad/s: heave drift / (rho g R) = "
           f"{values[0]:.4f} / {values[1]:.4f} / {values[2]:.4f} on 72 / 288 / 1152 panels, "
           f"p = {p:.2f}, Richardson {rich:.4f}")
+    return {"mesh1": values[0], "mesh2": values[1], "mesh3": values[2], "p": p, "richardson": rich}
 
 
 def main() -> None:
     import capytaine as cpt
 
     print("Freely floating bodies in head waves, deep water; moments about the centre of gravity.")
-    table("1. hemisphere R = 4 m",
+    hemisphere = table("1. hemisphere R = 4 m",
           [cpt.mesh_sphere(radius=4.0, center=(0, 0, 0), resolution=(n, n)).immersed_part() for n in (12, 24, 48)])
     rows = table("2. truncated cylinder R = 4 m, T = 3 m, graded to the bilge",
                  [ring_cylinder(4.0, 3.0, 16 * m, 4 * m, graded=True) for m in (1, 2, 4)])
     pairs(rows, int(np.argmin(np.abs(OMEGA - 1.5))))
-    unit_hemisphere()
-    margins()
+    unit = unit_hemisphere()
+    box = margins()
+    print(f"wrote {write_figures(__file__, figures(hemisphere, rows, unit, box))}")
+
+
+def figures(hemisphere: list, cylinder: list, unit: dict, box: dict) -> dict:
+    """The printed figures for validation/out/drift_convergence.json (validation/figures_out.py):
+    ``<hull>.w<omega>.<mode>.{pi, cs, d}.mesh<1-3>`` (kN/m^2, kN m/m^2), ``far`` (finest), the
+    observed orders and Richardson values, ``d_rate1/2``, ``d_extrap`` and the relative
+    ``pi_cs_error`` (finest) and ``extrap_error`` (fractions, as the table's percentages);
+    ``unit_hemisphere`` (over rho g R) and ``margins.m<3|6|9>`` (kN/m^2, kN m/m^2)."""
+    out: dict = {"unit_hemisphere": unit, "margins": box}
+    for hull, rows in (("hemisphere", hemisphere), ("cylinder", cylinder)):
+        scale = np.abs(rows[-1][3][:, 0]).max() / 1e3
+        out[hull] = {"panels": {f"mesh{i + 1}": r[0] for i, r in enumerate(rows)}}
+        for k, w in enumerate(OMEGA):
+            for mode, name in ((0, "surge"), (2, "heave"), (4, "pitch")):
+                pi, cs = (np.array([r[j][k, mode] for r in rows]) / 1e3 for j in (1, 2))
+                d = pi - cs
+                ref = scale if mode == 0 else max(abs(cs[2]), 1e-9)
+                rec = {"pi": {f"mesh{i + 1}": float(v) for i, v in enumerate(pi)},
+                       "cs": {f"mesh{i + 1}": float(v) for i, v in enumerate(cs)},
+                       "d": {f"mesh{i + 1}": float(v) for i, v in enumerate(d)},
+                       "far": float(rows[-1][3][k, mode]) / 1e3, "pi_cs_error": float(d[2] / ref),
+                       "d_extrap": float(2 * d[2] - d[1]), "extrap_error": float((2 * d[2] - d[1]) / ref)}
+                rec["p_pi"], rec["richardson_pi"] = map(float, _order(pi))
+                rec["p_cs"], rec["richardson_cs"] = map(float, _order(cs))
+                for i in (0, 1):
+                    same = d[i + 1] != 0 and np.sign(d[i]) == np.sign(d[i + 1])
+                    rec[f"d_rate{i + 1}"] = float(np.log2(abs(d[i] / d[i + 1]))) if same else float("nan")
+                out[hull].setdefault(f"w{w:.1f}".replace(".", "_"), {})[name] = rec
+    return out
 
 
 if __name__ == "__main__":
