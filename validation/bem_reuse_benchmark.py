@@ -11,6 +11,13 @@ matrices; or derived from another's solution), the BEM's share of the job and th
 two idle cores: only meaningful at a load average below about 0.5). Usage::
 
     python validation/bem_reuse_benchmark.py [--base COMMIT] [--case cases/catamaran_tow.toml]
+    python validation/bem_reuse_benchmark.py --from-text [validation/out/bem_reuse_benchmark.txt]
+
+The printed figures also go to validation/out/bem_reuse_benchmark.json (validation/figures_out.py):
+``old`` and ``new``: ``wall`` [s], ``peak_gb``, ``bem``, ``rest`` [s] and per configuration solved
+``<name>.{solved, estimated, ratio}`` [s] and ``memory_mb, memory_estimated_mb, memory_ratio``;
+``ratio`` (old / new); ``load_before``, ``load_after`` (1-minute load averages). ``--from-text``
+writes that file from a stored output without running anything.
 """
 
 from __future__ import annotations
@@ -25,6 +32,35 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "validation"))
+
+from figures_out import captured, from_text, write_figures  # noqa: E402
+
+_SOLVED = re.compile(r"configuration '(\w+)'.*BEM solved in ([0-9.]+) s; estimated ([0-9.]+) s.*"
+                     r"peak memory \+([0-9.]+) MB \(estimated ([0-9.]+) MB: measured/estimated ([0-9.]+)\)")
+
+
+def figures_from_text(text: str) -> dict:
+    """The figures of a printed output of this benchmark (module docstring)."""
+    figures: dict = {}
+    section: dict = figures
+    for line in text.splitlines():
+        if m := re.match(r"load (before|after):.*load average: ([0-9.]+)", line):
+            figures[f"load_{m.group(1)}"] = float(m.group(2))
+        elif m := re.match(r"\s+(old|new) \(.*\):\s+([0-9.]+) s, peak memory ([0-9.]+) GB", line):
+            figures.setdefault(m.group(1), {}).update(wall=float(m.group(2)), peak_gb=float(m.group(3)))
+        elif m := re.match(r"\s+old / new: ([0-9.]+)x", line):
+            figures["ratio"] = float(m.group(1))
+        elif m := re.match(r"(old|new):$", line):
+            section = figures.setdefault(m.group(1), {})
+        elif m := _SOLVED.search(line):
+            solved, estimated = float(m.group(2)), float(m.group(3))
+            section[m.group(1)] = {"solved": solved, "estimated": estimated, "ratio": solved / estimated,
+                                   "memory_mb": float(m.group(4)), "memory_estimated_mb": float(m.group(5)),
+                                   "memory_ratio": float(m.group(6))}
+        elif m := re.match(r"\s+BEM solves ([0-9.]+) s, the rest of the job ([0-9.]+) s", line):
+            section.update(bem=float(m.group(1)), rest=float(m.group(2)))
+    return figures
 
 
 def _load() -> str:
@@ -54,7 +90,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", default=None, help="commit of the old code (default: merge-base HEAD main)")
     parser.add_argument("--case", default="cases/catamaran_tow.toml")
+    parser.add_argument("--from-text", nargs="?", const="", default=None, metavar="FILE",
+                        help="write the JSON from a stored output (default validation/out/bem_reuse_benchmark.txt)")
     args = parser.parse_args()
+    if args.from_text is not None:
+        print(f"wrote {from_text(__file__, figures_from_text, args.from_text or None)}")
+        return
+    with captured() as text:
+        _benchmark(args)
+    print(f"wrote {write_figures(__file__, figures_from_text(text.getvalue()))}")
+
+
+def _benchmark(args: argparse.Namespace) -> None:
+    """Run the two jobs and print what the module docstring says."""
     base = args.base or subprocess.run(["git", "merge-base", "HEAD", "main"], cwd=ROOT, capture_output=True,
                                        text=True, check=True).stdout.strip()
     case = (ROOT / args.case).resolve()

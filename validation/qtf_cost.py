@@ -15,16 +15,29 @@ Prints, side by side in one run (median of 3 repeats, 1 for the whole square):
    the whole square's (how wide a strip the slowly varying force needs).
 
 Run: PYTHONPATH=. python validation/qtf_cost.py   (about a minute on two shared cores)
+
+The printed figures also go to validation/out/qtf_cost.json (validation/figures_out.py):
+``cost.<model>.{seconds, ratio, diagonals}`` (model ``newman``, ``strip_0_05`` ... ``strip_0_40``,
+``whole``), ``newman_shaped_error`` and ``std_ratio.<strip_0_05 ... | newman>``.
+``python validation/qtf_cost.py --from-text [FILE]`` writes it from a stored output
+(default validation/out/qtf_cost.txt) without running anything.
 """
 
 from __future__ import annotations
 
+import re
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from simcat.timedomain.drift import drift_at_components, qtf_drift_force, slow_drift_force
-from simcat.waves import irregular_wave, jonswap
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from figures_out import captured, from_text, write_figures  # noqa: E402
+
+from simcat.timedomain.drift import drift_at_components, qtf_drift_force, slow_drift_force  # noqa: E402
+from simcat.waves import irregular_wave, jonswap  # noqa: E402
 
 OMEGA = np.arange(0.2, 1.6001, 0.04)
 N_DOF = 12
@@ -48,7 +61,39 @@ def timed(fn, repeats: int) -> tuple[float, np.ndarray]:
     return float(np.median(times)), out
 
 
+def figures_from_text(text: str) -> dict:
+    """The figures of a printed output of this script (module docstring)."""
+    cost: dict = {}
+    std: dict = {}
+    figures: dict = {"cost": cost, "std_ratio": std}
+    for line in text.splitlines():
+        if m := re.match(r"\s+(newman|qtf, strip ([0-9.]+) rad/s|qtf, whole square.*?)\s+([0-9.]+) s\s+([0-9.]+)"
+                         r"(?:\s+\((\d+) diagonals\))?$", line):
+            key = "newman" if m.group(1) == "newman" else (
+                f"strip_{m.group(2).replace('.', '_')}" if m.group(2) else "whole")
+            cost[key] = {"seconds": float(m.group(3)), "ratio": float(m.group(4))}
+            if m.group(5):
+                cost[key]["diagonals"] = int(m.group(5))
+        elif m := re.search(r"max \|difference\| / max \|F\| = ([0-9.e+-]+)", line):
+            figures["newman_shaped_error"] = float(m.group(1))
+        elif m := re.match(r"\s+strip ([0-9.]+) rad/s:\s+([0-9.]+)", line):
+            std[f"strip_{m.group(1).replace('.', '_')}"] = float(m.group(2))
+        elif m := re.match(r"\s+newman \(real, no phase\):\s+([0-9.]+)", line):
+            std["newman"] = float(m.group(1))
+    return figures
+
+
 def main() -> None:
+    """Run and print (module docstring); write the JSON of what was printed."""
+    if sys.argv[1:2] == ["--from-text"]:
+        print(f"wrote {from_text(__file__, figures_from_text, (sys.argv[2:] or [None])[0])}")
+        return
+    with captured() as text:
+        _measure()
+    print(f"wrote {write_figures(__file__, figures_from_text(text.getvalue()))}")
+
+
+def _measure() -> None:
     heading = np.array([np.pi / 2])
     diag = t_of_omega(OMEGA)
     newman_q = (0.5 * (diag[:, None] + diag[None, :]))[None].astype(complex)

@@ -39,6 +39,12 @@ Usage::
 
     python validation/sweep_benchmark.py [--seeds 4] [--repeats 3] [--batch 4]
                                          [--no-scaling | --scaling-only] [--out DIR]
+
+The printed figures also go to validation/out/sweep_benchmark.json (validation/figures_out.py):
+``scaling.<run>.{wall, speedup, cpu_task, cpu_ratio, task_thread}`` (run ``loop``,
+``workers_1``, ``workers_4`` (tasks a submit), ``processes``; s and ratios to the loop),
+``scaling.dask_cost_ms``, ``model.{states, build}``. ``--from-text [FILE]`` writes it from a
+stored output (default validation/out/sweep_benchmark_scaling.txt) without running anything.
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import re
 import shutil
 import statistics
 import sys
@@ -58,6 +65,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "validation"))
+
+from figures_out import captured, from_text, write_figures  # noqa: E402
 
 from simcat.app.pipeline import Pipeline  # noqa: E402
 from simcat.app.sweep import run_sweep, run_task, variant_model  # noqa: E402
@@ -69,7 +79,41 @@ COARSE = {"mesh": {"panel_size": 6.0, "symmetry": True},
                             "headings": [90.0, 135.0, 180.0], "infinite_frequency": True}}
 
 
+_RUNS = {"in-process loop": "loop", "2 workers, 1 task a submit": "workers_1",
+         "2 workers, 4 tasks a submit": "workers_4", "2 plain processes (no Dask)": "processes"}
+
+
+def figures_from_text(text: str) -> dict:
+    """The figures of a printed output of this benchmark (module docstring)."""
+    scaling: dict = {}
+    figures: dict = {"scaling": scaling, "model": {}}
+    for line in text.splitlines():
+        label = next((k for k in _RUNS if line.startswith(k + " ")), None)
+        if label is not None:
+            wall, speedup, cpu, cpu_ratio, thread = (float(v) for v in line[len(label):].split()[:5])
+            scaling[_RUNS[label]] = {"wall": wall, "speedup": speedup, "cpu_task": cpu, "cpu_ratio": cpu_ratio,
+                                     "task_thread": thread}
+        elif m := re.match(r"Dask's cost per task .*: ([0-9.]+) ms", line):
+            scaling["dask_cost_ms"] = float(m.group(1))
+        elif m := re.match(r"model: .*; (\d+) states in all", line):
+            figures["model"]["states"] = int(m.group(1))
+        elif m := re.match(r"model build .*: ([0-9.]+) s", line):
+            figures["model"]["build"] = float(m.group(1))
+    return figures
+
+
 def main() -> None:
+    """Run and print (module docstring); write the JSON of what was printed."""
+    if sys.argv[1:2] == ["--from-text"]:
+        stored = (sys.argv[2:] or [str(Path(__file__).resolve().parent / "out" / "sweep_benchmark_scaling.txt")])[0]
+        print(f"wrote {from_text(__file__, figures_from_text, stored)}")
+        return
+    with captured() as text:
+        _benchmark()
+    print(f"wrote {write_figures(__file__, figures_from_text(text.getvalue()))}")
+
+
+def _benchmark() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=4, help="seeds per sea state (4 sea states)")
     ap.add_argument("--repeats", type=int, default=3)
