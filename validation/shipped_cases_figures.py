@@ -14,7 +14,9 @@ and prints what docs/radiation.md, docs/freqdomain.md and docs/timedomain.md quo
    "BEM reciprocity" lines' range, wall time);
 3. ``cases/float_over_mating.toml``: its fit, accepted below target (states, worst entry).
 
-The beams' time-domain cases are left out: their fits are being redone (docs/timedomain.md).
+The beams' time-domain case (``cases/twin_barges_beams_timedomain.toml``: fit and check) only
+with ``--beams``: its fit is being redone (docs/timedomain.md), and docs/ quote none of its
+figures from here until it is.
 
 Writes validation/out/shipped_cases_figures.json (validation/figures_out.py): errors as
 fractions, frequencies in rad/s, times in s; ``tab3.<term>.mode<n>.<formula>.{omega, error}``
@@ -23,7 +25,7 @@ the identified mode). Results go to results/<case>/results.h5 (git-ignored; an u
 input is reused); the time-domain case starts from a copy of catamaran_tow's file, whose BEM
 it shares.
 
-Run: ``OMP_NUM_THREADS=1 PYTHONPATH=. python validation/shipped_cases_figures.py`` (fresh:
+Run: ``OMP_NUM_THREADS=1 PYTHONPATH=. python validation/shipped_cases_figures.py [--beams]`` (fresh:
 the two BEM runs of catamaran_tow and float_over_mating, two fits and the check; about 15
 minutes on two shared cores).
 """
@@ -165,6 +167,7 @@ def check_figures(pipeline: Pipeline) -> dict:
 
 
 def main() -> int:
+    beams = sys.argv[1:] == ["--beams"]
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     figures: dict = {}
     print("1. cases/catamaran_tow.toml")
@@ -178,6 +181,10 @@ def main() -> int:
     figures["catamaran_tow_timedomain"] = {"fit": fit, "check": check_figures(td)}
     print("3. cases/float_over_mating.toml")
     figures["float_over_mating"] = {"fit": fit_figures(pipeline_of("float_over_mating"))}
+    if beams:
+        print("4. cases/twin_barges_beams_timedomain.toml")
+        td = pipeline_of("twin_barges_beams_timedomain")
+        figures["twin_barges_beams_timedomain"] = {"fit": fit_figures(td), "check": check_figures(td)}
     print(f"wrote {write_figures(__file__, figures)}")
     return 0
 
