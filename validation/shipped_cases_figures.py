@@ -10,7 +10,8 @@ and prints what docs/radiation.md, docs/freqdomain.md and docs/timedomain.md quo
    realisation (validation/radiation_plain_measure.py: the raw data's asymmetry floor, the
    worst entry against the symmetrised and the raw BEM);
 2. ``cases/catamaran_tow_timedomain.toml``: its response-weighted fit (states, motion error,
-   fit time) and ``simcat check`` (lines passed, the closest line to its tolerance, the
+   fit time) and ``simcat check`` (lines passed (``rows``: all, ``lines``: those with a
+   tolerance), the closest line to its tolerance, the
    "BEM reciprocity" lines' range, wall time);
 3. ``cases/float_over_mating.toml``: its fit, accepted below target (states, worst entry).
 
@@ -156,11 +157,13 @@ def check_figures(pipeline: Pipeline) -> dict:
     ratio = np.where(judged, np.abs(error) / np.where(judged, tolerance, 1.0), -1.0)
     k = int(np.argmax(ratio))
     reciprocity = np.array([e for t, e in zip(tests, error, strict=True) if t.endswith("BEM reciprocity")])
-    out = {"passed": bool(passed), "lines": int(judged.sum()), "lines_passed": int((ok & judged).sum()),
+    out = {"passed": bool(passed), "rows": len(tests), "rows_passed": int(ok.sum()),
+           "lines": int(judged.sum()), "lines_passed": int((ok & judged).sum()),
            "closest": {"error": float(error[k]), "tolerance": float(tolerance[k])},
            "reciprocity": {"min": float(reciprocity.min()), "max": float(reciprocity.max())},
            "seconds": seconds}
-    print(f"   check: {out['lines_passed']} of {out['lines']} lines pass; closest {tests[k]} {quantities[k]} "
+    print(f"   check: {out['rows_passed']} of {out['rows']} lines pass ({out['lines_passed']} of the {out['lines']} "
+          f"with a tolerance); closest {tests[k]} {quantities[k]} "
           f"{error[k]:.4g} of {tolerance[k]:.4g}; BEM reciprocity {100 * reciprocity.min():.1f}-"
           f"{100 * reciprocity.max():.1f} %; {seconds:.0f} s with the fit")
     return out
