@@ -244,7 +244,7 @@ def main() -> None:
 
 def figures(hemisphere: list, cylinder: list, unit: dict, box: dict) -> dict:
     """The printed figures for validation/out/drift_convergence.json (validation/figures_out.py):
-    ``<hull>.w<omega>.<mode>.{pi, cs, d}.mesh<1-3>`` (kN/m^2, kN m/m^2), ``far`` (finest), the
+    ``<hull>.w<omega>.<mode>.{pi, cs, d}.mesh<1-3>`` (kN/m^2, kN m/m^2), ``far`` (surge, finest), the
     observed orders and Richardson values, ``d_rate1/2``, ``d_extrap`` and the relative
     ``pi_cs_error`` (finest) and ``extrap_error`` (fractions, and ``_percent``);
     ``unit_hemisphere`` (over rho g R) and ``margins.m<3|6|9>`` (kN/m^2, kN m/m^2)."""
@@ -260,8 +260,10 @@ def figures(hemisphere: list, cylinder: list, unit: dict, box: dict) -> dict:
                 rec = {"pi": {f"mesh{i + 1}": float(v) for i, v in enumerate(pi)},
                        "cs": {f"mesh{i + 1}": float(v) for i, v in enumerate(cs)},
                        "d": {f"mesh{i + 1}": float(v) for i, v in enumerate(d)},
-                       "far": float(rows[-1][3][k, mode]) / 1e3, "pi_cs_error": float(d[2] / ref),
+                       "pi_cs_error": float(d[2] / ref),
                        "d_extrap": float(2 * d[2] - d[1]), "extrap_error": float((2 * d[2] - d[1]) / ref)}
+                if mode == 0:       # the far field: surge, sway, yaw
+                    rec["far"] = float(rows[-1][3][k, 0]) / 1e3
                 rec["pi_cs_error_percent"] = 100 * rec["pi_cs_error"]
                 rec["extrap_error_percent"] = 100 * rec["extrap_error"]
                 rec["p_pi"], rec["richardson_pi"] = map(float, _order(pi))
