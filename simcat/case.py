@@ -216,6 +216,10 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
         raise CaseError(file, "wave_probes", "need the direct BEM solve, which does not take the "
                         "irregular-frequency lid (lid = true) yet: set [mesh] lid = false")
     for b in bodies:
+        if mesh.grading != "uniform" and b.hull.kind == "mesh":
+            raise CaseError(file, "mesh.grading", f"cannot act on body {b.name!r}'s mesh file "
+                            f"(bodies[{names.index(b.name)}].hull.file), whose panels are its own: grade "
+                            "them in the mesher, or set grading = \"uniform\"", mesh.grading)
         if mesh.lid and mesh.lid_z is not None and b.hull.kind != "mesh" and -mesh.lid_z >= b.hull.draft:
             raise CaseError(file, "mesh.lid_z", f"must lie above the keel of body {b.name!r} "
                             f"(draft {b.hull.draft} m)", mesh.lid_z)

@@ -103,7 +103,10 @@ class MeshSpec:
     ``symmetry`` (use the geometry's planes of symmetry), ``gap_lid`` (a damping lid on the
     gaps' free surface, :class:`GapLidSpec`, or None), ``error_estimate`` (also solve on the
     mesh of panel size / sqrt(2) and store the discretisation error of each coefficient,
-    :mod:`simcat.app.bem_error`; it leaves the database itself unchanged)."""
+    :mod:`simcat.app.bem_error`; it leaves the database itself unchanged), ``grading``
+    (``"uniform"`` or ``"cosine"``: the panel nodes of every box and cylinder side at
+    (1 - cos(pi k / n)) / 2 of the side, fine at bilges, corners and waterline; the same panel
+    counts, :func:`simcat.hydro.meshing.spacing`)."""
 
     panel_size: float = 2.0
     lid: bool = False
@@ -111,6 +114,11 @@ class MeshSpec:
     symmetry: bool = True
     gap_lid: GapLidSpec | None = None
     error_estimate: bool = False
+    grading: str = "uniform"
+
+
+GRADINGS = ("uniform", "cosine")
+"""The values of ``[mesh] grading``."""
 
 
 @dataclass(frozen=True)
@@ -169,7 +177,8 @@ def _read_mesh(t: Table | None, file: str) -> MeshSpec:
     spec = MeshSpec(panel_size=t.float("panel_size", 2.0, positive=True),
                     lid=t.bool("lid", False), lid_z=t.float("lid_z", None, max=0.0),
                     symmetry=t.bool("symmetry", True), gap_lid=_read_gap_lid(t.table("gap_lid", None)),
-                    error_estimate=t.bool("error_estimate", False))
+                    error_estimate=t.bool("error_estimate", False),
+                    grading=t.str("grading", "uniform", choices=GRADINGS))
     t.finish()
     if spec.gap_lid is not None and spec.lid:
         raise t.error("gap_lid", "cannot be combined with the irregular-frequency lid (lid = true) "

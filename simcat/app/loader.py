@@ -272,6 +272,9 @@ def check_imported_arrangement(case: Case[Any]) -> None:
     if case.mesh.gap_lid is not None:
         raise CaseError(file, "mesh.gap_lid", why + "solved without simcat's gap lid, which would "
                         "not act: drop the lid or solve the case with simcat's BEM", True)
+    if case.mesh.grading != "uniform":
+        raise CaseError(file, "mesh.grading", why + "solved on its own mesh; simcat's grading would "
+                        "not act: drop it or solve the case with simcat's BEM", case.mesh.grading)
     if case.wave_probes:
         raise CaseError(file, "wave_probes", why + "without simcat's wave probes, whose elevations it "
                         "does not hold: drop [[wave_probes]] or solve the case with simcat's BEM",

@@ -121,7 +121,8 @@ def check_configuration(case: LoadedCase, configuration: str | None = None) -> N
     check_omitted_faces(case, name)
     check_hinge_lines(case, name)
     hulls = [case.body(h) for h in configuration_hulls(case, name)]
-    warn_keel_clearance(case, hulls, [hull_mesh(s, panel_size=case.mesh.panel_size) for s in hulls])
+    meshes = [hull_mesh(s, panel_size=case.mesh.panel_size, grading=case.mesh.grading) for s in hulls]
+    warn_keel_clearance(case, hulls, meshes)
     check_gap_lid(case, name)
     bodies = configuration_bodies(case, name)
     main = name == case.configuration(None).name    # the connectors act on the main one only

@@ -498,6 +498,9 @@ def bem_input_hash(case: Case, configuration: str | Configuration | None = None)
         "inf": case.hydrodynamics.infinite_frequency,
         "env": [case.environment.water_depth, case.environment.rho, case.environment.g],
     }
+    if case.mesh.grading != "uniform":
+        # a graded mesh is another mesh; the uniform default keeps the key it had before the key
+        key["grading"] = case.mesh.grading
     if case.hydrodynamics.mean_drift:
         # the drift operator's form (2: with the hydrostatic second-order terms): a stored
         # operator of an earlier form is computed again; without the drift the key is what it

@@ -120,7 +120,7 @@ def configuration_bodies(case: Case, configuration: str | None = None) -> list[R
         except KeyError:
             group, hull_names = None, (member,)
         specs = [case.body(h) for h in hull_names]
-        meshes = [hull_mesh(s, panel_size=panel) for s in specs]
+        meshes = [hull_mesh(s, panel_size=panel, grading=case.mesh.grading) for s in specs]
         integrals = [mesh_integrals(m) for m in meshes]
         masses = [_hull_mass(case, case.bodies.index(s), s, w) for s, w in zip(specs, integrals, strict=True)]
         total = float(sum(masses))

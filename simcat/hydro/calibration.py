@@ -307,7 +307,7 @@ def _probe_mesh(case: Case, configuration: str | None, planes: tuple[str, ...], 
             if n <= 1.3 * target:
                 break
             size *= 1.05 * (n / target) ** 0.5
-        mesh = _join([hull_mesh(h, panel_size=size) for h in hulls])
+        mesh = _join([hull_mesh(h, panel_size=size, grading=case.mesh.grading) for h in hulls])
     else:
         mesh = box_mesh(length=20.0, beam=8.0, draft=2.0, panel_size=2.5 * (200 / target) ** 0.5)
     if planes and _symmetric_capytaine_mesh(mesh, planes, "probe") is None:

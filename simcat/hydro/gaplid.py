@@ -506,7 +506,7 @@ def configuration_lid(case, configuration: str | None = None) -> GapLid | None:
                             f"hull {h.name!r} would have {count:,} panels (the gap lid's extent is "
                             f"found from the hull meshes; above {EXTENT_PANEL_LIMIT:,} they are "
                             "not built): use a coarser mesh", case.mesh.panel_size)
-    boxes = waterline_boxes([hull_mesh(h, panel_size=case.mesh.panel_size) for h in hulls])
+    boxes = waterline_boxes([hull_mesh(h, panel_size=case.mesh.panel_size, grading=case.mesh.grading) for h in hulls])
     if spec.extent:
         for i, r in enumerate(spec.extent):
             for h, b in zip(hulls, boxes, strict=True):

@@ -212,14 +212,24 @@ def lid_mesh_for(body: BodySpec, *, panel_size: float, z: float) -> PanelMesh | 
     return None
 
 
-def hull_mesh(body: BodySpec, *, panel_size: float) -> PanelMesh:
-    """The wetted mesh of a body's hull in the global frame."""
+def hull_mesh(body: BodySpec, *, panel_size: float, grading: str = "uniform") -> PanelMesh:
+    """The wetted mesh of a body's hull in the global frame.
+
+    Parameters
+    ----------
+    body : BodySpec
+    panel_size : float
+        Largest panel side [m].
+    grading : str
+        ``"uniform"`` or ``"cosine"`` (:func:`spacing`), for box and cylinder hulls; a mesh
+        file's panels are its own (the case reader refuses ``[mesh] grading`` with one).
+    """
     hull = body.hull
     if hull.kind == "box":
         mesh = box_mesh(length=hull.length, beam=hull.beam, draft=hull.draft,
-                        panel_size=panel_size, omit=hull.omit_faces)
+                        panel_size=panel_size, omit=hull.omit_faces, grading=grading)
     elif hull.kind == "cylinder":
-        mesh = cylinder_mesh(radius=hull.radius, draft=hull.draft, panel_size=panel_size)
+        mesh = cylinder_mesh(radius=hull.radius, draft=hull.draft, panel_size=panel_size, grading=grading)
     else:
         mesh = _load_mesh_file(body)
     return mesh.translated(body.position)

@@ -109,7 +109,7 @@ def check_hull(case: Case, spec: BodySpec, mesh: PanelMesh | None = None) -> Pan
         The mesh checked.
     """
     file, key = str(case.path), _hull_key(case, spec)
-    mesh = hull_mesh(spec, panel_size=case.mesh.panel_size) if mesh is None else mesh
+    mesh = hull_mesh(spec, panel_size=case.mesh.panel_size, grading=case.mesh.grading) if mesh is None else mesh
     corners = mesh.corners.reshape(-1, 3)
     lo, hi = corners.min(axis=0), corners.max(axis=0)
     size = float(np.max(hi - lo))
@@ -491,7 +491,7 @@ def body_box(case: Case, name: str, meshes: dict[str, PanelMesh] | None = None) 
     corners = []
     for h in hulls:
         if h not in cache:
-            cache[h] = hull_mesh(case.body(h), panel_size=case.mesh.panel_size)
+            cache[h] = hull_mesh(case.body(h), panel_size=case.mesh.panel_size, grading=case.mesh.grading)
         corners.append(cache[h].corners.reshape(-1, 3))
     pts = np.concatenate(corners)
     return np.array([pts.min(axis=0), pts.max(axis=0)])

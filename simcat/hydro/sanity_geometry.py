@@ -259,7 +259,7 @@ def check_gap_lid(case: Case, configuration: str | None = None) -> None:
     if spec is None or not config.has_gap_lid:
         return
     hulls = [case.body(h) for h in configuration_hulls(case, config.name)]
-    boxes = waterline_boxes([hull_mesh(h, panel_size=case.mesh.panel_size) for h in hulls])
+    boxes = waterline_boxes([hull_mesh(h, panel_size=case.mesh.panel_size, grading=case.mesh.grading) for h in hulls])
     file, lam = str(case.path), longest_wavelength(case)
     if not spec.extent:
         for rect in find_gaps(boxes):
@@ -333,7 +333,7 @@ def check_probes(case: Case, meshes: dict[str, PanelMesh] | None = None) -> None
     cache = {} if meshes is None else meshes
     for spec in case.bodies:
         if spec.name not in cache:
-            cache[spec.name] = hull_mesh(spec, panel_size=case.mesh.panel_size)
+            cache[spec.name] = hull_mesh(spec, panel_size=case.mesh.panel_size, grading=case.mesh.grading)
     for i, probe in enumerate(case.wave_probes):
         for spec in case.bodies:
             if _inside_waterline(spec, cache[spec.name], probe.x, probe.y):
