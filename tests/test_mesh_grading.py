@@ -149,7 +149,8 @@ def test_the_graded_symmetric_solve_is_the_full_one():
 
 def test_the_graded_single_takes_the_graded_twins_blocks(caplog):
     """hydro/shared.py: the graded single hull's influence blocks are the graded twin's half
-    (a translate), and its database equals its own solve's to round-off."""
+    (a translate), and its database equals its own solve's to round-off (1e-12 of the largest
+    entry, tests/test_bem_shared.py's ROUND_OFF: S and K of a translated mesh agree to ~1e-15)."""
     from simcat.hydro.shared import solve_shared
 
     case = _graded_twin()
@@ -159,7 +160,7 @@ def test_the_graded_single_takes_the_graded_twins_blocks(caplog):
     own = solve_case(case, "single")
     for name in ("added_mass", "radiation_damping", "excitation_force"):
         x, y = getattr(got, name), getattr(own, name)
-        assert np.abs(x - y).max() / np.abs(y).max() < 1e-9, name
+        assert np.abs(x - y).max() / np.abs(y).max() < 1e-12, name
 
 
 def test_an_imported_database_refuses_grading(tmp_path):
