@@ -173,3 +173,19 @@ def test_an_imported_database_refuses_grading(tmp_path):
     message = str(err.value)
     assert message.startswith(f"{tmp_path / 'case.toml'}: mesh.grading: "), message
     assert "hydrodynamics.source" in message and message.endswith("(got 'cosine')"), message
+
+
+def test_the_irregular_frequency_lid_keeps_both_planes_with_grading():
+    """``lid = true``: the interior lid is meshed as on the uniform hull (its panels share no
+    node with the hull's), so the graded arrangement keeps both planes of symmetry."""
+    mesh = {"panel_size": 6.0, "symmetry": True, "lid": True}
+    uniform = shipped_case("catamaran_tow", mesh=mesh)
+    graded = shipped_case("catamaran_tow", mesh={**mesh, "grading": "cosine"})
+    mu = build_bem_model(uniform, configuration_bodies(uniform, "twin"))
+    mc = build_bem_model(graded, configuration_bodies(graded, "twin"))
+    assert mc.planes == mu.planes == ("xOz", "yOz")
+    lid_u, lid_c = mu.body.lid_mesh.merged(), mc.body.lid_mesh.merged()
+    np.testing.assert_array_equal(np.asarray(lid_c.vertices), np.asarray(lid_u.vertices))
+    assert mc.nb_faces == mu.nb_faces
+    hull_u, hull_c = np.asarray(mu.body.mesh.merged().vertices), np.asarray(mc.body.mesh.merged().vertices)
+    assert hull_u.shape == hull_c.shape and np.abs(hull_u - hull_c).max() > 0.1     # the hulls are graded
