@@ -157,7 +157,7 @@ def test_mesh_volume_must_match_the_closed_form(tmp_path, monkeypatch):
     draft for a 2 m box, 25 % more) is refused; within 1 % it passes."""
     real = sanity.hull_mesh
 
-    def wrong(spec, *, panel_size):
+    def wrong(spec, *, panel_size, grading="uniform"):
         return box_mesh(length=L, beam=B, draft=2.5, panel_size=panel_size).translated(spec.position)
 
     monkeypatch.setattr(sanity, "hull_mesh", wrong)
@@ -165,7 +165,7 @@ def test_mesh_volume_must_match_the_closed_form(tmp_path, monkeypatch):
     assert f"displaces {1.25 * V:.6g} m^3" in message and f"gives {V:.6g} m^3" in message
     assert "25.0% apart, more than 1%" in message
 
-    def close(spec, *, panel_size):   # 0.5 % more: within the tolerance
+    def close(spec, *, panel_size, grading="uniform"):   # 0.5 % more: within the tolerance
         return box_mesh(length=L, beam=B, draft=T * 1.005, panel_size=panel_size).translated(spec.position)
 
     monkeypatch.setattr(sanity, "hull_mesh", close)
