@@ -62,6 +62,7 @@ FEATURES: dict[str, dict[str, Any]] = {
     "sweeps": {"simulations": [dict(SEA)],
                "sweeps": [{"name": "ops", "simulation": "sea", "hs": [1.0], "tp": [8.0],
                            "heading": [90.0], "seeds": 1}]},
+    "grading": {"mesh": {"grading": "cosine"}},
 }
 """One snippet a feature. A group (with or without a hinge) replaces the spring tie, which
 would join two members of one rigid body."""

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from composition_fixtures import FEATURES, IMPORTED, pair_raw
 from conftest import ROOT, refusing_solvers
+from test_composition_grading import GRADED
 from test_composition_imported import REFUSED_WITH_SOURCE
 
 from simcat.app.loader import case_from_dict
@@ -107,6 +108,12 @@ WORKS: dict[tuple[str, str], str] = {
     **{(a, "sweeps"): _SWEPT for a in ("configurations", "group", "gap_lid", "probes", "mean_drift",
                                        "hinge")},
     ("qtf_own", "sweeps"): _SWEPT + " (the base: the QTF's run; its drift force acts in the task)",
+    # grading: the checks above on the graded meshes
+    ("configurations", "grading"): "the main configuration's motions on the graded meshes equal those "
+    "without the second configuration; the second (box a alone) has its six DOFs, finite",
+    ("variants", "grading"): "the base's motions on the graded meshes equal those without the variant; "
+    "the variant's equal those of the case with the variant's set applied directly",
+    ("contacts", "grading"): _FENDER, ("sweeps", "grading"): _SWEPT,
 }
 """Pairs that run and pass a physics check here (``test_*_compose*``) or in
 tests/test_composition_bem.py and tests/test_composition_timedomain.py, on the same case."""
@@ -155,6 +162,11 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
     ("probes", "mean_drift"): ("tests/test_drift_compose.py::test_wave_probes_do_not_change_the_drift",
                                "the drift with probes is the drift without them (bit for bit with a "
                                "lid, to round-off alone)"),
+    ("newman", "grading"): (_REGULAR, "a regular wave's mean Newman force on the graded meshes is "
+                            "A^2 times rao/mean_drift"),
+    ("qtf_own", "grading"): (_REGULAR, "a regular wave's mean QTF force on the graded meshes is A^2 "
+                             "times the QTF's diagonal, `rao/mean_drift`"),
+    **{pair: (f"tests/test_composition_grading.py::{test}", what) for pair, (test, what) in GRADED.items()},
 }
 """Pairs that run and pass a physics check in another test file, on another case: (test, what
 it checks)."""
@@ -308,6 +320,7 @@ def _declared(case, feature: str) -> object:
         "contacts": lambda: (repr(s.nonlinear_forces), [x.integrator for x in s.simulations if x.name == "sea"]),
         "moorings": lambda: (repr(s.moorings), case.environment.water_depth),
         "sweeps": lambda: [(w.name, len(w.tasks())) for w in s.sweeps],
+        "grading": lambda: case.mesh.grading,
     }[feature]()
 
 
@@ -345,7 +358,7 @@ def test_docs_table_lists_the_same_pairs_and_outcomes() -> None:
 
 # -- the pairs that run ---------------------------------------------------------------------
 QUANTITY = {"mean_drift": "mean_drift", "probes": "wave_elevation", "gap_lid": "motion",
-            "moorings": "motion"}
+            "moorings": "motion", "grading": "motion"}
 """The output a feature adds to the RAOs."""
 
 _TIGHT = dict(rtol=1e-9, atol=0.0)
@@ -384,7 +397,7 @@ def _close(a, b, what: str) -> None:
     np.testing.assert_allclose(a, b, rtol=_TIGHT["rtol"], atol=1e-9 * np.abs(b).max(), err_msg=what)
 
 
-@pytest.mark.parametrize("feature", ["mean_drift", "probes", "gap_lid", "moorings"])
+@pytest.mark.parametrize("feature", ["mean_drift", "probes", "gap_lid", "moorings", "grading"])
 def test_variants_compose(feature, stored, tmp_path) -> None:
     """Variants x a feature of the RAOs: the base's output equals the feature's alone; the
     variant's output equals the case with the variant's ``set`` applied directly (the variant
@@ -407,7 +420,7 @@ def test_variants_compose(feature, stored, tmp_path) -> None:
         1e-3 * np.abs(base.motion[..., roll]).max()
 
 
-@pytest.mark.parametrize("feature", ["mean_drift", "gap_lid", "moorings"])
+@pytest.mark.parametrize("feature", ["mean_drift", "gap_lid", "moorings", "grading"])
 def test_configurations_compose(feature, stored, tmp_path) -> None:
     """A second configuration leaves the main one's output as it is alone (the same bodies:
     the same BEM; the lid, the moorings and the connectors act on it as alone); the second

@@ -49,7 +49,8 @@ REFUSED_WITH_SOURCE = {"configurations": ("configurations", ["pair", "single"]),
                        "probes": ("wave_probes", ["p1"]),
                        "mean_drift": ("hydrodynamics.mean_drift", True),
                        "qtf_own": ("hydrodynamics.qtf", {"strip": 0.5}),
-                       "hinge": ("groups[0].modes", ["hinge"])}
+                       "hinge": ("groups[0].modes", ["hinge"]),
+                       "grading": ("mesh.grading", "cosine")}
 """feature -> (the key the message is about, the value shown); the message names
 ``hydrodynamics.source``."""
 

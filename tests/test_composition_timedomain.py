@@ -182,7 +182,7 @@ def test_a_feature_the_simulation_does_not_see_leaves_its_run_as_it_is(pair, sim
 
 
 # -- a fender that never closes its gap --------------------------------------------------------
-OPEN_FENDER = ["gap_lid", "probes", "newman", "qtf_own", "moorings"]
+OPEN_FENDER = ["gap_lid", "probes", "newman", "qtf_own", "moorings", "grading"]
 
 
 def _short(raw: dict) -> dict:
@@ -288,7 +288,7 @@ def test_newman_and_the_qtf_in_one_case_each_run_as_alone(simulate, memo, tmp_pa
 
 
 # -- a sweep's task is its base simulation ---------------------------------------------------------
-SWEPT = ["configurations", "group", "gap_lid", "probes", "mean_drift", "qtf_own", "hinge"]
+SWEPT = ["configurations", "group", "gap_lid", "probes", "mean_drift", "qtf_own", "hinge", "grading"]
 
 
 @pytest.mark.parametrize("feature", default_and_slow(SWEPT, ["group", "hinge"]))

@@ -198,9 +198,10 @@ def _regular(model: str) -> dict:
 
 
 @pytest.mark.parametrize("model", ["newman", "qtf"])
-@pytest.mark.parametrize("feature", ["gap_lid", "probes"])
+@pytest.mark.parametrize("feature", ["gap_lid", "probes", "grading"])
 def test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift(feature, model, tmp_path) -> None:
-    """The time domain's drift force with a gap lid (eps = 0.1) or probes: in a regular wave of
+    """The time domain's drift force with a gap lid (eps = 0.1), probes or a graded mesh
+    (``grading = "cosine"``): in a regular wave of
     amplitude A (1.5 m, omega = 1.1 rad/s on the grid, beam seas) its mean is A^2 times the
     drift at that frequency, rao/mean_drift for Newman's and for "qtf" (the own QTF's diagonal
     is made rao/mean_drift, docs/drift.md); to 1e-6 of the largest (a regular wave has
@@ -210,6 +211,8 @@ def test_the_slow_drift_in_a_regular_wave_is_the_lid_or_probe_cases_drift(featur
     raw = pair_raw("qtf_own" if model == "qtf" else "newman")
     if feature == "gap_lid":
         raw["mesh"]["gap_lid"] = {"epsilon": EPS}
+    elif feature == "grading":
+        raw["mesh"]["grading"] = "cosine"
     else:
         raw["wave_probes"] = [{"name": "p1", "position": [0.0, 0.0]}]
     raw["simulations"] = [_regular(model)]
