@@ -31,7 +31,7 @@ GRADED: dict[tuple[str, str], tuple[str, str]] = {
                                 "(pressure integration and control surface); beam seas: no surge"),
     ("moorings", "grading"): ("test_the_lines_act_on_the_graded_database",
                               "the moored RAOs are the graded database's with the spring tie and the "
-                              "lines' K_lin at equilibrium, which moves sway"),
+                              "lines' K_lin at equilibrium and their dynamics, which moves sway"),
 }
 """grading x feature -> (the test here, what it checks): rows of tests/test_composition.py."""
 
@@ -122,9 +122,10 @@ def test_the_graded_drift_is_mirror_symmetric(solved) -> None:
 
 def test_the_lines_act_on_the_graded_database(tmp_path) -> None:
     """moorings x grading: the moored RAOs are the graded database's solved with the spring tie
-    plus the lines' linearised stiffness at their equilibrium, to 1e-9, and the lines move sway
+    plus the lines' linearised stiffness at their equilibrium and their dynamics beyond it (the
+    stored ``mooring_dynamics/``), to 1e-9, and the lines move sway
     (by more than 5 % of its peak, as on the lid's database)."""
-    from simcat.app.moorings import mooring_statics, with_mooring_stiffness
+    from simcat.app.moorings import mooring_impedance, mooring_statics, with_mooring_stiffness
     from simcat.freqdomain import extra_damping, solve_rao
 
     p = Pipeline(case_from_dict(pair_raw("moorings", "grading"), path=tmp_path / "pair.toml"),
@@ -134,7 +135,9 @@ def test_the_lines_act_on_the_graded_database(tmp_path) -> None:
     db, conn = p.database(), p.connectors()
     _, k_lines = mooring_statics(p)
     damping = extra_damping(p.case, db, conn)
-    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping)
+    excess = mooring_impedance(p).impedance(db.omega, without=k_lines)     # the lines' dynamics
+    moored = solve_rao(db, with_mooring_stiffness(conn, k_lines, tuple(db.dof_names)), extra_damping=damping,
+                       extra_impedance=excess)
     free = solve_rao(db, conn, extra_damping=damping)
     _close(rao.motion, moored.motion, "moorings x grading: motions", tol=1e-9)
     sway = [db.dof_names.index("a.sway"), db.dof_names.index("b.sway")]
