@@ -142,9 +142,33 @@ def guard_bem(case: LoadedCase, configuration: str, *, force: bool = False, solv
 
 
 class BEMMeter:
-    """Wall time and resident memory from the moment it is made (the start of a BEM)."""
+    """Wall time and peak resident memory of a BEM from the moment it is made (its start).
+
+    The memory is the process's peak resident set during the BEM above the resident set at its
+    start, what :func:`simcat.hydro.cost.estimate_bem_cost` estimates: the BEM's own data (its
+    Green function's table, the influence matrices, the factors, the problems). So that it is
+    that and nothing else, at the start: Capytaine is imported (its modules, ~60 MB, are the
+    library's whatever the mesh: counted when no probe had imported it, they made the same solve
+    measure 1.6x its estimate without a probe and 0.5x with one); the earlier solvers'
+    caches are dropped (:func:`simcat.hydro.calibration.release_green_caches`) and the heap's
+    free pages handed back to the system (a garbage collection, glibc's ``malloc_trim``), so
+    that the BEM's allocations are not served unseen from pages an earlier step freed but kept;
+    and the kernel's high-water mark is reset (``/proc/self/clear_refs``, Linux), so that an
+    earlier step's higher peak does not hide the BEM's (``getrusage``'s peak is the process's
+    lifetime one). Where the mark cannot be reset, the lifetime peak is used: then a lower bound.
+    """
 
     def __init__(self) -> None:
+        import gc
+
+        import capytaine  # noqa: F401  (its import, ~60 MB of modules, is the library's, not the BEM's)
+
+        from ..hydro.calibration import _release_freed_memory, release_green_caches
+
+        release_green_caches()
+        gc.collect()
+        _release_freed_memory()
+        self.reset = _reset_peak()
         self.start, self.rss = time.perf_counter(), _resident()
 
     def seconds(self) -> float:
@@ -152,15 +176,37 @@ class BEMMeter:
         return time.perf_counter() - self.start
 
     def peak_added(self) -> float | None:
-        """[bytes] the process's peak resident memory above what it held at the start (a lower
-        bound when an earlier step peaked higher); None where the system does not say."""
-        try:
-            import resource
+        """[bytes] the peak resident memory since the start above what the process held then
+        (a lower bound where the peak could not be reset); None where the system does not say."""
+        peak = _status_bytes("VmHWM") if self.reset else None
+        if peak is None:
+            try:
+                import resource
 
-            peak = float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024.0   # kB on Linux
-        except (ImportError, OSError):
-            return None
+                peak = float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024.0   # kB on Linux
+            except (ImportError, OSError):
+                return None
         return None if self.rss is None else max(0.0, peak - self.rss)
+
+
+def _reset_peak() -> bool:
+    """Reset the process's resident high-water mark (VmHWM; Linux 4.0 and later): True if done."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+    except OSError:
+        return False
+    return _status_bytes("VmHWM") is not None
+
+
+def _status_bytes(key: str) -> float | None:
+    """[bytes] a ``kB`` line of ``/proc/self/status`` (VmHWM, VmRSS), None where there is none."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith(key + ":"):
+                return float(line.split()[1]) * 1024.0
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
 
 
 def _resident() -> float | None:

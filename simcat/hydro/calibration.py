@@ -106,6 +106,9 @@ class MachineRates:
     per_build : float
         [s] the part of an influence-matrix build that does not grow with its entries (from a
         second, larger probe mesh; 0 without one).
+    drift_per_entry : float
+        [s] the mean drift's field evaluation per field point and reference panel (the Green
+        function and its gradient, :mod:`simcat.hydro.drift_fields`); 0: not timed.
     """
 
     green_per_entry: float
@@ -117,6 +120,7 @@ class MachineRates:
     source: str = ""
     probe_algebra: float = 0.0
     per_build: float = 0.0
+    drift_per_entry: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -150,6 +154,10 @@ class ProbeTimings:
         n1 of the second, larger probe mesh with the same planes (0: none).
     large_first : tuple of float
         [s] its first problem at each sampled frequency (matrices built, K factorised, one solve).
+    drift_fields : tuple of float
+        [s] at each sampled frequency, the drift's field evaluation (Green function and gradient)
+        at ``drift_entries`` point-panel pairs (empty: not timed).
+    drift_entries : int
     """
 
     panels: int
@@ -164,6 +172,8 @@ class ProbeTimings:
     algebra: tuple[float, float] | None = None
     large_panels: int = 0
     large_first: tuple[float, ...] = ()
+    drift_fields: tuple[float, ...] = ()
+    drift_entries: int = 0
 
 
 def calibrate(t: ProbeTimings, *, source: str = "") -> MachineRates:
@@ -198,9 +208,11 @@ def calibrate(t: ProbeTimings, *, source: str = "") -> MachineRates:
             if 0 < slope < green:
                 green, per_build = slope, float(np.median(builds)) - slope * e0
     setup = t.setup / (len(t.first_solve) * t.problems * n0)
+    drift = float(np.median(t.drift_fields)) / t.drift_entries if t.drift_fields and t.drift_entries else 0.0
     return MachineRates(green_per_entry=green, lu_per_cube=lu, per_problem=per_problem,
                         setup_per_panel=setup, fixed_per_panel=t.fixed / n0, probe_panels=int(n0),
-                        source=source, probe_algebra=min(algebra, per_problem), per_build=per_build)
+                        source=source, probe_algebra=min(algebra, per_problem), per_build=per_build,
+                        drift_per_entry=drift)
 
 
 def _lu_cube(n: float, planes: int) -> float:
@@ -364,7 +376,8 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
                      for k in range(PROBE_FREQUENCIES)})
     env = case.environment
     common = dict(body=body, water_depth=env.water_depth, rho=env.rho, g=env.g)
-    first, later, setup, large_first = [], [], 0.0, []
+    first, later, setup, large_first, drift_fields = [], [], 0.0, [], []
+    drift_points, drift_ref = _drift_probe_points(body) if case.hydrodynamics.mean_drift else (None, 0)
     checks = logging.getLogger("capytaine")
     level = checks.level
     checks.setLevel(logging.ERROR)
@@ -381,6 +394,8 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
             solver.solve(problems[0], keep_details=False, _check_wavelength=False)
             first.append(time.perf_counter() - t1)
             setup += t1 - t0
+            if drift_points is not None:   # the drift's field evaluation at the probe's size
+                drift_fields.append(_time_drift_fields(solver, problems[0], drift_points))
             for pb in problems[1:]:
                 t2 = time.perf_counter()
                 solver.solve(pb, keep_details=False, _check_wavelength=False)
@@ -390,6 +405,7 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
                 t3 = time.perf_counter()
                 bem_solver().solve(pb, keep_details=False, _check_wavelength=False)
                 large_first.append(time.perf_counter() - t3)
+            release_green_caches()   # the frequency's solvers and their 10 MB tables
     finally:
         checks.setLevel(level)
     rng = np.random.default_rng(0)
@@ -401,16 +417,71 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
                            later_solves=tuple(later), setup=setup, fixed=fixed, problems=PROBE_PROBLEMS,
                            lu_seconds=lu_seconds, lu_size=LU_SIZE, algebra=time_algebra(int(mesh.nb_faces), p),
                            large_panels=int(large.mesh.nb_faces) if large is not None else 0,
-                           large_first=tuple(large_first))
+                           large_first=tuple(large_first), drift_fields=tuple(drift_fields),
+                           drift_entries=0 if drift_points is None else len(drift_points) * drift_ref)
     elapsed = time.perf_counter() - start
     rates = calibrate(timings, source=f"calibrated on this machine by a {timings.panels}-panel probe "
                       f"in {elapsed:.1f} s")
-    log.info("BEM cost rates %s: %.3g us per influence entry and %.3g ms per build, %.3g ms per "
-             "problem, %.3g ms per panel fixed, LU %.3g ns per m^3", rates.source, rates.green_per_entry * 1e6,
+    log.info("BEM cost rates %s: %.3g us per influence entry and %.3g ms per build, %.3g us per drift field entry, %.3g ms per "
+             "problem, %.3g ms per panel fixed, LU %.3g ns per m^3", rates.source, rates.green_per_entry * 1e6, rates.drift_per_entry * 1e6,
              rates.per_build * 1e3, rates.per_problem * 1e3, rates.fixed_per_panel * 1e3, rates.lu_per_cube * 1e9)
     _RATES[(finite, len(planes))] = rates
+    release_green_caches()
     _release_freed_memory()
     return rates
+
+
+def _drift_probe_points(body) -> tuple[np.ndarray, int]:
+    """Field points of the probe's drift timing: its panel centres moved half a panel into the
+    fluid (as many as its panels), and the panels of the mesh's reference part."""
+    from .drift_fields import symmetry_blocks
+
+    mesh = body.mesh_including_lid
+    merged = mesh.merged() if hasattr(mesh, "merged") else mesh
+    sym = symmetry_blocks(mesh)
+    reference = merged if sym is None else sym[0]
+    centres, normals = np.asarray(merged.faces_centers), np.asarray(merged.faces_normals)
+    step = 0.5 * float(np.sqrt(np.median(np.asarray(merged.faces_areas))))
+    return centres + step * normals, int(reference.nb_faces)
+
+
+def _time_drift_fields(solver, problem, points: np.ndarray) -> float:
+    """[s] The drift's evaluation of the Green function and its gradient at ``points`` against
+    the reference panels of ``problem``'s mesh, chunk by chunk as
+    :func:`simcat.hydro.drift_fields.green_fields` does (without its products)."""
+    from .drift_fields import CHUNK, symmetry_blocks
+
+    mesh = problem.body.mesh_including_lid
+    sym = symmetry_blocks(mesh)
+    reference = (mesh.merged() if hasattr(mesh, "merged") else mesh) if sym is None else sym[0]
+    gf = dict(free_surface=problem.free_surface, water_depth=problem.water_depth,
+              wavenumber=problem.encounter_wavenumber)
+    t0 = time.perf_counter()
+    for start in range(0, len(points), CHUNK):
+        solver.engine.green_function.evaluate(points[start:start + CHUNK], reference, early_dot_product=False,
+                                              diagonal_term_in_double_layer=False, **gf)
+    return time.perf_counter() - t0
+
+
+def release_green_caches() -> None:
+    """Drop what Capytaine's class-level caches keep of finished solvers.
+
+    Capytaine 3.0 caches the finite-depth decomposition of each Green function instance
+    (``Delhommeau.find_best_exponential_decomposition``, an ``lru_cache`` of 128 calls on the
+    method: it keeps the instance alive, and with it its 10 MB tabulation) and the two-block
+    form of the last nested block-circulant matrices. The probe's eight solvers kept 8 x 10 MB
+    and its larger mesh's matrices resident after it (the process held 170 MB more after the
+    probe than before). The cached values are recomputed, the same, by whoever needs them.
+    """
+    from capytaine.green_functions.delhommeau import Delhommeau
+    from capytaine.tools import block_circulant_matrices
+
+    for cached in (getattr(Delhommeau, "find_best_exponential_decomposition", None),
+                   getattr(getattr(block_circulant_matrices, "NestedBlockCirculantMatrix", None),
+                           "to_BlockCirculantMatrix", None)):
+        clear = getattr(cached, "cache_clear", None)
+        if clear is not None:
+            clear()
 
 
 def _release_freed_memory() -> None:
@@ -442,4 +513,10 @@ def calibrated_cost(case: Case, configuration: str | None, cost, *, rates: Machi
     # the configurations solved from its matrices: their own factorisations and problems
     seconds += sum(estimate_seconds(rates, panels=n, planes=p, builds=cost.frequencies, problems=k,
                                     green=False, algebra=time_algebra(n, p)) for _, n, p, k in cost.shared)
+    if cost.drift_entries:   # the mean drift's fields and forms at the probe's drift rate
+        from .cost import DRIFT_GREEN_RATIO, DRIFT_WORK_RATIO
+
+        per_entry = rates.drift_per_entry or DRIFT_GREEN_RATIO * rates.green_per_entry
+        seconds += (cost.frequencies - 1 if case.hydrodynamics.infinite_frequency else cost.frequencies) * (
+            per_entry * (cost.drift_entries + DRIFT_WORK_RATIO * cost.drift_work)) / max(1, n_jobs)
     return dataclasses.replace(cost, seconds=seconds, calibration=rates.source)

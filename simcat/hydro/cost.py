@@ -4,15 +4,25 @@ Capytaine's default solver (``BEMSolver()``, the indirect method with its LU sol
 for each frequency, two dense influence matrices of the whole mesh (hull and lid panels), S and
 K, each n x n complex128 (16 bytes an entry), and keeps the LU factors of K beside them; with
 planes of symmetry it keeps the reference blocks, their block-circulant forms and the factors
-of the block-diagonalised K. The peak, measured (the process's resident memory during a solve,
-Capytaine 3.0 with simcat's engine, :func:`simcat.hydro.green.bem_solver`; twin and single
-barges, 344-1628 panels):
+of the block-diagonalised K. The peak the BEM adds (the numpy allocations of a solve, traced by
+``tracemalloc`` at its peak; Capytaine 3.0 with simcat's engine,
+:func:`simcat.hydro.green.bem_solver`; twin and single barges, 472-976 panels, 2026-12-22):
 
-    memory ~ F + m_p x 16 n^2 + problems x 16 n,   m_p = 4.6 (no symmetry), 2.6 (one plane),
-                                                   2.9 (two planes), F = 12 MB
+    memory ~ F + m_p x 16 n^2 + problems x b x 16 n,   m_p = 3.05 (no symmetry), 2.1 (one
+                                                        plane), 2.4 (two planes), F = 11 MB
 
-(the problems' boundary conditions the last term; Capytaine's own estimate, 3 x 16 n^2 x 1, 2/3,
-5/12, is 1.5-2.3x low). Each frequency costs the Green-function evaluation of n x n / 2^p entries (p planes of
+F the Green function's table (10 MB, loaded by each solver) and 1 MB of meshes and problems;
+with two planes m_p is S and K's reference blocks (0.75), their two-block forms (0.5 each:
+Capytaine turns the nested form into it for the LU and for S sigma) and the factors of K's two
+blocks of n/2 (0.5); b = 1 (each problem kept with its boundary condition) or 3 with the mean
+drift (its sources and potential kept for the drift's fields). A configuration solved from
+another's matrices (:func:`with_shared`) adds 1.5 x 16 m^2 (copies of its leading blocks of S
+and K, its factors). The same quantity is what the run measures
+(:class:`simcat.app.guards.BEMMeter`: resident memory above the start, with Capytaine imported
+and the heap trimmed first); the old coefficients (4.6, 2.6, 2.9, 12 MB) were measured as
+resident memory including Capytaine's import when no probe had made it, 1.3-1.6x these. The
+mean drift's own fields add :func:`drift_memory`.
+Each frequency costs the Green-function evaluation of n x n / 2^p entries (p planes of
 symmetry), the LU factorisation of K (n^3 without symmetry; with one or two planes Capytaine 3.0
 factorises two blocks of n/2, n^3 / 4) and a fixed overhead; the default
 coefficients below were measured once on simcat's 2-core development machine (one barge,
@@ -42,12 +52,21 @@ BYTES_PER_ENTRY = 16
 MATRICES = 3
 """S, K and the LU factors of K (Capytaine's default solver)."""
 
-MATRIX_EQUIVALENTS = {0: 4.6, 1: 2.6, 2: 2.9}
+MATRIX_EQUIVALENTS = {0: 3.05, 1: 2.1, 2: 2.4}
 """Peak memory of a frequency's matrices in units of 16 n^2 bytes, by number of planes of
 symmetry (measured: S, K, the LU factors and the working copies; module docstring)."""
 
-FIXED_MEMORY = 12e6
-"""[bytes] What a BEM run adds beside the matrices (the Green function's tables, work arrays)."""
+SHARED_EQUIVALENTS = 1.5
+"""Memory of a configuration solved from another's matrices in units of 16 m^2 bytes (m its
+panels): its leading blocks of S and K copied, and K's factors (module docstring)."""
+
+FIXED_MEMORY = 11e6
+"""[bytes] What a BEM run adds beside the matrices: the Green function's table (10 MB, each
+solver loads its own), meshes and problems."""
+
+KEPT_PER_PROBLEM = {False: 1, True: 3}
+"""Arrays of n complex numbers kept with each solved problem, without and with the mean drift
+(the boundary condition; and the sources and potential the drift's fields need)."""
 
 GREEN_SECONDS_PER_ENTRY = {"deep": {0: 0.80e-6, 1: 0.40e-6, 2: 0.38e-6},
                            "finite": {0: 2.4e-6, 1: 1.25e-6, 2: 0.90e-6}}
@@ -59,6 +78,17 @@ LU_SECONDS_PER_CUBE = 7.6e-11
 
 OVERHEAD_SECONDS_PER_PROBLEM = 0.07
 """Fixed cost of one radiation or diffraction problem (right-hand side, forces) [s]."""
+
+DRIFT_GREEN_RATIO = 1.0
+"""A field point's Green function and gradient against one panel (the drift's fields,
+:mod:`simcat.hydro.drift_fields`) in units of one influence-matrix entry of the BEM's build
+(used with the default rates; the probe times the drift's own evaluation)."""
+
+DRIFT_WORK_RATIO = 0.014
+"""The drift's quadratic forms (:func:`simcat.hydro.drift.drift_operator`: the pressure
+integration on the hull, the control surfaces' fluxes) per unit of :attr:`BEMCost.drift_work`
+in units of one field-point entry (measured: the moored float-over, 1,040 panels, 2
+frequencies, 9.8 s of forms beside 18.9 s of Green function in one run)."""
 
 
 @dataclass(frozen=True)
@@ -92,6 +122,15 @@ class BEMCost:
         Configurations solved with it from its influence matrices (:mod:`simcat.hydro.shared`),
         each (name, panels, planes of symmetry, problems): counted in ``seconds`` and
         ``memory`` without a Green function of their own (:func:`with_shared`).
+    drift_entries : float
+        With ``[hydrodynamics] mean_drift``: the drift's Green-function entries a frequency,
+        its field points closed under the reflections x the reference part's panels (n / 2^p);
+        0 without the drift.
+    drift_work : float
+        The drift's quadratic forms a frequency: headings x (N + 1)^2 x (N hull panels +
+        6 control-surface points), N the DOFs.
+    drift_points : int
+        Its field points (:func:`drift_field_points`).
     """
 
     panels: int
@@ -105,6 +144,9 @@ class BEMCost:
     from_mesh_files: bool = False
     calibration: str = ""
     shared: tuple[tuple[str, int, int, int], ...] = ()
+    drift_entries: float = 0.0
+    drift_work: float = 0.0
+    drift_points: int = 0
 
     def describe(self) -> str:
         """One line: panels, symmetry, problems, memory and time."""
@@ -113,8 +155,9 @@ class BEMCost:
         return (f"{self.panels:,} panels{lid}, symmetry {sym}, {self.problems:,} problems at "
                 f"{self.frequencies} frequencies; estimated peak memory {format_bytes(self.memory)} "
                 f"(dense {self.panels:,}^2 complex128 matrices: S, K and K's LU factors"
-                + (", reduced by the symmetry" if self.planes else "") + ", with their working copies), "
-                f"time ~{format_seconds(self.seconds)} ("
+                + (", reduced by the symmetry" if self.planes else "") + ", with their working copies)"
+                + (f"; with the mean drift's fields at {self.drift_points:,} points" if self.drift_points else "")
+                + f", time ~{format_seconds(self.seconds)} ("
                 + (self.calibration or "default rates, not calibrated on this machine") + ")"
                 + "".join(f"; with configuration {n!r} from its matrices ({m:,} panels, {k:,} problems)"
                           for n, m, _, k in self.shared))
@@ -261,8 +304,16 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
     per_build = (GREEN_SECONDS_PER_ENTRY[depth][p] * float(n) ** 2
                  + LU_SECONDS_PER_CUBE * float(n) ** 3 / (1 if p == 0 else 4))   # two blocks of n/2
     seconds = (builds * per_build + problems * OVERHEAD_SECONDS_PER_PROBLEM) / max(1, n_jobs)
-    memory = (max(1, n_jobs) * MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(n) ** 2 + FIXED_MEMORY
-              + problems * BYTES_PER_ENTRY * float(n))
+    kept = KEPT_PER_PROBLEM[bool(spec.mean_drift)]
+    memory = (max(1, n_jobs) * (MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(n) ** 2 + FIXED_MEMORY)
+              + problems * kept * BYTES_PER_ENTRY * float(n))
+    drift = None
+    if spec.mean_drift:   # the drift's fields and forms, each frequency (module docstring)
+        drift = drift_field_points(case, configuration)
+        drift_entries, drift_work = _drift_size(drift, n, p, n_dof, len(spec.heading))
+        seconds += (n_freq * GREEN_SECONDS_PER_ENTRY[depth][p] * DRIFT_GREEN_RATIO
+                    * (drift_entries + DRIFT_WORK_RATIO * drift_work) / max(1, n_jobs))
+        memory += drift_memory(drift, n, p, n_dof, len(spec.heading), n_freq)
     config = case.configuration(configuration)
     if config.has_gap_lid:
         # the gap lid's solve (simcat.hydro.gaplid): hull + lid panels, the matrices dense
@@ -278,9 +329,46 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
         seconds = builds * (GREEN_SECONDS_PER_ENTRY[depth][p] * float(n) ** 2
                             + n_eps * LU_SECONDS_PER_CUBE * float(n) ** 3)
         memory = (MATRICES + 1) * BYTES_PER_ENTRY * float(n) ** 2
-    return BEMCost(panels=int(n), hull_panels=counts, lid_panels=int(lid), planes=planes,
-                   frequencies=builds, problems=int(problems), memory=memory, seconds=seconds,
-                   from_mesh_files=any(h.hull.kind == "mesh" for h in hulls))
+    out = BEMCost(panels=int(n), hull_panels=counts, lid_panels=int(lid), planes=planes,
+                  frequencies=builds, problems=int(problems), memory=memory, seconds=seconds,
+                  from_mesh_files=any(h.hull.kind == "mesh" for h in hulls))
+    if drift is None:
+        return out
+    return replace(out, drift_entries=drift_entries, drift_work=drift_work, drift_points=drift.points)
+
+
+def _drift_size(drift: DriftPoints, n: int, planes: int, dofs: int, headings: int) -> tuple[float, float]:
+    """The drift's Green-function entries and quadratic-form work of one frequency
+    (:attr:`BEMCost.drift_entries`, :attr:`BEMCost.drift_work`)."""
+    entries = float(drift.closed) * float(n) / 2**planes
+    work = headings * (dofs + 1) ** 2 * (dofs * drift.hull + 6 * drift.surface)
+    return entries, float(work)
+
+
+def drift_memory(drift: DriftPoints, n: int, planes: int, dofs: int, headings: int, frequencies: int) -> float:
+    """[bytes] What the mean drift's operator adds at its peak (complex128): the fields of every
+    problem of a frequency at the closed points for each block of the mesh and at the points
+    (potential and gradient, 4 numbers each), one chunk of the Green function and its gradient
+    (:data:`simcat.hydro.drift_fields.CHUNK` points), and the quadratic forms by pressure and by
+    control surface of every heading and frequency.
+
+    Parameters
+    ----------
+    drift : DriftPoints
+    n : int
+        Panels (hulls and lid).
+    planes : int
+    dofs : int
+        N.
+    headings, frequencies : int
+    """
+    from .drift_fields import CHUNK
+
+    r = dofs + headings
+    fields = 4 * r * (drift.closed * 2**planes + drift.points)
+    chunk = 4 * CHUNK * float(n) / 2**planes
+    forms = 2 * headings * frequencies * dofs * (dofs + 1) ** 2
+    return BYTES_PER_ENTRY * (fields + chunk + forms)
 
 
 def _solve_seconds(n: float, planes: int, builds: int, problems: int) -> float:
@@ -294,8 +382,8 @@ def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEM
     from its influence matrices (:func:`simcat.hydro.shared.solve_shared`).
 
     Each adds its LU factorisations (of its own, smaller matrices), its problems and its
-    matrices' memory (S, K and the factors; plus the source's S and K kept beside the source's
-    factors), but no Green-function evaluation.
+    matrices' memory (copies of the source's leading blocks of S and K, and its factors,
+    :data:`SHARED_EQUIVALENTS`), but no Green-function evaluation.
 
     Parameters
     ----------
@@ -316,7 +404,88 @@ def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEM
         p = len(own.planes)
         parts.append((name, own.panels, p, own.problems))
         seconds += _solve_seconds(float(own.panels), p, own.frequencies, own.problems)
-        memory += (MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(own.panels) ** 2
+        memory += (SHARED_EQUIVALENTS * BYTES_PER_ENTRY * float(own.panels) ** 2
                    + own.problems * BYTES_PER_ENTRY * float(own.panels))
-    memory += 2 * BYTES_PER_ENTRY * float(cost.panels) ** 2 / 2 ** len(cost.planes)
     return replace(cost, shared=tuple(parts), seconds=seconds, memory=memory)
+
+
+@dataclass(frozen=True)
+class DriftPoints:
+    """The field points the mean drift's operator evaluates at each frequency
+    (:func:`simcat.hydro.drift.drift_operator`), counted on the built hull meshes.
+
+    Attributes
+    ----------
+    hull : int
+        Hull panel centres (the pressure integration).
+    waterline : int
+        Midpoints of the hull's waterline edges.
+    surface : int
+        Control-surface points: the surfaces' panel centres, their waterline points and the
+        free-surface cells inside them.
+    closed : int
+        All of them closed under the mesh's reflections (what the Green function is evaluated
+        at, against the reference part's panels: :func:`simcat.hydro.drift_fields.green_fields`).
+    """
+
+    hull: int
+    waterline: int
+    surface: int
+    closed: int
+
+    @property
+    def points(self) -> int:
+        """Hull, waterline and control-surface points."""
+        return self.hull + self.waterline + self.surface
+
+
+def drift_field_points(case: Case, configuration: str | None = None) -> DriftPoints:
+    """Count the mean drift's field points of a configuration with the drift operator's own
+    rules (:mod:`simcat.hydro.drift`: its control surfaces, panel size, waterline and
+    free-surface cells), on the hulls meshed for it (boxes and cylinders in milliseconds).
+
+    Parameters
+    ----------
+    case : Case
+    configuration : str, optional
+
+    Returns
+    -------
+    DriftPoints
+    """
+    from . import drift, drift_fields
+    from .bem import _join
+    from .drift_control import control_surfaces
+    from .drift_vertical import free_surface_points
+
+    hulls = configuration_hulls(case, configuration)
+    size = case.mesh.panel_size
+    meshes = [hull_mesh(h, panel_size=size) for h in hulls]
+    owner = np.concatenate([np.full(len(m.faces), i) for i, m in enumerate(meshes)])
+    mesh = _join(meshes).to_capytaine(name="drift_points")
+    env, spec = case.environment, case.hydrodynamics
+    areas = np.asarray(mesh.faces_areas)
+    wl_face, wl_mid, wl_len = drift._waterline(mesh)
+    panel = drift._surface_panel(areas, np.asarray(spec.omega, dtype=float), env.water_depth, env.g)
+    verts = np.asarray(mesh.vertices)[np.asarray(mesh.faces)]
+    surfaces = [c for c in control_surfaces(verts, owner, len(hulls), panel_size=panel,
+                                            water_depth=env.water_depth) if c is not None]
+    wl_owner = owner[wl_face]
+    surface = 0
+    for c in surfaces:
+        segments = drift._waterline_segments(mesh, wl_face, wl_mid, wl_len, wl_owner, c.body)
+        cells = free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), panel / 2, segments)[0]
+        surface += len(c.centres) + len(c.wl_points) + len(cells)
+    points = np.concatenate([np.asarray(mesh.faces_centers), wl_mid.reshape(-1, 3)]
+                            + [np.concatenate([c.centres, c.wl_points]) for c in surfaces])
+    planes = predicted_planes(hulls) if case.mesh.symmetry else ()
+    signs = [np.ones(3)]
+    for plane in planes:
+        flip = np.array([1.0, -1.0, 1.0]) if plane == "xOz" else np.array([-1.0, 1.0, 1.0])
+        signs = signs + [s * flip for s in signs]
+    scale = max(float(np.ptp(np.asarray(mesh.faces_centers), axis=0).max()), 1.0) / 2 ** len(planes)
+    # the free-surface cells of a symmetric case are symmetric like the other points: closed as they are
+    extra = len(drift_fields._closed_points(points, np.array(signs), scale)[0]) - len(points)
+    n_hull = len(mesh.faces)
+    return DriftPoints(hull=n_hull, waterline=len(wl_mid), surface=surface,
+                       closed=n_hull + len(wl_mid) + surface + extra)
