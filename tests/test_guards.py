@@ -116,17 +116,17 @@ def test_shipped_cases_are_well_within_the_limits() -> None:
 
 
 def test_a_tiny_panel_size_is_refused_before_meshing(tmp_path, monkeypatch, capsys) -> None:
-    """panel_size = 0.05 on a 20 x 8 x 2 m box: 108,800 panels and ~550 GB of matrices (two
+    """panel_size = 0.05 on a 20 x 8 x 2 m box: 108,800 panels and ~450 GB of matrices (two
     planes of symmetry): refused (the CLI: one line naming the file, mesh.panel_size and 0.05),
     no hull meshed, nothing written."""
     path = _write(tmp_path, BOX.format(panel_size=0.05))
     case = load_case(path)
     cost = estimate_bem_cost(case)
     assert cost.panels == 400 * 160 + 2 * 160 * 40 + 2 * 400 * 40 == 108_800
-    # 2.9 x 16 n^2 with two planes (simcat.hydro.cost.MATRIX_EQUIVALENTS), 12 MB, 16 n a problem
+    # 2.4 x 16 n^2 with two planes (simcat.hydro.cost.MATRIX_EQUIVALENTS), 11 MB, 16 n a problem
     problems = 3 * (6 + 1) + 6   # 3 frequencies x (6 DOFs + 1 heading), and omega = inf
     assert cost.planes == ("xOz", "yOz") and cost.memory == pytest.approx(
-        2.9 * 16 * 108_800**2 + 12e6 + problems * 16 * 108_800)
+        2.4 * 16 * 108_800**2 + 11e6 + problems * 16 * 108_800)
 
     def no_meshing(*args, **kwargs):
         raise AssertionError("a hull was meshed before the cost guard")

@@ -422,9 +422,10 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
     elapsed = time.perf_counter() - start
     rates = calibrate(timings, source=f"calibrated on this machine by a {timings.panels}-panel probe "
                       f"in {elapsed:.1f} s")
-    log.info("BEM cost rates %s: %.3g us per influence entry and %.3g ms per build, %.3g us per drift field entry, %.3g ms per "
-             "problem, %.3g ms per panel fixed, LU %.3g ns per m^3", rates.source, rates.green_per_entry * 1e6, rates.drift_per_entry * 1e6,
-             rates.per_build * 1e3, rates.per_problem * 1e3, rates.fixed_per_panel * 1e3, rates.lu_per_cube * 1e9)
+    log.info("BEM cost rates %s: %.3g us per influence entry and %.3g ms per build, %.3g ms per "
+             "problem, %.3g ms per panel fixed, LU %.3g ns per m^3, %.3g us per drift field entry",
+             rates.source, rates.green_per_entry * 1e6, rates.per_build * 1e3, rates.per_problem * 1e3,
+             rates.fixed_per_panel * 1e3, rates.lu_per_cube * 1e9, rates.drift_per_entry * 1e6)
     _RATES[(finite, len(planes))] = rates
     release_green_caches()
     _release_freed_memory()
