@@ -20,6 +20,11 @@ dense complex LU. :func:`calibrate` turns the probe's timings into :class:`Machi
 - ``setup_per_panel`` [s]: setting up one problem per panel (boundary condition, incident wave);
 - ``fixed_per_panel`` [s]: once per configuration, per panel: Capytaine's mesh and body (its
   per-face geometry, the connected components of its irregular-frequency check).
+- ``drift_per_entry`` [s]: with ``[hydrodynamics] mean_drift``, the drift's field evaluation
+  (the Green function and its gradient, :mod:`simcat.hydro.drift_fields`) per field point and
+  reference panel, timed on the larger probe mesh at each sampled frequency (the median); the
+  estimate adds frequencies x ``drift_per_entry`` x (entries + ratio x work) of
+  :class:`simcat.hydro.cost.BEMCost` (its ``drift_entries``, ``drift_work``).
 
 and :func:`estimate_seconds` scales them to the real mesh:
 
@@ -377,7 +382,10 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
     env = case.environment
     common = dict(body=body, water_depth=env.water_depth, rho=env.rho, g=env.g)
     first, later, setup, large_first, drift_fields = [], [], 0.0, [], []
-    drift_points, drift_ref = _drift_probe_points(body) if case.hydrodynamics.mean_drift else (None, 0)
+    # the drift's fields timed on the larger probe: more reference panels a chunk of points, as
+    # on the real mesh, so that a chunk's fixed cost weighs as there
+    drift_points, drift_ref = (_drift_probe_points(body if large is None else large)
+                               if case.hydrodynamics.mean_drift else (None, 0))
     checks = logging.getLogger("capytaine")
     level = checks.level
     checks.setLevel(logging.ERROR)
@@ -394,17 +402,20 @@ def measure_rates(case: Case, configuration: str | None, planes: tuple[str, ...]
             solver.solve(problems[0], keep_details=False, _check_wavelength=False)
             first.append(time.perf_counter() - t1)
             setup += t1 - t0
-            if drift_points is not None:   # the drift's field evaluation at the probe's size
-                drift_fields.append(_time_drift_fields(solver, problems[0], drift_points))
             for pb in problems[1:]:
                 t2 = time.perf_counter()
                 solver.solve(pb, keep_details=False, _check_wavelength=False)
                 later.append(time.perf_counter() - t2)
+            drift_solver, drift_problem = solver, problems[0]
             if large is not None:   # the larger mesh at the same frequency, a fresh solver
                 pb = cpt.RadiationProblem(**{**common, "body": large}, radiating_dof="Heave", omega=w)
+                drift_solver, drift_problem = bem_solver(), pb
                 t3 = time.perf_counter()
-                bem_solver().solve(pb, keep_details=False, _check_wavelength=False)
+                drift_solver.solve(pb, keep_details=False, _check_wavelength=False)
                 large_first.append(time.perf_counter() - t3)
+            if drift_points is not None:   # the drift's field evaluation, on the larger mesh if any
+                drift_fields.append(_time_drift_fields(drift_solver, drift_problem, drift_points))
+            del drift_solver
             release_green_caches()   # the frequency's solvers and their 10 MB tables
     finally:
         checks.setLevel(level)
