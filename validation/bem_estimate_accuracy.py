@@ -9,11 +9,12 @@ runs it above 30 s), the estimate made as the pipeline makes it
 (:func:`simcat.hydro.cost.with_shared`, :func:`simcat.hydro.calibration.calibrated_cost`),
 the solve measured by :class:`simcat.app.guards.BEMMeter` (wall time; peak resident memory
 above the start), and measured/estimated printed with the aim of a factor 1.5 (issue 31).
-Figures to ``validation/out/bem_estimate_accuracy.json``. Usage::
+Figures to ``validation/out/bem_estimate_accuracy.json``. The README's main job's shared solve (twin
+barges with the single barge from their matrices) is solved at all its 102 frequencies. Usage::
 
-    python validation/bem_estimate_accuracy.py [--frequencies 6] [--only NAME ...]
+    python validation/bem_estimate_accuracy.py [--frequencies 6] [--only LABEL ...] [--full LABEL ...]
 
-Cheap (about 2-4 min on two idle cores); the machine's load is printed before and after: on a
+About 5 min on two idle cores; the machine's load is printed before and after: on a
 machine whose load changes during a solve no probe promises 1.5x.
 """
 
@@ -32,18 +33,20 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-MEASURED = {   # label: (case file, configuration, shared configurations solved with it, mean drift)
-    "catamaran_tow.twin+single": ("cases/catamaran_tow.toml", "twin", True, False),
-    "catamaran_tow.single": ("cases/catamaran_tow.toml", "single", False, False),
-    "float_over_mating.main": ("cases/float_over_mating.toml", "main", False, False),
-    "float_over_mating_moored.main (mean drift)": ("cases/float_over_mating_moored.toml", "main", False, True),
-    "newman_hinged_barges.main": ("cases/newman_hinged_barges.toml", "main", False, False),
+MEASURED = {   # label (the figures' key): (case file, configuration, with the configurations of its hulls)
+    "catamaran_tow_twin_with_single": ("cases/catamaran_tow.toml", "twin", True),
+    "catamaran_tow_single": ("cases/catamaran_tow.toml", "single", False),
+    "float_over_mating": ("cases/float_over_mating.toml", "main", False),
+    "float_over_mating_moored_drift": ("cases/float_over_mating_moored.toml", "main", False),
+    "newman_hinged_barges": ("cases/newman_hinged_barges.toml", "main", False),
 }
 
 
 def _reduced(case, frequencies: int):
-    """The case at ``frequencies`` of its own, spread over its band."""
+    """The case at ``frequencies`` of its own, spread over its band (all of them for 0)."""
     omega = np.asarray(case.hydrodynamics.omega, dtype=float)
+    if frequencies <= 0 or frequencies >= len(omega):
+        return case
     pick = np.unique(np.linspace(0, len(omega) - 1, frequencies).round().astype(int))
     return dataclasses.replace(case, hydrodynamics=dataclasses.replace(case.hydrodynamics, omega=omega[pick]))
 
@@ -59,7 +62,7 @@ def solve_one(path: str, name: str, shared: bool, frequencies: int) -> dict:
     from simcat.hydro.shared import solve_shared
 
     case = _reduced(load_case(ROOT / path), frequencies)
-    subs = list(sub_configurations(case, name))[1:] if shared else []
+    subs = list(sub_configurations(case, name)) if shared else []
     cost = with_shared(case, estimate_bem_cost(case, name), subs)
     default = cost.seconds
     rates = measure_rates(case, name, cost.planes)
@@ -87,7 +90,8 @@ def _estimates() -> dict:
         case = load_case(path)
         for config in case.configurations:
             cost = estimate_bem_cost(case, config.name)
-            out.setdefault(path.stem, {})[config.name] = {"seconds": cost.seconds, "memory_MB": cost.memory / 1e6}
+            out.setdefault(path.stem, {})[config.name] = {"seconds": cost.seconds, "memory_MB": cost.memory / 1e6,
+                                                          "panels": cost.panels}
             print(f"  {path.name} {config.name}: {cost.panels} panels, {cost.frequencies} frequencies, "
                   f"{cost.problems} problems" + (f", drift at {cost.drift_points} points" if cost.drift_points else "")
                   + f": ~{cost.seconds:.0f} s, {cost.memory / 1e6:.0f} MB")
@@ -98,6 +102,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frequencies", type=int, default=6)
     parser.add_argument("--only", nargs="*", default=None, help="labels of MEASURED to run")
+    parser.add_argument("--full", nargs="*", default=["catamaran_tow_twin_with_single"],
+                        help="labels solved at all their frequencies (default: the README's main job's shared "
+                             "solve, about 1 min on two idle cores)")
     parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -109,15 +116,16 @@ def main() -> None:
     figures: dict = {"estimates": _estimates(), "measured": {}}
     load = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     print(f"load before: {load}; OMP_NUM_THREADS {os.environ.get('OMP_NUM_THREADS', 'unset')}")
-    for label, (path, name, shared, _) in MEASURED.items():
+    for label, (path, name, shared) in MEASURED.items():
         if args.only is not None and label not in args.only:
             continue
         proc = subprocess.run([sys.executable, __file__, "--child", path, name, "1" if shared else "0",
-                               str(args.frequencies)], capture_output=True, text=True, cwd=ROOT)
+                               str(0 if label in args.full else args.frequencies)],
+                              capture_output=True, text=True, cwd=ROOT)
         if proc.returncode != 0:
             raise SystemExit(f"{label} failed:\n{proc.stderr[-3000:]}")
         r = json.loads(proc.stdout.strip().splitlines()[-1])
-        figures["measured"][label.split(" ")[0]] = r
+        figures["measured"][label] = r
         within = ["within" if 1 / 1.5 <= r[k] <= 1.5 else "OUTSIDE" for k in ("time_ratio", "memory_ratio")]
         print(f"  {label}: {r['panels']} panels, {r['frequencies']} frequencies, {r['problems']} problems"
               + (f", drift at {r['drift_points']} points" if r["drift_points"] else "")

@@ -36,7 +36,7 @@ log = logging.getLogger(__name__)
 
 PANEL_LIMIT = 20_000
 """Largest mesh (hull and lid panels) solved without ``--force``. At 20,000 panels the dense
-matrices take 19-29 GB at their peak (two planes of symmetry to none, simcat.hydro.cost) and a
+matrices take 15-20 GB at their peak (two planes of symmetry to none, simcat.hydro.cost) and a
 frequency some 5-30 min in finite depth on a 2-core machine, 12-40x the shipped cases
 (500-1,600 panels); beyond it a case is far more often a panel size in the wrong unit than a
 mesh someone meant."""
