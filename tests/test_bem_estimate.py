@@ -36,11 +36,15 @@ def _case(tmp_path: Path, **hydro):
     return case_from_dict(raw, path=tmp_path / "est.toml")
 
 
-def test_the_drift_points_are_those_the_drift_operator_evaluates(tmp_path, monkeypatch):
-    """A box with the mean drift, solved: the points handed to the field evaluation at each
-    frequency are the counted ones (hull centres, waterline, control surface), and the points
-    closed under the two planes' reflections are the counted ``closed``."""
-    case = _case(tmp_path)
+@pytest.mark.parametrize("y", [0.0, 3.0])
+def test_the_drift_points_are_those_the_drift_operator_evaluates(tmp_path, monkeypatch, y):
+    """A box with the mean drift, solved (on the axis: two planes of symmetry; off it: one):
+    the points handed to the field evaluation at each frequency are the counted ones (hull
+    centres, waterline, control surface), and the points closed under the mesh's reflections
+    are the counted ``closed``."""
+    raw = {**BOX, "bodies": [{**BOX["bodies"][0], "position": [0.0, y, 0.0]}]}
+    case = case_from_dict(raw, path=tmp_path / "est.toml")
+    assert estimate_bem_cost(case).planes == (("xOz", "yOz") if y == 0.0 else ("yOz",))
     counted = drift_field_points(case)
     seen: list[tuple[int, int]] = []
     original = drift_fields._closed_points

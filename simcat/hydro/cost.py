@@ -471,20 +471,19 @@ def drift_field_points(case: Case, configuration: str | None = None) -> DriftPoi
     surfaces = [c for c in control_surfaces(verts, owner, len(hulls), panel_size=panel,
                                             water_depth=env.water_depth) if c is not None]
     wl_owner = owner[wl_face]
-    surface = 0
+    around = []
     for c in surfaces:
         segments = drift._waterline_segments(mesh, wl_face, wl_mid, wl_len, wl_owner, c.body)
         cells = free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), panel / 2, segments)[0]
-        surface += len(c.centres) + len(c.wl_points) + len(cells)
-    points = np.concatenate([np.asarray(mesh.faces_centers), wl_mid.reshape(-1, 3)]
-                            + [np.concatenate([c.centres, c.wl_points]) for c in surfaces])
+        around.append(np.concatenate([c.centres, c.wl_points, cells]))
+    surface = sum(len(a) for a in around)
+    points = np.concatenate([np.asarray(mesh.faces_centers), wl_mid.reshape(-1, 3), *around])
     planes = predicted_planes(hulls) if case.mesh.symmetry else ()
     signs = [np.ones(3)]
     for plane in planes:
         flip = np.array([1.0, -1.0, 1.0]) if plane == "xOz" else np.array([-1.0, 1.0, 1.0])
         signs = signs + [s * flip for s in signs]
     scale = max(float(np.ptp(np.asarray(mesh.faces_centers), axis=0).max()), 1.0) / 2 ** len(planes)
-    # the free-surface cells of a symmetric case are symmetric like the other points: closed as they are
     extra = len(drift_fields._closed_points(points, np.array(signs), scale)[0]) - len(points)
     n_hull = len(mesh.faces)
     return DriftPoints(hull=n_hull, waterline=len(wl_mid), surface=surface,
