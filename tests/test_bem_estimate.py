@@ -78,7 +78,7 @@ def test_the_drift_enters_the_estimate_as_the_model_says(tmp_path):
     assert a.memory - b.memory == pytest.approx(kept + drift_memory(pts, n, p, dofs, headings, nw))
     r = dofs + headings
     assert drift_memory(pts, n, p, dofs, headings, nw) == pytest.approx(16 * (
-        4 * r * (pts.closed * 2**p + pts.points) + 4 * drift_fields.CHUNK * n / 2**p
+        4 * r * (pts.closed * 2**p + pts.points) + 6 * r * pts.points + 4 * drift_fields.CHUNK * n / 2**p
         + 2 * headings * nw * dofs * (dofs + 1) ** 2))
     assert b.drift_entries == 0 and "mean drift" not in b.describe() and f"{pts.points:,} points" in a.describe()
 

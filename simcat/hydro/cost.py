@@ -348,9 +348,11 @@ def _drift_size(drift: DriftPoints, n: int, planes: int, dofs: int, headings: in
 def drift_memory(drift: DriftPoints, n: int, planes: int, dofs: int, headings: int, frequencies: int) -> float:
     """[bytes] What the mean drift's operator adds at its peak (complex128): the fields of every
     problem of a frequency at the closed points for each block of the mesh and at the points
-    (potential and gradient, 4 numbers each), one chunk of the Green function and its gradient
-    (:data:`simcat.hydro.drift_fields.CHUNK` points), and the quadratic forms by pressure and by
-    control surface of every heading and frequency.
+    (potential and gradient, 4 numbers each, and two temporaries of the gradient), one chunk of
+    the Green function and its gradient (:data:`simcat.hydro.drift_fields.CHUNK` points), and the
+    quadratic forms by pressure and by control surface of every heading and frequency. On the
+    moored float-over at 2 frequencies (1,040 panels, 4,104 points, 21 problems a frequency) this
+    is 41 MB; the operator's own allocations peaked at 49 MB (``tracemalloc``).
 
     Parameters
     ----------
@@ -365,7 +367,8 @@ def drift_memory(drift: DriftPoints, n: int, planes: int, dofs: int, headings: i
     from .drift_fields import CHUNK
 
     r = dofs + headings
-    fields = 4 * r * (drift.closed * 2**planes + drift.points)
+    fields = 4 * r * (drift.closed * 2**planes + drift.points) + 6 * r * drift.points   # + a block's gradient
+    # gathered and signed (two temporaries of 3 r a point)
     chunk = 4 * CHUNK * float(n) / 2**planes
     forms = 2 * headings * frequencies * dofs * (dofs + 1) ** 2
     return BYTES_PER_ENTRY * (fields + chunk + forms)
