@@ -155,3 +155,18 @@ def test_finished_solvers_are_released_with_their_tables(tmp_path):
     calibration.release_green_caches()
     gc.collect()
     assert green() is None
+
+
+@pytest.mark.parametrize("depth, per_problem", [(40.0, cost_module.OVERHEAD_SECONDS_PER_PROBLEM),
+                                                ("infinite", cost_module.DEEP_OVERHEAD_SECONDS_PER_PROBLEM)])
+def test_a_problem_costs_the_default_overhead_of_its_depth(tmp_path, depth, per_problem):
+    """One heading more (one diffraction problem a frequency, the same builds) adds the
+    frequencies x the per-problem overhead of the depth (deep water's 8 ms, not finite depth's 70)."""
+    def case(headings):
+        raw = {**BOX, "environment": {"water_depth": depth},
+               "hydrodynamics": {"omega": [0.6, 1.0, 1.4], "headings": headings}}
+        return case_from_dict(raw, path=tmp_path / "h.toml")
+
+    one, two = estimate_bem_cost(case([180.0])), estimate_bem_cost(case([180.0, 90.0]))
+    assert two.problems - one.problems == 3
+    assert two.seconds - one.seconds == pytest.approx(3 * per_problem)

@@ -3,9 +3,10 @@
 For every shipped case and configuration it prints the estimate from the default rates (no
 solve). Then, each in a fresh process (so that one solve's caches and heap do not enter the
 next one's memory), it solves a few of them at fewer frequencies (the estimate is linear in the
-frequencies: a reduced grid checks the same model at a fraction of the cost): the calibration
-probe of :mod:`simcat.hydro.calibration` is run whatever the default estimate (the pipeline
-runs it above 30 s), the estimate made as the pipeline makes it
+frequencies: a reduced grid checks the same model at a fraction of the cost), with the
+calibration probe of :mod:`simcat.hydro.calibration` run whatever the default estimate (the
+pipeline runs it above 30 s), and some at all their frequencies as the pipeline would (the
+probe only above 30 s, else the default rates); the estimate made as the pipeline makes it
 (:func:`simcat.hydro.cost.with_shared`, :func:`simcat.hydro.calibration.calibrated_cost`),
 the solve measured by :class:`simcat.app.guards.BEMMeter` (wall time; peak resident memory
 above the start), and measured/estimated printed with the aim of a factor 1.5 (issue 31).
@@ -39,6 +40,7 @@ MEASURED = {   # label (the figures' key): (case file, configuration, with the c
     "float_over_mating": ("cases/float_over_mating.toml", "main", False),
     "float_over_mating_moored_drift": ("cases/float_over_mating_moored.toml", "main", False),
     "newman_hinged_barges": ("cases/newman_hinged_barges.toml", "main", False),
+    "newman_hinged_barge_mode": ("cases/newman_hinged_barge_mode.toml", "main", False),
 }
 
 
@@ -65,8 +67,10 @@ def solve_one(path: str, name: str, shared: bool, frequencies: int) -> dict:
     subs = list(sub_configurations(case, name)) if shared else []
     cost = with_shared(case, estimate_bem_cost(case, name), subs)
     default = cost.seconds
-    rates = measure_rates(case, name, cost.planes)
-    cost = calibrated_cost(case, name, cost, rates=rates)
+    if frequencies > 0:   # a reduced grid: the probe whatever the default estimate
+        cost = calibrated_cost(case, name, cost, rates=measure_rates(case, name, cost.planes))
+    else:                 # the whole case: as the pipeline does (the probe above 30 s)
+        cost = calibrated_cost(case, name, cost)
     meter = BEMMeter()
     if subs:
         solve_shared(case, [name, *subs])
@@ -75,7 +79,7 @@ def solve_one(path: str, name: str, shared: bool, frequencies: int) -> dict:
     seconds, memory = meter.seconds(), meter.peak_added()
     return {"panels": cost.panels, "frequencies": cost.frequencies, "problems": cost.problems,
             "drift_points": cost.drift_points, "seconds": seconds, "estimated_seconds": cost.seconds,
-            "default_seconds": default, "time_ratio": seconds / cost.seconds,
+            "default_seconds": default, "time_ratio": seconds / cost.seconds, "calibrated": bool(cost.calibration),
             "memory_MB": (memory or float("nan")) / 1e6, "estimated_memory_MB": cost.memory / 1e6,
             "memory_ratio": (memory or float("nan")) / cost.memory}
 
@@ -102,9 +106,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frequencies", type=int, default=6)
     parser.add_argument("--only", nargs="*", default=None, help="labels of MEASURED to run")
-    parser.add_argument("--full", nargs="*", default=["catamaran_tow_twin_with_single"],
+    parser.add_argument("--full", nargs="*", default=["catamaran_tow_twin_with_single", "newman_hinged_barges",
+                                                       "newman_hinged_barge_mode"],
                         help="labels solved at all their frequencies (default: the README's main job's shared "
-                             "solve, about 1 min on two idle cores)")
+                             "solve, about 1 min on two idle cores, and Newman's barges, seconds)")
     parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:

@@ -77,7 +77,17 @@ LU_SECONDS_PER_CUBE = 7.6e-11
 """Seconds per n^3 of a complex LU factorisation (8/3 n^3 flops at ~35 Gflop/s, measured)."""
 
 OVERHEAD_SECONDS_PER_PROBLEM = 0.07
-"""Fixed cost of one radiation or diffraction problem (right-hand side, forces) [s]."""
+"""Fixed cost of one radiation or diffraction problem (right-hand side, forces) [s], finite depth."""
+
+DEEP_OVERHEAD_SECONDS_PER_PROBLEM = 0.008
+"""The same in deep water [s]: Newman's barges (516 panels, 38 frequencies, 340 and 530
+problems) solved in 4.3 and 4.5 s, 6.5-9.3 ms a problem beside their builds; at 0.07 s the
+default estimate of the 340-problem case (27.7 s, below the probe's threshold) was 6.5x its solve."""
+
+
+def _overhead(depth: str) -> float:
+    """[s] :data:`OVERHEAD_SECONDS_PER_PROBLEM` or :data:`DEEP_OVERHEAD_SECONDS_PER_PROBLEM`."""
+    return DEEP_OVERHEAD_SECONDS_PER_PROBLEM if depth == "deep" else OVERHEAD_SECONDS_PER_PROBLEM
 
 DRIFT_GREEN_RATIO = 1.0
 """A field point's Green function and gradient against one panel (the drift's fields,
@@ -303,7 +313,7 @@ def estimate_bem_cost(case: Case, configuration: str | None = None, *, n_jobs: i
     depth = "finite" if np.isfinite(case.environment.water_depth) else "deep"
     per_build = (GREEN_SECONDS_PER_ENTRY[depth][p] * float(n) ** 2
                  + LU_SECONDS_PER_CUBE * float(n) ** 3 / (1 if p == 0 else 4))   # two blocks of n/2
-    seconds = (builds * per_build + problems * OVERHEAD_SECONDS_PER_PROBLEM) / max(1, n_jobs)
+    seconds = (builds * per_build + problems * _overhead(depth)) / max(1, n_jobs)
     kept = KEPT_PER_PROBLEM[bool(spec.mean_drift)]
     memory = (max(1, n_jobs) * (MATRIX_EQUIVALENTS[p] * BYTES_PER_ENTRY * float(n) ** 2 + FIXED_MEMORY)
               + problems * kept * BYTES_PER_ENTRY * float(n))
@@ -374,10 +384,10 @@ def drift_memory(drift: DriftPoints, n: int, planes: int, dofs: int, headings: i
     return BYTES_PER_ENTRY * (fields + chunk + forms)
 
 
-def _solve_seconds(n: float, planes: int, builds: int, problems: int) -> float:
+def _solve_seconds(n: float, planes: int, builds: int, problems: int, depth: str = "finite") -> float:
     """[s] At the default rates: a mesh's LU factorisations and problems, no Green function."""
     return (builds * LU_SECONDS_PER_CUBE * n ** 3 / (1 if planes == 0 else 4)
-            + problems * OVERHEAD_SECONDS_PER_PROBLEM)
+            + problems * _overhead(depth))
 
 
 def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEMCost:
@@ -406,7 +416,8 @@ def with_shared(case: Case, cost: BEMCost, configurations: Sequence[str]) -> BEM
         own = estimate_bem_cost(case, name)
         p = len(own.planes)
         parts.append((name, own.panels, p, own.problems))
-        seconds += _solve_seconds(float(own.panels), p, own.frequencies, own.problems)
+        seconds += _solve_seconds(float(own.panels), p, own.frequencies, own.problems,
+                                  "finite" if np.isfinite(case.environment.water_depth) else "deep")
         memory += (SHARED_EQUIVALENTS * BYTES_PER_ENTRY * float(own.panels) ** 2
                    + own.problems * BYTES_PER_ENTRY * float(own.panels))
     return replace(cost, shared=tuple(parts), seconds=seconds, memory=memory)
