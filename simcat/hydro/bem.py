@@ -219,13 +219,14 @@ def solve_case(case: Case, configuration: str | None = None, *, symmetry: bool |
     omega, heading = setup.omega, setup.heading
     problems = block_problems(setup, omega, infinite=setup.infinite_frequency)
     solver = bem_solver()
-    # the panel fields (sources, potential) are kept only for the drift operator
-    results = solve_problems(problems, solver, progress=progress, n_jobs=n_jobs,
-                             keep_details=bool(spec.mean_drift))
-    block = block_of(setup, omega, results)
     hinged = any(b.modes for b in bodies)
+    # the panel fields (sources, potential, hull velocity) are kept only for the drift operator
+    velocity: dict | None = {} if spec.mean_drift and not hinged else None
+    results = solve_problems(problems, solver, progress=progress, n_jobs=n_jobs,
+                             keep_details=bool(spec.mean_drift), velocity=velocity)
+    block = block_of(setup, omega, results)
     if spec.mean_drift and not block.failed and not hinged:
-        block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega))
+        block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega, velocity=velocity))
     # hinge modes: the drift is built below from the hulls as rigid pieces, not from the blocks
     db = assemble_blocks(dataclasses.replace(setup, mean_drift=False) if hinged else setup, [block])
     env = case.environment

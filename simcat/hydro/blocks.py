@@ -139,11 +139,22 @@ def block_problems(setup: BEMSetup, omega: Sequence[float] | np.ndarray, *, infi
 
 
 def solve_problems(problems: list, solver: object, *, progress: bool = False, n_jobs: int = 1,
-                   keep_details: bool = False) -> list:
-    """Capytaine's ``solve_all`` of ``problems`` with its deep-water advice filtered out."""
+                   keep_details: bool = False, velocity: dict | None = None) -> list:
+    """Capytaine's ``solve_all`` of ``problems`` with its deep-water advice filtered out.
+
+    With a dict ``velocity`` (and one process), the problems are solved a frequency at a time
+    and ``velocity`` receives each frequency's hull velocity from its own matrix build, for the
+    drift (:func:`simcat.hydro.hull_gradient.solve_keeping_velocity`; the same numbers).
+    """
     checks = logging.getLogger("capytaine.bem.problems_checks")
     checks.addFilter(_FILTER)
     try:
+        if velocity is not None and n_jobs == 1:
+            from .hull_gradient import solve_keeping_velocity
+
+            results, kept = solve_keeping_velocity(problems, solver, progress=progress, keep_details=keep_details)
+            velocity.update(kept)
+            return results
         return solver.solve_all(problems, n_jobs=n_jobs, progress_bar=progress,  # type: ignore[attr-defined]
                                 keep_details=keep_details)
     finally:
@@ -233,18 +244,20 @@ def solve_block(setup: BEMSetup, omega: Sequence[float], *, infinite: bool = Fal
         limits = threadpool_limits(limits=blas_threads)
     with limits:
         solver = bem_solver()
-        results = solve_problems(problems, solver, keep_details=setup.mean_drift)
+        velocity: dict | None = {} if setup.mean_drift else None
+        results = solve_problems(problems, solver, keep_details=setup.mean_drift, velocity=velocity)
         block = block_of(setup, omega, results)
         if setup.mean_drift and len(omega) and not block.failed:
-            block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega))
+            block = dataclasses.replace(block, drift=block_drift(setup, solver, results, omega, velocity=velocity))
     return block
 
 
-def block_drift(setup: BEMSetup, solver: object, results: list, omega: Sequence[float] | np.ndarray
-                ) -> DriftOperator:
+def block_drift(setup: BEMSetup, solver: object, results: list, omega: Sequence[float] | np.ndarray,
+                *, velocity: dict | None = None) -> DriftOperator:
     """The mean drift operator of a block's frequencies from its solved problems (with their
     sources), its control surfaces panelled for the case's shortest wave (``setup.omega``): each
-    frequency's numbers are those of the one-block build."""
+    frequency's numbers are those of the one-block build. ``velocity``: the hull velocity kept
+    by :func:`solve_problems`."""
     from .drift import drift_operator
 
     if setup.reference_points is None:
@@ -252,7 +265,7 @@ def block_drift(setup: BEMSetup, solver: object, results: list, omega: Sequence[
     log.info("mean drift: panel fields of %d problems", len(results))
     return drift_operator(solver, results, omega=np.asarray(omega, dtype=float), heading=setup.heading,
                           reference_points=setup.reference_points, rho=setup.rho, g=setup.g,
-                          surface_omega=setup.omega)
+                          surface_omega=setup.omega, hull_velocity=velocity)
 
 
 def _merged_drift(setup: BEMSetup, blocks: Sequence[BlockResult]) -> DriftOperator | None:

@@ -172,11 +172,13 @@ def _fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: i
 
 
 def _frequency_fields(solver, results: list, points_mesh, wl_points: np.ndarray, n_hull: int,
-                      cs_points: np.ndarray) -> tuple[np.ndarray, ...]:
+                      cs_points: np.ndarray, kept: tuple | None = None) -> tuple[np.ndarray, ...]:
     """:func:`_fields` and :func:`_fields_at_points` of one frequency from one evaluation of the
     Green function for all the points (:func:`simcat.hydro.drift_fields.green_fields`: the
     mesh's symmetries, every problem at once): hull potential (p, r), velocity (p, 3, r),
-    waterline potential (w, r), control-surface potential (c, r) and velocity (c, 3, r)."""
+    waterline potential (w, r), control-surface potential (c, r) and velocity (c, 3, r).
+    ``kept``: (results, hull velocity (p, 3, r')) of this frequency from the BEM's own build
+    (:mod:`simcat.hydro.hull_gradient`); the hull's points are then not evaluated."""
     body = results[0].body
     pb = results[0]
     gf = dict(free_surface=pb.free_surface, water_depth=pb.water_depth, wavenumber=pb.encounter_wavenumber)
@@ -186,13 +188,27 @@ def _frequency_fields(solver, results: list, points_mesh, wl_points: np.ndarray,
     potential = np.stack([np.asarray(r.potential)[:n_hull] for r in results], axis=-1)
     wl_points = np.asarray(wl_points, dtype=float).reshape(-1, 3)
     cs_points = np.asarray(cs_points, dtype=float).reshape(-1, 3)
+    columns = _kept_columns(kept, results, n_hull)
+    hull = np.zeros((0, 3)) if columns is not None else centres
     phi, grad = drift_fields.green_fields(solver.engine.green_function, sigma,
-                                          np.concatenate([centres, wl_points, cs_points]),
+                                          np.concatenate([hull, wl_points, cs_points]),
                                           body.mesh_including_lid, gf)
-    n_wl = len(wl_points)
-    # the jump of the normal derivative across a panel's own source: + sigma / 2 on the fluid side
-    velocity = grad[:n_hull] + 0.5 * normals[:, :, None] * sigma[:n_hull, None, :]
-    return (potential, velocity, phi[n_hull:n_hull + n_wl], phi[n_hull + n_wl:], grad[n_hull + n_wl:])
+    if columns is not None and kept is not None:
+        velocity = kept[1][:, :, columns]       # the BEM build's gradient: the jump included
+    else:
+        # the jump of the normal derivative across a panel's own source: + sigma / 2 on the fluid side
+        velocity = grad[:n_hull] + 0.5 * normals[:, :, None] * sigma[:n_hull, None, :]
+    h, n_wl = len(hull), len(wl_points)
+    return (potential, velocity, phi[h:h + n_wl], phi[h + n_wl:], grad[h + n_wl:])
+
+
+def _kept_columns(kept: tuple | None, results: list, n_hull: int) -> list[int] | None:
+    """Column of each of ``results`` in a kept hull velocity (None if one is not there)."""
+    if kept is None or kept[1].shape[0] != n_hull:
+        return None
+    where = {id(r): i for i, r in enumerate(kept[0])}
+    columns = [where.get(id(r)) for r in results]
+    return None if any(c is None for c in columns) else [int(c) for c in columns if c is not None]
 
 
 def _fields_at_points(solver, results: list, points: np.ndarray):
@@ -213,7 +229,8 @@ def _surface_panel(areas: np.ndarray, omega: np.ndarray, depth: float, g: float)
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
                    reference_points: np.ndarray, rho: float, g: float,
                    control_surface: bool = True, surface_omega: np.ndarray | None = None,
-                   edge_quadrature: bool = False) -> DriftOperator:
+                   edge_quadrature: bool = False,
+                   hull_velocity: dict | None = None) -> DriftOperator:
     """Build the :class:`DriftOperator` from solved Capytaine problems (with their sources).
 
     Parameters
@@ -240,6 +257,10 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         frequency's forms do not depend on the block it is built in.
     edge_quadrature : bool
         The velocity terms next to sharp edges by :mod:`simcat.hydro.drift_edges` (else midpoint).
+    hull_velocity : dict, optional
+        omega -> (results, velocity at the hull panel centres (p, 3, r)) from the BEM's own
+        matrix build (:func:`simcat.hydro.hull_gradient.solve_keeping_velocity`); a frequency
+        not in it has its hull's gradient evaluated here (equal to round-off).
 
     Returns
     -------
@@ -289,7 +310,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         w = float(omega[k])
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
-        phi, vel, phi_wl, cs_phi, cs_vel = _frequency_fields(solver, rad + dif, mesh, wl_mid, n_hull, cs_all)
+        phi, vel, phi_wl, cs_phi, cs_vel = _frequency_fields(solver, rad + dif, mesh, wl_mid, n_hull, cs_all,
+                                                             (hull_velocity or {}).get(w))
         kochin = drift_fields.kochin_functions(rad + dif, theta)     # every problem at once
         H_rad[k], H_dif[:, k] = kochin[:n], kochin[n:]
         for m, r in enumerate(dif):

@@ -148,12 +148,41 @@ def green_fields(green, sigma: np.ndarray, points: np.ndarray, mesh, gf: dict
         pot[start:stop] = np.asarray(S) @ sig
         grad[:, start:stop] = np.asarray(G) @ sig
     potential = np.zeros((len(points), r), dtype=complex)
-    gradient = np.zeros((len(points), 3, r), dtype=complex)
+    for b in range(nb):
+        potential += pot[index[b], b * r:(b + 1) * r]
+    return potential, unfold_gradient(grad, index, sign, r)
+
+
+def unfold_gradient(grad: np.ndarray, index: np.ndarray, sign: np.ndarray, r: int) -> np.ndarray:
+    """The gradient (p, 3, r) at given points of the whole mesh's sources from the reference
+    part's fields at the points closed under the reflections.
+
+    Parameters
+    ----------
+    grad : ndarray (3, e, nb r) complex
+        The gradient of the reference part's sources at the closed points, each block's
+        sources in its own r columns.
+    index : ndarray (nb, p) int
+        Row of g_b p among the closed points (:func:`_closed_points`).
+    sign : ndarray (nb, 3)
+        The reflections' diagonals.
+    r : int
+        Problems.
+    """
+    gradient = np.zeros((index.shape[1], 3, r), dtype=complex)
     for b, s in enumerate(sign):
-        cols = slice(b * r, (b + 1) * r)
-        potential += pot[index[b], cols]
-        gradient += s[None, :, None] * np.moveaxis(grad[:, index[b], cols], 0, 1)
-    return potential, gradient
+        gradient += s[None, :, None] * np.moveaxis(grad[:, index[b], b * r:(b + 1) * r], 0, 1)
+    return gradient
+
+
+def matching_rows(points: np.ndarray, candidates: np.ndarray, scale: float) -> np.ndarray | None:
+    """Row of each point among ``candidates`` (within :data:`MATCH_TOLERANCE` of ``scale``
+    [m]), or None when one is not among them."""
+    from scipy.spatial import cKDTree
+
+    dist, near = cKDTree(np.asarray(candidates, dtype=float)).query(
+        points, distance_upper_bound=MATCH_TOLERANCE * scale)
+    return np.asarray(near, dtype=int) if np.all(np.isfinite(dist)) else None
 
 
 def direct_fields(green, sigma: np.ndarray, points: np.ndarray, mesh, gf: dict

@@ -37,7 +37,45 @@ _LOCK = threading.Lock()
 
 class SeededDelhommeau(Delhommeau):
     """Capytaine's ``Delhommeau`` Green function whose finite-depth Prony decomposition is
-    repeatable (module docstring); otherwise the same, with the same parameters."""
+    repeatable (module docstring); otherwise the same, with the same parameters.
+
+    With ``keep_gradient`` set, a build of a mesh's matrices (K of the indirect method) is made
+    from the gradient's three components, K = n . G (bit for bit the Fortran's own dot product),
+    and G is kept in ``kept`` with the build's collocation points, source panel centres and
+    Green parameters (:mod:`simcat.hydro.hull_gradient`; at most
+    :data:`simcat.hydro.hull_gradient.KEEP_GRADIENT_BYTES`).
+    """
+
+    keep_gradient: bool = False
+    kept: tuple | None = None
+
+    def evaluate(self, mesh1, mesh2, *, early_dot_product: bool = True, adjoint_double_layer: bool = True,
+                 **params):
+        """Capytaine's ``Delhommeau.evaluate``; with ``keep_gradient``, K from the kept gradient.
+
+        Parameters
+        ----------
+        mesh1, mesh2, early_dot_product, adjoint_double_layer, params
+            As Capytaine's (``free_surface``, ``water_depth`` [m], ``wavenumber`` [rad/m],
+            ``diagonal_term_in_double_layer``).
+
+        Returns
+        -------
+        tuple
+            S and K (or the gradient, ``early_dot_product=False``) as Capytaine's.
+        """
+        from .hull_gradient import KEEP_GRADIENT_BYTES
+
+        keep = (self.keep_gradient and early_dot_product and adjoint_double_layer
+                and hasattr(mesh1, "faces_normals") and hasattr(mesh2, "faces_centers")
+                and 48 * int(mesh1.nb_faces) * int(mesh2.nb_faces) <= KEEP_GRADIENT_BYTES)
+        if not keep:
+            return super().evaluate(mesh1, mesh2, early_dot_product=early_dot_product,
+                                    adjoint_double_layer=adjoint_double_layer, **params)
+        S, G = super().evaluate(mesh1, mesh2, early_dot_product=False, adjoint_double_layer=True, **params)
+        K = np.einsum("kij,ik->ij", G, np.asarray(mesh1.faces_normals))
+        self.kept = (np.asarray(mesh1.faces_centers), np.asarray(mesh2.faces_centers), dict(params), G)
+        return S, K
 
     def find_best_exponential_decomposition(self, dimensionless_wavenumber: float, *,
                                             method: str | None = None) -> np.ndarray:
