@@ -74,7 +74,7 @@ import numpy as np
 
 from ..conventions import wavenumber as dispersion
 from . import drift_fields
-from .drift_control import NAN_REASON, control_surface_quadratic, control_surfaces, flux_quadratic
+from .drift_control import NAN_REASON, control_surface_quadratic, control_surfaces, flux_quadratic, weighted_products
 from .drift_edges import EdgeRule, mesh_edge_rule, panel_average, squared_velocity
 from .drift_far import FAR_FIELD_KH, FAR_FIELD_NAN_REASON, design_drift, far_field_drift, far_field_valid
 from .drift_vertical import free_surface_points, vertical_quadratic
@@ -219,11 +219,40 @@ def _fields_at_points(solver, results: list, points: np.ndarray):
     return drift_fields.green_fields(solver.engine.green_function, sigma, points, pb.body.mesh_including_lid, gf)
 
 
-def _surface_panel(areas: np.ndarray, omega: np.ndarray, depth: float, g: float) -> float:
-    """The control surfaces' panel size [m]: the hull's median panel side, at most 1/12 of the
-    shortest wave of ``omega`` [rad/s] (the surfaces' integrands oscillate with the waves)."""
+SURFACE_ORDER = 3
+"""Gauss-Legendre points per side of a control surface's quadrature panel."""
+
+SURFACE_WAVE_PANELS = 4.0
+"""Quadrature panels of a control surface per shortest wavelength (at least)."""
+
+SURFACE_MARGIN_PANELS = 1.0
+"""A control surface's quadrature panel is at most this many times its clearance from the hull."""
+
+FREE_SURFACE_STEP = 0.5
+"""The free-surface cells inside a control surface, in hull panel sides."""
+
+
+@dataclass(frozen=True)
+class _SurfaceSizes:
+    """The control surfaces' sizes [m]: the hull's panel side (their clearance), their
+    quadrature panel, the free-surface cells inside them."""
+
+    hull: float
+    panel: float
+    free_surface: float
+
+
+def _surface_panel(areas: np.ndarray, omega: np.ndarray, depth: float, g: float, draft: float) -> _SurfaceSizes:
+    """The control surfaces' sizes from the hull's median panel side h, the shortest wave
+    lambda of ``omega`` [rad/s] and the deepest draft [m]: clearance c = max(2 h, draft), a
+    quadrature panel of at most lambda / :data:`SURFACE_WAVE_PANELS` and
+    :data:`SURFACE_MARGIN_PANELS` c (the field there is smooth on those scales: the waves and
+    the distance to the hull), free-surface cells :data:`FREE_SURFACE_STEP` h."""
     k_max = float(np.max(dispersion(np.asarray(omega), depth, g=g)))
-    return min(float(np.sqrt(np.median(areas))), 2 * np.pi / k_max / 12)
+    hull = float(np.sqrt(np.median(areas)))
+    clear = max(2 * hull, draft)
+    panel = min(2 * np.pi / k_max / SURFACE_WAVE_PANELS, SURFACE_MARGIN_PANELS * clear)
+    return _SurfaceSizes(hull=hull, panel=panel, free_surface=FREE_SURFACE_STEP * hull)
 
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
@@ -291,12 +320,13 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     arm, gen_normal, wl_normal, xi, xi_wl = _kinematics(centres, normals, wl_mid, wl_face, owner, refs, n)
     # control surfaces around each body, panelled like the hull
     verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
-    panel = _surface_panel(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g)
-    surfaces = control_surfaces(verts, owner, n // 6, panel_size=panel,
-                                water_depth=body_depth(results[0])) if control_surface else []
+    sizes = _surface_panel(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g,
+                           float(-verts[..., 2].min()))
+    surfaces = control_surfaces(verts, owner, n // 6, panel_size=sizes.panel, order=SURFACE_ORDER,
+                                hull_panel=sizes.hull, water_depth=body_depth(results[0])) if control_surface else []
     wl_owner = owner[wl_face]
     hull_wl = _HullWaterline(mid=wl_mid, length=wl_len, owner=wl_owner, normal=normals[wl_face], xi=xi_wl)
-    free, walled = _free_surfaces(surfaces, mesh, hull_wl, wl_face, panel)
+    free, walled = _free_surfaces(surfaces, mesh, hull_wl, wl_face, sizes.free_surface)
     cs_points = [np.concatenate([c.centres, c.wl_points, free[c.body][0]]) for c in surfaces if c is not None]
     cs_all = np.concatenate(cs_points) if cs_points else np.zeros((0, 3))
     Q_cs = np.full((nb, nw, n, n + 1, n + 1), np.nan, dtype=complex)
@@ -413,11 +443,12 @@ class _HullWaterline:
         return self.normal[:, 2] / np.maximum(np.linalg.norm(self.normal[:, :2], axis=1), 1e-12)
 
 
-def _free_surfaces(surfaces: list, mesh, wl: _HullWaterline, wl_face: np.ndarray, panel: float
+def _free_surfaces(surfaces: list, mesh, wl: _HullWaterline, wl_face: np.ndarray, step: float
                    ) -> tuple[dict[int, tuple[np.ndarray, np.ndarray]], dict[int, bool]]:
-    """Free-surface cells inside each control surface (outside its body), and whether the body
-    is wall-sided at the waterline (else its heave, roll and pitch by control surface are NaN)."""
-    free = {c.body: free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), panel / 2,
+    """Free-surface cells (side ``step`` [m]) inside each control surface (outside its body), and
+    whether the body is wall-sided at the waterline (else its heave, roll and pitch by control
+    surface are NaN)."""
+    free = {c.body: free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), step,
                                         _waterline_segments(mesh, wl_face, wl.mid, wl.length, wl.owner, c.body))
             for c in surfaces if c is not None}
     walled = {b: bool(np.all(np.abs(wl.normal[wl.owner == b, 2]) < 0.5)) for b in free}
@@ -550,16 +581,16 @@ def _pinkster(P, V, W, xi, xi_wl, owner, wl_owner, gen_normal, wl_normal, normal
         s = slice(6 * b, 6 * b + 6)
         # I: waterline
         zr = zeta_r[wl]
-        Q[s] += -(rho * g / 4) * np.einsum("w,wi,wa,wc->iac", wl_len[wl], wl_normal[wl], zr.conj(), zr)
+        Q[s] += -(rho * g / 4) * weighted_products(wl_len[wl][:, None] * wl_normal[wl], zr, zr)
         # II: squared velocity
+        v = V[on]
+        weight = areas[on][:, None] * gen_normal[on]
         if edges is None:
-            v = V[on]
-            Q[s] += (rho / 4) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on], v.conj(), v)
+            Q[s] += (rho / 4) * weighted_products(weight, v, v)
         else:
             Q[s] += (rho / 4) * squared_velocity(edges, areas, gen_normal * on[:, None], V, V)
         # III: motion times pressure gradient
-        Q[s] += (rho / 2) * np.einsum("p,pi,pka,pkc->iac", areas[on], gen_normal[on],
-                                      accel_grad[on].conj(), xi[on])
+        Q[s] += (rho / 2) * weighted_products(weight, accel_grad[on], xi[on])
         # IV: rotation of the first-order fluid force and moment, lever of the translation
         force = -np.einsum("p,pk,pa->ka", areas[on], normals[on], pressure[on])        # (3, n+1)
         moment = -np.einsum("p,pk,pa->ka", areas[on], gen_normal[on, 3:], pressure[on])

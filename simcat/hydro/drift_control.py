@@ -33,8 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .meshing import box_mesh
-
 KEPT_MODES = (0, 1, 5)
 """DOFs of a body (0-based, surge, sway, yaw) that the flux through the control surface gives alone."""
 
@@ -63,7 +61,8 @@ def _extent(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def control_surfaces(face_vertices: np.ndarray, owner: np.ndarray, n_bodies: int, *,
                      panel_size: float, water_depth: float,
-                     margin: float | None = None) -> list[ControlSurface | None]:
+                     margin: float | None = None, order: int = 1,
+                     hull_panel: float | None = None) -> list[ControlSurface | None]:
     """One control surface per body (None where it cannot enclose the body alone).
 
     Parameters
@@ -74,19 +73,25 @@ def control_surfaces(face_vertices: np.ndarray, owner: np.ndarray, n_bodies: int
         Body index of each panel.
     n_bodies : int
     panel_size : float
-        Panel side of the surfaces [m].
+        Largest side of the surfaces' quadrature panels [m].
     water_depth : float
         [m] (inf for deep water).
     margin : float or None
         Clearance of the box beyond the hull's extent and below its keel [m]; None: the larger
-        of twice ``panel_size`` and the draft. Either way at most 0.45 of the clear distance to
+        of twice ``hull_panel`` and the draft. Either way at most 0.45 of the clear distance to
         the nearest other body. The drift does not depend on it (a check of the method).
+    order : int
+        Gauss-Legendre points per panel side (1: the panel centres); the box's waterline takes
+        as many per panel edge.
+    hull_panel : float or None
+        The hull's panel side [m] that sets the default margin (default ``panel_size``).
     """
+    hull_panel = panel_size if hull_panel is None else hull_panel
     boxes = [_extent(face_vertices[owner == b].reshape(-1, 3)) for b in range(n_bodies)]
     out: list[ControlSurface | None] = []
     for b, (lo, hi) in enumerate(boxes):
         draft = -lo[2]
-        clear = max(2 * panel_size, draft) if margin is None else float(margin)
+        clear = max(2 * hull_panel, draft) if margin is None else float(margin)
         clash = False
         for o, (lo2, hi2) in enumerate(boxes):
             if o == b:
@@ -102,29 +107,73 @@ def control_surfaces(face_vertices: np.ndarray, owner: np.ndarray, n_bodies: int
         depth = draft + clear
         if np.isfinite(water_depth):
             depth = min(depth, 0.99 * water_depth)
-        length, beam = hi[0] - lo[0] + 2 * clear, hi[1] - lo[1] + 2 * clear
-        mesh = box_mesh(length=length, beam=beam, draft=depth, panel_size=panel_size)
-        centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
-        corners = mesh.corners + centre
-        centres = mesh.translated(centre).centers
-        e1 = corners[:, 1] - corners[:, 0]
-        e2 = corners[:, 3] - corners[:, 0]
-        cross = np.cross(e1, e2)
-        areas = np.linalg.norm(cross, axis=1)
-        normals = cross / areas[:, None]
-        wl_p, wl_n, wl_l = [], [], []
-        for f in range(len(corners)):
-            ring = corners[f]
-            for a in range(4):
-                pa, pb = ring[a], ring[(a + 1) % 4]
-                if abs(pa[2]) < 1e-9 and abs(pb[2]) < 1e-9 and np.linalg.norm(pb - pa) > 0:
-                    wl_p.append(0.5 * (pa + pb))
-                    wl_n.append(normals[f])
-                    wl_l.append(float(np.linalg.norm(pb - pa)))
-        out.append(ControlSurface(body=b, centres=centres, normals=normals, areas=areas,
-                                  wl_points=np.array(wl_p), wl_normals=np.array(wl_n),
-                                  wl_lengths=np.array(wl_l)))
+        x = (lo[0] - clear, hi[0] + clear)
+        y = (lo[1] - clear, hi[1] + clear)
+        out.append(box_quadrature(b, x, y, depth, panel_size, order))
     return out
+
+
+def _gauss(a: float, b: float, panel: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss-Legendre nodes and weights on [a, b], ceil((b - a) / panel) equal parts."""
+    parts = max(1, int(np.ceil((b - a) / panel - 1e-9)))
+    t, w = np.polynomial.legendre.leggauss(order)
+    h = (b - a) / parts
+    left = a + h * np.arange(parts)
+    nodes = (left[:, None] + 0.5 * h * (t[None, :] + 1.0)).ravel()
+    return nodes, np.tile(0.5 * h * w, parts)
+
+
+def box_quadrature(body: int, x: tuple[float, float], y: tuple[float, float], depth: float,
+                   panel: float, order: int) -> ControlSurface:
+    """The quadrature of an axis-aligned box from z = -depth up to z = 0 (no lid).
+
+    Parameters
+    ----------
+    body : int
+    x, y : (float, float)
+        The box's extent in plan [m].
+    depth : float
+        [m] below z = 0.
+    panel : float
+        Largest quadrature panel side [m].
+    order : int
+        Gauss-Legendre points per panel side.
+
+    Returns
+    -------
+    ControlSurface
+        Its points, outward normals and weights [m^2] (the box's bottom and four sides), and its
+        waterline (the sides' edges on z = 0: points, normals, weights [m]).
+    """
+    gx, wx = _gauss(x[0], x[1], panel, order)
+    gy, wy = _gauss(y[0], y[1], panel, order)
+    gz, wz = _gauss(-depth, 0.0, panel, order)
+    pts, nrm, wts, wl_p, wl_n, wl_w = [], [], [], [], [], []
+
+    def face(points: np.ndarray, normal: np.ndarray, weights: np.ndarray) -> None:
+        pts.append(points)
+        nrm.append(np.broadcast_to(normal, points.shape))
+        wts.append(weights)
+
+    X, Y = np.meshgrid(gx, gy, indexing="ij")
+    face(np.stack([X.ravel(), Y.ravel(), np.full(X.size, -depth)], axis=1), np.array([0.0, 0.0, -1.0]),
+         np.outer(wx, wy).ravel())
+    for k, (along, w_along, ends) in enumerate(((gy, wy, x), (gx, wx, y))):
+        A, Z = np.meshgrid(along, gz, indexing="ij")
+        for end, side in zip(ends, (-1.0, 1.0), strict=True):
+            normal = np.zeros(3)
+            normal[k] = side
+            p = np.empty((A.size, 3))
+            p[:, k], p[:, 1 - k], p[:, 2] = end, A.ravel(), Z.ravel()
+            face(p, normal, np.outer(w_along, wz).ravel())
+            q = np.zeros((len(along), 3))
+            q[:, k], q[:, 1 - k] = end, along
+            wl_p.append(q)
+            wl_n.append(np.broadcast_to(normal, q.shape))
+            wl_w.append(w_along)
+    return ControlSurface(body=body, centres=np.concatenate(pts), normals=np.concatenate(nrm),
+                          areas=np.concatenate(wts), wl_points=np.concatenate(wl_p),
+                          wl_normals=np.concatenate(wl_n), wl_lengths=np.concatenate(wl_w))
 
 
 def control_surface_quadratic(surface: ControlSurface, P_wl: np.ndarray, V: np.ndarray,
@@ -153,6 +202,30 @@ def control_surface_quadratic(surface: ControlSurface, P_wl: np.ndarray, V: np.n
     return q
 
 
+def weighted_products(weight: np.ndarray, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """sum over points p (and components k) of weight[p, i] conj(left[p, k, a]) right[p, k, c].
+
+    One matrix product (BLAS) instead of an ``einsum`` over four indices.
+
+    Parameters
+    ----------
+    weight : ndarray (p, m)
+        Quadrature weights times the generalised normals.
+    left, right : ndarray (p, a) or (p, k, a), (p, c) or (p, k, c)
+        Fields per column of x = [1, X].
+
+    Returns
+    -------
+    ndarray (m, a, c) complex
+    """
+    if left.ndim == 2:
+        left, right = left[:, None, :], right[:, None, :]
+    p, k, a = left.shape
+    m = weight.shape[1]
+    lhs = (weight[:, None, :, None] * left.conj()[:, :, None, :]).reshape(p * k, m * a)
+    return (lhs.T @ right.reshape(p * k, -1)).reshape(m, a, -1)
+
+
 def flux_quadratic(surface: ControlSurface, P_wl: np.ndarray, V: np.ndarray, reference_point: np.ndarray,
                    *, omega: float, rho: float, g: float) -> np.ndarray:
     """Q (6, n+1, n+1) of the momentum flux through ``surface`` alone, all six rows (heave, roll
@@ -162,9 +235,11 @@ def flux_quadratic(surface: ControlSurface, P_wl: np.ndarray, V: np.ndarray, ref
     n_gen = np.concatenate([surface.normals, np.cross(r, surface.normals)], axis=1)        # (p, 6)
     wl_gen = np.concatenate([surface.wl_normals, np.cross(r_wl, surface.wl_normals)], axis=1)
     zeta = (1j * omega / g) * P_wl
-    q = -(rho * g / 4) * np.einsum("w,wi,wa,wc->iac", surface.wl_lengths, wl_gen, zeta.conj(), zeta)
-    q += (rho / 4) * np.einsum("p,pi,pka,pkc->iac", surface.areas, n_gen, V.conj(), V)
+    q = -(rho * g / 4) * weighted_products(surface.wl_lengths[:, None] * wl_gen, zeta, zeta)
+    q += (rho / 4) * weighted_products(surface.areas[:, None] * n_gen, V, V)
     vn = np.einsum("pk,pka->pa", surface.normals, V)                                     # (p, n+1)
     flux = np.concatenate([V, np.cross(r[:, :, None], V, axis=1)], axis=1)                # (p, 6, n+1)
-    q += -(rho / 2) * np.einsum("p,pa,pic->iac", surface.areas, vn.conj(), flux)
+    p, m = flux.shape[0], flux.shape[2]
+    weighted = (surface.areas[:, None] * vn.conj()).T                                    # (n+1, p)
+    q += -(rho / 2) * np.swapaxes((weighted @ flux.reshape(p, 6 * m)).reshape(m, 6, m), 0, 1)
     return 0.5 * (q + np.conj(np.swapaxes(q, 1, 2)))

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .drift_control import weighted_products
+
 
 def free_surface_points(lo: np.ndarray, hi: np.ndarray, step: float, segments: np.ndarray
                         ) -> tuple[np.ndarray, np.ndarray]:
@@ -81,16 +83,17 @@ def vertical_quadratic(fs_points: np.ndarray, fs_areas: np.ndarray, P_fs: np.nda
     """
     lever = np.stack([fs_points[:, 1] - reference_point[1], -(fs_points[:, 0] - reference_point[0])], axis=1)
     weight = np.concatenate([np.ones((len(fs_points), 1)), lever], axis=1)             # (m, 3)
-    q = (rho / 4) * np.einsum("p,pi,pka,pkc->iac", fs_areas, weight, V_fs.conj(), V_fs)
-    q -= (rho * omega ** 4 / (2 * g ** 2)) * np.einsum("p,pi,pa,pc->iac", fs_areas, weight, P_fs.conj(), P_fs)
+    fs_weight = fs_areas[:, None] * weight
+    q = (rho / 4) * weighted_products(fs_weight, V_fs, V_fs)
+    q -= (rho * omega ** 4 / (2 * g ** 2)) * weighted_products(fs_weight, P_fs, P_fs)
     wl_lever = np.stack([wl_points[:, 1] - reference_point[1], -(wl_points[:, 0] - reference_point[0])], axis=1)
     wl_weight = np.concatenate([np.ones((len(wl_points), 1)), wl_lever], axis=1)
     zeta = (1j * omega / g) * P_wl
     # the moved hull's section at z = 0 moves out by xi . n / |n_h| = xi . nu + flare xi_z
     normal_motion = np.einsum("wk,wkc->wc", wl_nu, xi_wl) + wl_flare[:, None] * xi_wl[:, 2, :]
-    q += (rho * g / 2) * np.einsum("w,wi,wa,wc->iac", wl_lengths, wl_weight, zeta.conj(), normal_motion)
+    q += (rho * g / 2) * weighted_products(wl_lengths[:, None] * wl_weight, zeta, normal_motion)
     # a hull not vertical at the waterline (flare n_z / |n_h|) holds body volume between z = 0 and
     # the elevation zeta inside the free surface's columns: -(rho g / 4) |zeta|^2 n_z / |n_h| (the
     # moved hull below z = 0 is in the still-water part)
-    q -= (rho * g / 4) * np.einsum("w,w,wi,wa,wc->iac", wl_lengths, wl_flare, wl_weight, zeta.conj(), zeta)
+    q -= (rho * g / 4) * weighted_products((wl_lengths * wl_flare)[:, None] * wl_weight, zeta, zeta)
     return 0.5 * (q + np.conj(np.swapaxes(q, 1, 2)))
