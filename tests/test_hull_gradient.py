@@ -133,3 +133,23 @@ def test_weighted_products_equal_the_einsum():
     assert _rel(weighted_products(w, left, right), ref) < 1e-13
     ref = np.einsum("pi,pa,pc->iac", w, left[:, 0].conj(), right[:, 1])
     assert _rel(weighted_products(w, left[:, 0], right[:, 1]), ref) < 1e-13
+
+
+def test_free_surface_cells_follow_a_rectangular_waterline():
+    """The free surface between a box (x, y in [-10, 14] x [-6, 9]) and a rectangular waterline
+    inside it ([-4, 5] x [-1, 3], a barge's) not on the cells' grid: with the cells' sides
+    through the waterline's corners, Gauss 2 x 2 integrates x^3 y^2 and the area exactly (the
+    cells of a plain grid cut the waterline and miss by O(step))."""
+    from simcat.hydro.drift_vertical import free_surface_points
+
+    corners = np.array([[-4.0, -1.0], [5.0, -1.0], [5.0, 3.0], [-4.0, 3.0]])
+    segments = np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)          # (4, 2, 2)
+
+    def box(a, b, c, d, i, j):
+        return (b ** (i + 1) - a ** (i + 1)) / (i + 1) * (d ** (j + 1) - c ** (j + 1)) / (j + 1)
+
+    pts, w = free_surface_points(np.array([-10.0, -6.0]), np.array([14.0, 9.0]), 2.3, segments, order=2)
+    assert np.all(pts[:, 2] == 0.0)
+    for i, j in ((0, 0), (3, 2), (1, 3)):
+        exact = box(-10, 14, -6, 9, i, j) - box(-4, 5, -1, 3, i, j)
+        assert np.sum(w * pts[:, 0] ** i * pts[:, 1] ** j) == pytest.approx(exact, rel=1e-12)

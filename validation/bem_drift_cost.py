@@ -3,15 +3,17 @@
 The twin barges (cases/catamaran_tow.toml, configuration twin, two planes of symmetry) at a few
 frequencies and three headings, in one run:
 
-1. ``solve_case`` without and with the mean drift: the ratio of the wall times;
-2. the drift operator alone, rebuilt from the same solved problems: the panel fields by the
-   mesh's symmetry (simcat.hydro.drift_fields.green_fields, what the BEM runs) against the
-   plain evaluation on every panel (direct_fields, the evaluation before issue 31), with and
-   without the control surfaces, and the number of field points per hull panel (each point
-   costs one row of the Green function, as a collocation point of the BEM's own matrix does).
+1. ``solve_case`` without and with the mean drift, alternated, ``repeats`` times each: the
+   medians of the wall and CPU times (this process's) and their ratios (the issue's target:
+   with / without <= 1.5);
+2. the drift operator alone, rebuilt from the same solved problems: with the hull's velocity
+   from the BEM's own matrix build (:mod:`simcat.hydro.hull_gradient`, what the BEM runs) and
+   with the hull's gradient evaluated again (before), with and without the control surfaces,
+   and the field points a frequency (each costs one row of the Green function, as a
+   collocation point of the BEM's own matrix does).
 
-Run: ``OMP_NUM_THREADS=1 python validation/bem_drift_cost.py [panel_size] [n_frequencies]``
-(defaults 3 m, 2 frequencies; one BLAS thread, wall times of one run each after a warm-up solve).
+Run: ``OMP_NUM_THREADS=1 python validation/bem_drift_cost.py [panel_size] [n_frequencies] [repeats]``
+(defaults 3 m, 2 frequencies, 3 repeats; one BLAS thread, after a warm-up solve).
 """
 
 from __future__ import annotations
@@ -40,27 +42,36 @@ def _case(panel: float, omega: list[float], drift: bool):
                                        "mean_drift": drift, "infinite_frequency": False})
 
 
-def _timed(f, *args, **kwargs) -> tuple[object, float]:
-    t0 = time.perf_counter()
+def _timed(f, *args, **kwargs) -> tuple[object, float, float]:
+    """(result, wall s, CPU s of this process)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     out = f(*args, **kwargs)
-    return out, time.perf_counter() - t0
+    return out, time.perf_counter() - t0, time.process_time() - c0
 
 
-def main(panel: float = 3.0, n_omega: int = 2) -> None:
+def main(panel: float = 3.0, n_omega: int = 2, repeats: int = 3) -> None:
     from threadpoolctl import threadpool_limits
 
     omega = list(np.linspace(0.5, 0.9, n_omega)) if n_omega > 1 else [0.7]
     with threadpool_limits(limits=1):
-        solve_case(_case(panel, omega[:1], False), "twin")   # warm-up: imports, tabulation, meshing caches
-        _, t_bem = _timed(solve_case, _case(panel, omega, False), "twin")
-        _, t_both = _timed(solve_case, _case(panel, omega, True), "twin")
-        print(f"twin barges, {panel} m panels, {len(omega)} frequencies x (12 DOFs + 3 headings), one BLAS thread")
-        print(f"1. BEM alone {t_bem:.1f} s, BEM + mean drift {t_both:.1f} s: ratio {t_both / t_bem:.2f} "
+        solve_case(_case(panel, omega[:1], True), "twin")   # warm-up: imports, tabulation, meshing caches
+        times: dict[bool, list[tuple[float, float]]] = {False: [], True: []}
+        for _ in range(repeats):
+            for drift in (False, True):
+                times[drift].append(_timed(solve_case, _case(panel, omega, drift), "twin")[1:])
+        wall = {d: float(np.median([t[0] for t in v])) for d, v in times.items()}
+        cpu = {d: float(np.median([t[1] for t in v])) for d, v in times.items()}
+        print(f"twin barges, {panel} m panels, {len(omega)} frequencies x (12 DOFs + 3 headings), one BLAS thread, "
+              f"medians of {repeats}")
+        print(f"1. BEM alone {wall[False]:.2f} s wall / {cpu[False]:.2f} s CPU, BEM + mean drift {wall[True]:.2f} s / "
+              f"{cpu[True]:.2f} s: ratio {wall[True] / wall[False]:.2f} wall, {cpu[True] / cpu[False]:.2f} CPU "
               "(issue 31 target <= 1.5)")
+        print("   each run (without, with) wall/CPU s: " + "; ".join(
+            f"{a[0]:.2f}/{a[1]:.2f}, {b[0]:.2f}/{b[1]:.2f}" for a, b in zip(times[False], times[True], strict=True)))
         case = _case(panel, omega, True)
         setup, bodies = prepare_bem(case, "twin")
-        solver = bem_solver()
-        results = solve_problems(block_problems(setup, setup.omega), solver, keep_details=True)
+        solver, velocity = bem_solver(), {}
+        results = solve_problems(block_problems(setup, setup.omega), solver, keep_details=True, velocity=velocity)
         kw = dict(omega=setup.omega, heading=setup.heading, rho=setup.rho, g=setup.g,
                   reference_points=np.array([b.reference_point for b in bodies]))
         counted: list[int] = []
@@ -72,22 +83,22 @@ def main(panel: float = 3.0, n_omega: int = 2) -> None:
 
         drift_fields.green_fields = counting
         try:
-            _, t_sym = _timed(drift_operator, solver, results, **kw)
-            _, t_sym_pi = _timed(drift_operator, solver, results, control_surface=False, **kw)
-            drift_fields.green_fields = drift_fields.direct_fields
-            _, t_plain = _timed(drift_operator, solver, results, **kw)
-            _, t_plain_pi = _timed(drift_operator, solver, results, control_surface=False, **kw)
+            t_kept = _timed(drift_operator, solver, results, hull_velocity=velocity, **kw)[2]
+            t_kept_pi = _timed(drift_operator, solver, results, hull_velocity=velocity, control_surface=False, **kw)[2]
+            t_eval = _timed(drift_operator, solver, results, **kw)[2]
+            t_eval_pi = _timed(drift_operator, solver, results, control_surface=False, **kw)[2]
         finally:
             drift_fields.green_fields = fast
     n_hull = int(setup.body.mesh.nb_faces)
-    per_freq, hull_wl = counted[0], counted[len(omega)]    # the first build's, the one without surfaces
-    print(f"2. drift operator from the same problems ({n_hull} hull panels, {per_freq} field points a "
-          f"frequency: {per_freq / n_hull:.1f} per hull panel; hull centres and waterline {hull_wl})")
-    print(f"   fields by symmetry: {t_sym:.1f} s ({t_sym_pi:.1f} s without the control surfaces); "
-          f"on every panel: {t_plain:.1f} s ({t_plain_pi:.1f} s); speed-up {t_plain / t_sym:.1f}x")
-    print(f"   BEM alone + drift operator without control surfaces: ratio {(t_bem + t_sym_pi) / t_bem:.2f}")
+    per_freq, hull_wl, with_hull = counted[0], counted[len(omega)], counted[2 * len(omega)]
+    print(f"2. drift operator from the same problems ({n_hull} hull panels): {per_freq} field points a frequency "
+          f"({per_freq / n_hull:.2f} per hull panel; the hull's waterline alone {hull_wl}; {with_hull} with the "
+          "hull's centres evaluated again)")
+    print(f"   CPU s: hull velocity from the BEM's build {t_kept:.2f} ({t_kept_pi:.2f} without the control surfaces); "
+          f"hull's gradient evaluated again {t_eval:.2f} ({t_eval_pi:.2f})")
 
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    main(float(args[0]) if args else 3.0, int(args[1]) if len(args) > 1 else 2)
+    main(float(args[0]) if args else 3.0, int(args[1]) if len(args) > 1 else 2,
+         int(args[2]) if len(args) > 2 else 3)

@@ -9,9 +9,11 @@ solved once and the control-surface forms rebuilt with each rule:
 - ``panel``: today's rule before issue 31 item 2 (panel centres, the hull's panel side or
   lambda / 12, free-surface cells of half the panel);
 - Gauss rules ``q`` points per side on panels of at most lambda / w and m times the surface's
-  clearance from the hull (:data:`simcat.hydro.drift.SURFACE_ORDER`, ``SURFACE_WAVE_PANELS``,
-  ``SURFACE_MARGIN_PANELS``), free-surface cells of f hull panels (``FREE_SURFACE_STEP``);
-- the reference: Gauss 4 x 4 on panels of half today's, free-surface cells of a quarter panel.
+  clearance c from the hull (:data:`simcat.hydro.drift_control.SURFACE_ORDER`,
+  ``SURFACE_WAVE_PANELS``, ``SURFACE_MARGIN_PANELS``), free-surface cells of f hull panels
+  (``FREE_SURFACE_STEP``) with G Gauss points a side (``FREE_SURFACE_ORDER``; 1: the centres);
+- the reference: Gauss 4 x 4 on panels of at most lambda / 8 and half the clearance (16 points
+  where the panel rule had one or two), free-surface cells of a quarter hull panel, 2 x 2 each.
 
 For each rule: the field points per frequency (control surfaces, their waterline and the free
 surface; the hull's are the BEM's own), the CPU time of the drift operator, and the largest
@@ -38,21 +40,21 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 from conftest import shipped_case  # noqa: E402
 
-from simcat.hydro import drift as drift_module  # noqa: E402
-from simcat.hydro import drift_fields  # noqa: E402
+from simcat.hydro import drift_control, drift_fields  # noqa: E402
 from simcat.hydro.bem import prepare_bem  # noqa: E402
 from simcat.hydro.blocks import block_problems, solve_problems  # noqa: E402
 from simcat.hydro.drift import drift_operator, mean_drift  # noqa: E402
 from simcat.hydro.green import bem_solver  # noqa: E402
 
-RULES = {   # name: (order, panels per wave, panels per clearance, free-surface cell / hull panel)
-    "reference": (4, 24.0, 0.25, 0.25),
+RULES = {   # name: (order, panels per wave, panels per clearance, free-surface cell / hull panel, its order)
+    "reference": (4, 8.0, 0.5, 0.25, 2),
     "panel (before)": None,
-    "Gauss 2, lambda/4, 1 c": (2, 4.0, 1.0, 0.5),
-    "Gauss 3, lambda/4, 1 c": (3, 4.0, 1.0, 0.5),
-    "Gauss 3, lambda/3, 2 c": (3, 3.0, 2.0, 0.5),
-    "Gauss 4, lambda/2, 2 c": (4, 2.0, 2.0, 0.5),
-    "Gauss 3, lambda/4, 1 c, fs 1": (3, 4.0, 1.0, 1.0),
+    "Gauss 3, lambda/4, 1 c": (3, 4.0, 1.0, 0.5, 1),
+    "Gauss 4, lambda/2, 2 c": (4, 2.0, 2.0, 0.5, 1),
+    "Gauss 4, lambda/2, 2 c, fs 1 x G2": (4, 2.0, 2.0, 1.0, 2),
+    "Gauss 4, lambda/2, 2 c, fs 2 x G2": (4, 2.0, 2.0, 2.0, 2),
+    "Gauss 4, lambda/2, 2 c, fs 2 x G3": (4, 2.0, 2.0, 2.0, 3),
+    "Gauss 5, lambda/2, 3 c, fs 2 x G3": (5, 2.0, 3.0, 2.0, 3),
 }
 HORIZONTAL, VERTICAL = (0, 1, 5), (2, 3, 4)
 
@@ -60,17 +62,18 @@ HORIZONTAL, VERTICAL = (0, 1, 5), (2, 3, 4)
 @contextlib.contextmanager
 def rule(spec):
     """The drift's control-surface rule set to ``spec`` (None: the panel rule before)."""
-    keep = (drift_module.SURFACE_ORDER, drift_module.SURFACE_WAVE_PANELS, drift_module.SURFACE_MARGIN_PANELS,
-            drift_module.FREE_SURFACE_STEP)
+    names = ("SURFACE_ORDER", "SURFACE_WAVE_PANELS", "SURFACE_MARGIN_PANELS", "FREE_SURFACE_STEP",
+             "FREE_SURFACE_ORDER")
+    keep = [getattr(drift_control, n) for n in names]
     if spec is None:     # panel centres, min(h, lambda / 12), free surface at half of that
-        spec = (1, 12.0, 0.5, 0.5)
-    (drift_module.SURFACE_ORDER, drift_module.SURFACE_WAVE_PANELS, drift_module.SURFACE_MARGIN_PANELS,
-     drift_module.FREE_SURFACE_STEP) = spec
+        spec = (1, 12.0, 0.5, 0.5, 1)
+    for n, v in zip(names, spec, strict=True):
+        setattr(drift_control, n, v)
     try:
         yield
     finally:
-        (drift_module.SURFACE_ORDER, drift_module.SURFACE_WAVE_PANELS, drift_module.SURFACE_MARGIN_PANELS,
-         drift_module.FREE_SURFACE_STEP) = keep
+        for n, v in zip(names, keep, strict=True):
+            setattr(drift_control, n, v)
 
 
 def _counted(build):
@@ -93,8 +96,12 @@ def _counted(build):
 
 def _errors(values: dict[str, np.ndarray]) -> dict[str, tuple[float, float]]:
     """Per rule: the largest difference from the reference (DOFs on the last axis), each DOF's
-    relative to its largest reference value: (surge, sway, yaw), (heave, roll, pitch)."""
+    relative to its largest reference value: (surge, sway, yaw), (heave, roll, pitch); a DOF
+    whose reference is below 1e-6 of the largest force (or moment) is left out (zero by symmetry)."""
     ref = values["reference"].reshape(-1, values["reference"].shape[-1])
+    scale = np.nanmax(np.abs(ref), axis=0)
+    kind = np.arange(ref.shape[1]) % 6 < 3
+    largest = {k: np.nanmax(scale[kind == k]) for k in (True, False)}
     out = {}
     for name, v in values.items():
         v = v.reshape(ref.shape)
@@ -102,9 +109,8 @@ def _errors(values: dict[str, np.ndarray]) -> dict[str, tuple[float, float]]:
         for dofs in (HORIZONTAL, VERTICAL):
             worst = 0.0
             for i in (i for i in range(ref.shape[1]) if i % 6 in dofs):
-                scale = np.nanmax(np.abs(ref[:, i]))
-                if np.isfinite(scale) and scale > 0:
-                    worst = max(worst, float(np.nanmax(np.abs(v[:, i] - ref[:, i])) / scale))
+                if scale[i] > 1e-6 * largest[bool(kind[i])]:
+                    worst = max(worst, float(np.nanmax(np.abs(v[:, i] - ref[:, i])) / scale[i]))
             rel.append(worst)
         out[name] = (rel[0], rel[1])
     return out

@@ -45,8 +45,11 @@ V    hydrostatic second order (:func:`_static_quadratic`): the still-water press
 Panel evaluation. Velocities at the panel centres from the gradient of the source
 distribution (Capytaine's Green function, ``early_dot_product=False``) plus the jump term
 sigma n / 2 of the panel's own source; the incident wave's own potential and velocity
-analytically. One evaluation of the Green function per frequency for the hull, waterline and
-control-surface points, from the reference part of a symmetric mesh only, applied to every
+analytically. The hull's gradient is the BEM's own: its matrix build keeps the gradient whose
+normal component is K, and each frequency's is applied to its problems' sources right after
+their solve (:mod:`simcat.hydro.hull_gradient`; the hull's gradient is evaluated here only
+when it was not kept). One evaluation of the Green function per frequency for the waterline
+and control-surface points, from the reference part of a symmetric mesh only, applied to every
 problem of the frequency at once (:mod:`simcat.hydro.drift_fields`). The waterline term takes
 the potential at the midpoint of each hull panel edge lying on z = 0 (the source
 distribution's single layer is continuous there), times that edge's length, with the panel's
@@ -73,11 +76,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..conventions import wavenumber as dispersion
-from . import drift_fields
-from .drift_control import NAN_REASON, control_surface_quadratic, control_surfaces, flux_quadratic, weighted_products
+from . import drift_control, drift_fields
+from .drift_control import (
+    NAN_REASON,
+    control_surface_quadratic,
+    control_surfaces,
+    flux_quadratic,
+    surface_sizes,
+    weighted_products,
+)
 from .drift_edges import EdgeRule, mesh_edge_rule, panel_average, squared_velocity
 from .drift_far import FAR_FIELD_KH, FAR_FIELD_NAN_REASON, design_drift, far_field_drift, far_field_valid
 from .drift_vertical import free_surface_points, vertical_quadratic
+from .hull_gradient import kept_columns
 
 log = logging.getLogger(__name__)
 
@@ -188,7 +199,7 @@ def _frequency_fields(solver, results: list, points_mesh, wl_points: np.ndarray,
     potential = np.stack([np.asarray(r.potential)[:n_hull] for r in results], axis=-1)
     wl_points = np.asarray(wl_points, dtype=float).reshape(-1, 3)
     cs_points = np.asarray(cs_points, dtype=float).reshape(-1, 3)
-    columns = _kept_columns(kept, results, n_hull)
+    columns = kept_columns(kept, results, n_hull)
     hull = np.zeros((0, 3)) if columns is not None else centres
     phi, grad = drift_fields.green_fields(solver.engine.green_function, sigma,
                                           np.concatenate([hull, wl_points, cs_points]),
@@ -202,57 +213,12 @@ def _frequency_fields(solver, results: list, points_mesh, wl_points: np.ndarray,
     return (potential, velocity, phi[h:h + n_wl], phi[h + n_wl:], grad[h + n_wl:])
 
 
-def _kept_columns(kept: tuple | None, results: list, n_hull: int) -> list[int] | None:
-    """Column of each of ``results`` in a kept hull velocity (None if one is not there)."""
-    if kept is None or kept[1].shape[0] != n_hull:
-        return None
-    where = {id(r): i for i, r in enumerate(kept[0])}
-    columns = [where.get(id(r)) for r in results]
-    return None if any(c is None for c in columns) else [int(c) for c in columns if c is not None]
-
-
 def _fields_at_points(solver, results: list, points: np.ndarray):
     """Potential (p, r) and velocity (p, 3, r) at points in the fluid, off the hull."""
     pb = results[0]
     gf = dict(free_surface=pb.free_surface, water_depth=pb.water_depth, wavenumber=pb.encounter_wavenumber)
     sigma = np.stack([np.asarray(r.sources) for r in results], axis=-1)
     return drift_fields.green_fields(solver.engine.green_function, sigma, points, pb.body.mesh_including_lid, gf)
-
-
-SURFACE_ORDER = 3
-"""Gauss-Legendre points per side of a control surface's quadrature panel."""
-
-SURFACE_WAVE_PANELS = 4.0
-"""Quadrature panels of a control surface per shortest wavelength (at least)."""
-
-SURFACE_MARGIN_PANELS = 1.0
-"""A control surface's quadrature panel is at most this many times its clearance from the hull."""
-
-FREE_SURFACE_STEP = 0.5
-"""The free-surface cells inside a control surface, in hull panel sides."""
-
-
-@dataclass(frozen=True)
-class _SurfaceSizes:
-    """The control surfaces' sizes [m]: the hull's panel side (their clearance), their
-    quadrature panel, the free-surface cells inside them."""
-
-    hull: float
-    panel: float
-    free_surface: float
-
-
-def _surface_panel(areas: np.ndarray, omega: np.ndarray, depth: float, g: float, draft: float) -> _SurfaceSizes:
-    """The control surfaces' sizes from the hull's median panel side h, the shortest wave
-    lambda of ``omega`` [rad/s] and the deepest draft [m]: clearance c = max(2 h, draft), a
-    quadrature panel of at most lambda / :data:`SURFACE_WAVE_PANELS` and
-    :data:`SURFACE_MARGIN_PANELS` c (the field there is smooth on those scales: the waves and
-    the distance to the hull), free-surface cells :data:`FREE_SURFACE_STEP` h."""
-    k_max = float(np.max(dispersion(np.asarray(omega), depth, g=g)))
-    hull = float(np.sqrt(np.median(areas)))
-    clear = max(2 * hull, draft)
-    panel = min(2 * np.pi / k_max / SURFACE_WAVE_PANELS, SURFACE_MARGIN_PANELS * clear)
-    return _SurfaceSizes(hull=hull, panel=panel, free_surface=FREE_SURFACE_STEP * hull)
 
 
 def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndarray,
@@ -281,7 +247,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     control_surface : bool
         Also build the control-surface forms (:mod:`simcat.hydro.drift_control`).
     surface_omega : ndarray, optional
-        [rad/s] the frequencies whose shortest wave sets the control surfaces' panel size
+        [rad/s] the frequencies whose shortest wave sets the control surfaces' quadrature
         (default ``omega``): a block of a case's frequencies passes all of them, so that each
         frequency's forms do not depend on the block it is built in.
     edge_quadrature : bool
@@ -318,11 +284,12 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     # geometry of the rigid-body displacement xi = X + alpha x r on each panel / waterline point
     refs = np.asarray(reference_points, dtype=float)
     arm, gen_normal, wl_normal, xi, xi_wl = _kinematics(centres, normals, wl_mid, wl_face, owner, refs, n)
-    # control surfaces around each body, panelled like the hull
+    # control surfaces around each body: Gauss points sized by the waves and the margin
+    n_bodies = n // 6
     verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
-    sizes = _surface_panel(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g,
-                           float(-verts[..., 2].min()))
-    surfaces = control_surfaces(verts, owner, n // 6, panel_size=sizes.panel, order=SURFACE_ORDER,
+    sizes = surface_sizes(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g,
+                          float(-verts[..., 2].min()))
+    surfaces = control_surfaces(verts, owner, n_bodies, panel_size=sizes.panel, order=drift_control.SURFACE_ORDER,
                                 hull_panel=sizes.hull, water_depth=body_depth(results[0])) if control_surface else []
     wl_owner = owner[wl_face]
     hull_wl = _HullWaterline(mid=wl_mid, length=wl_len, owner=wl_owner, normal=normals[wl_face], xi=xi_wl)
@@ -449,7 +416,8 @@ def _free_surfaces(surfaces: list, mesh, wl: _HullWaterline, wl_face: np.ndarray
     whether the body is wall-sided at the waterline (else its heave, roll and pitch by control
     surface are NaN)."""
     free = {c.body: free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), step,
-                                        _waterline_segments(mesh, wl_face, wl.mid, wl.length, wl.owner, c.body))
+                                        _waterline_segments(mesh, wl_face, wl.mid, wl.length, wl.owner, c.body),
+                                        order=drift_control.FREE_SURFACE_ORDER)
             for c in surfaces if c is not None}
     walled = {b: bool(np.all(np.abs(wl.normal[wl.owner == b, 2]) < 0.5)) for b in free}
     for b in (b for b, ok in walled.items() if not ok):

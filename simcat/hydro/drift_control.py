@@ -11,11 +11,15 @@ and the moment about a fixed point likewise with r x n and r x grad phi. It hold
 motion of the enclosed body (no motion terms: the field carries them). A surface that
 encloses one body and no other gives that body's drift, in smooth fluid away from the hull's
 edges, where the panel method's fields converge fast. simcat puts around each body an
-axis-aligned box (its hull's extent plus a margin: the larger of twice the panel size and the
-draft, at most 45 % of the clear horizontal distance to the nearest other body) closed below
-the keel by the same margin (above the sea floor), panelled at the hull's median panel size or
-1/12 of the shortest wave, whichever is smaller. A body whose box would overlap another's
-bounding box gets no control surface (NaN).
+axis-aligned box (its hull's extent plus a margin: the larger of twice the hull's median panel
+side and the draft, at most 45 % of the clear horizontal distance to the nearest other body)
+closed below the keel by the same margin (above the sea floor). The field there is smooth on the
+scales of the waves and of the box's distance from the hull, not of the hull's panels, so each
+face of the box is integrated by a composite Gauss-Legendre rule (:func:`box_quadrature`):
+:data:`SURFACE_ORDER` points a side on panels of at most 1 / :data:`SURFACE_WAVE_PANELS` of the
+shortest wave and :data:`SURFACE_MARGIN_PANELS` times the margin (:func:`surface_sizes`;
+``validation/drift_surface_convergence.py`` compares rules against a fine one). A body whose
+box would overlap another's bounding box gets no control surface (NaN).
 
 The flux through the box is the whole horizontal momentum balance (the free surface inside the
 box has a vertical normal: no horizontal force, no yaw moment). The vertical force and the roll
@@ -40,6 +44,65 @@ NAN_REASON = ("heave, roll and pitch by control surface are NaN for a hull not w
               "waterline (|n_z| >= 0.5 there), where the free-surface balance inside the surface is not "
               "made; the pressure integration gives them")
 """Why the control surface's heave, roll and pitch are NaN (stored beside the datasets)."""
+
+
+SURFACE_ORDER = 4
+"""Gauss-Legendre points per side of a control surface's quadrature panel."""
+
+SURFACE_WAVE_PANELS = 2.0
+"""Quadrature panels of a control surface per shortest wavelength (at least)."""
+
+SURFACE_MARGIN_PANELS = 2.0
+"""A control surface's quadrature panel is at most this many times its clearance from the hull."""
+
+FREE_SURFACE_STEP = 2.0
+"""The free-surface cells inside a control surface, in hull panel sides."""
+
+FREE_SURFACE_ORDER = 3
+"""Gauss-Legendre points per side of a free-surface cell (the points inside the hull left out)."""
+
+
+@dataclass(frozen=True)
+class SurfaceSizes:
+    """The control surfaces' sizes [m]: the hull's panel side (their clearance), their
+    quadrature panel, the free-surface cells inside them."""
+
+    hull: float
+    panel: float
+    free_surface: float
+
+
+def surface_sizes(areas: np.ndarray, omega: np.ndarray, depth: float, g: float, draft: float) -> SurfaceSizes:
+    """The control surfaces' sizes.
+
+    Parameters
+    ----------
+    areas : ndarray (p,)
+        The hull's panel areas [m^2]; h is the median's square root.
+    omega : ndarray (nw,)
+        [rad/s]; lambda is the shortest wave's length.
+    depth : float
+        Water depth [m] (inf: deep water).
+    g : float
+        [m/s^2].
+    draft : float
+        The deepest hull point below z = 0 [m].
+
+    Returns
+    -------
+    SurfaceSizes
+        Clearance c = max(2 h, draft), a quadrature panel of at most lambda /
+        :data:`SURFACE_WAVE_PANELS` and :data:`SURFACE_MARGIN_PANELS` c (the field there is
+        smooth on those scales: the waves and the distance to the hull), free-surface cells
+        of :data:`FREE_SURFACE_STEP` h.
+    """
+    from ..conventions import wavenumber as dispersion
+
+    k_max = float(np.max(dispersion(np.asarray(omega), depth, g=g)))
+    hull = float(np.sqrt(np.median(areas)))
+    clear = max(2 * hull, draft)
+    panel = min(2 * np.pi / k_max / SURFACE_WAVE_PANELS, SURFACE_MARGIN_PANELS * clear)
+    return SurfaceSizes(hull=hull, panel=panel, free_surface=FREE_SURFACE_STEP * hull)
 
 
 @dataclass(frozen=True)

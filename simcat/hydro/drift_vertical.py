@@ -24,20 +24,39 @@ from __future__ import annotations
 
 import numpy as np
 
-from .drift_control import weighted_products
+from .drift_control import _gauss, weighted_products
 
 
-def free_surface_points(lo: np.ndarray, hi: np.ndarray, step: float, segments: np.ndarray
+def _breaks(lo: float, hi: float, ends: np.ndarray, step: float) -> np.ndarray:
+    """lo, hi and the waterline's vertex coordinates between them, none closer than step / 4
+    to the one before (cells aligned with the hull's waterline)."""
+    out = [lo]
+    for e in np.unique(ends[(ends > lo) & (ends < hi)]):
+        if e - out[-1] >= 0.25 * step and hi - e >= 0.25 * step:
+            out.append(float(e))
+    return np.array([*out, hi])
+
+
+def _composite(breaks: np.ndarray, step: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on each interval of ``breaks``, cells of at most ``step``."""
+    parts = [_gauss(float(a), float(b), step, order) for a, b in zip(breaks[:-1], breaks[1:], strict=True)]
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
+def free_surface_points(lo: np.ndarray, hi: np.ndarray, step: float, segments: np.ndarray, order: int = 1
                         ) -> tuple[np.ndarray, np.ndarray]:
-    """Cell centres (m, 3) on z = 0 and their areas (m,) of the rectangle [lo, hi] (x, y)
-    outside the polygon(s) given by ``segments`` (s, 2, 2) (the hull's waterline edges)."""
-    nx = max(int(np.ceil((hi[0] - lo[0]) / step)), 1)
-    ny = max(int(np.ceil((hi[1] - lo[1]) / step)), 1)
-    dx, dy = (hi[0] - lo[0]) / nx, (hi[1] - lo[1]) / ny
-    x = lo[0] + dx * (np.arange(nx) + 0.5)
-    y = lo[1] + dy * (np.arange(ny) + 0.5)
+    """Quadrature points (m, 3) on z = 0 and their weights (m,) [m^2] of the rectangle [lo, hi]
+    (x, y) outside the polygon(s) given by ``segments`` (s, 2, 2) (the hull's waterline edges):
+    cells of at most ``step`` [m] whose sides pass through the waterline's vertices (a hull's
+    straight waterline sides are cell sides, not cut by them), ``order`` Gauss-Legendre points a
+    side (1: the cell centres), the points inside a polygon left out."""
+    x, wx = _composite(_breaks(float(lo[0]), float(hi[0]), segments[:, :, 0].ravel(), step), step, order)
+    y, wy = _composite(_breaks(float(lo[1]), float(hi[1]), segments[:, :, 1].ravel(), step), step, order)
+    dx = float(np.min(np.diff(x))) if len(x) > 1 else float(hi[0] - lo[0])
+    dy = float(np.min(np.diff(y))) if len(y) > 1 else float(hi[1] - lo[1])
     xx, yy = np.meshgrid(x, y, indexing="ij")
     pts = np.stack([xx.ravel(), yy.ravel()], axis=1)
+    weights = np.outer(wx, wy).ravel()
     inside = np.zeros(len(pts), dtype=bool)
     for (ax, ay), (bx, by) in segments:           # ray casting along +x
         if ay == by:
@@ -54,7 +73,7 @@ def free_surface_points(lo: np.ndarray, hi: np.ndarray, step: float, segments: n
     keep = ~inside & ~near
     out = np.zeros((int(keep.sum()), 3))
     out[:, :2] = pts[keep]
-    return out, np.full(len(out), dx * dy)
+    return out, weights[keep]
 
 
 def vertical_quadratic(fs_points: np.ndarray, fs_areas: np.ndarray, P_fs: np.ndarray, V_fs: np.ndarray,

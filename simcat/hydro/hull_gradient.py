@@ -120,3 +120,12 @@ def kept_velocity(kept: tuple, results: list) -> np.ndarray | None:
     sig = np.concatenate([sigma[b * nq:(b + 1) * nq] for b in range(len(sign))], axis=1)
     grad = np.stack([G[k][rows] @ sig for k in range(3)])                      # (3, closed, nb r)
     return drift_fields.unfold_gradient(grad, index, sign, r)
+
+
+def kept_columns(kept: tuple | None, results: list, n_hull: int) -> list[int] | None:
+    """Column of each of ``results`` in a kept hull velocity (None if one is not there)."""
+    if kept is None or kept[1].shape[0] != n_hull:
+        return None
+    where = {id(r): i for i, r in enumerate(kept[0])}
+    columns = [where.get(id(r)) for r in results]
+    return None if any(c is None for c in columns) else [int(c) for c in columns if c is not None]
