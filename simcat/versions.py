@@ -14,7 +14,7 @@ after bumping the version).
 from __future__ import annotations
 
 STAGE_VERSIONS: dict[str, int] = {
-    "hydro": 3,
+    "hydro": 4,
     "connectors": 1,
     "freqdomain": 4,
     "radiation": 2,

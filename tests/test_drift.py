@@ -176,9 +176,10 @@ def test_sum_over_bodies_equals_far_field(two_cylinders):
 
 def test_control_surface_sum_equals_far_field(two_cylinders):
     """The control surfaces around each cylinder: their sum meets the far field closer than
-    the hull pressure integration, and closer on the finer mesh. Measured max error per heading
-    (surge, sway; yaw scaled by 7 m): 2.9, 2.8, 1.9 % on 1.5 m panels, 1.7, 1.5, 1.1 % on
-    0.9 m (pressure integration: 5.9, 9.1, 4.2 % and 7.8, 5.5, 6.8 %)."""
+    the hull pressure integration. Measured max error over the headings (surge, sway; yaw scaled
+    by 7 m): 0.21 % on 1.5 m panels and on 0.9 m alike (the surfaces' Gauss rule does not follow
+    the hull's panels; the panel rule before issue 31 gave 2.9, 2.8, 1.9 % and 1.7, 1.5, 1.1 %,
+    its own quadrature error; pressure integration: 5.9, 9.1, 4.2 % and 7.8, 5.5, 6.8 %)."""
     worst = {}
     for ps, (db, rao) in two_cylinders.items():
         total = _total_about_origin(db, rao.mean_drift_control_surface)
@@ -187,9 +188,10 @@ def test_control_surface_sum_equals_far_field(two_cylinders):
         for m in range(len(db.heading)):
             scale = np.abs(far[m, :, :2]).max()
             err = np.abs(total[m] - far[m]) / (scale * np.array([1.0, 1.0, 7.0]))
-            assert err.max() < 0.04, (ps, m, err)
+            assert err.max() < 0.005, (ps, m, err)
             worst[ps] = max(worst[ps], err.max())
-    assert worst[0.9] < worst[1.5]
+    # the two meshes' sums agree: what is left is not the surfaces' quadrature
+    assert abs(worst[0.9] - worst[1.5]) < 0.001
 
 
 def test_default_drift_is_the_control_surface_with_the_spread_as_uncertainty(two_cylinders):
