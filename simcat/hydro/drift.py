@@ -253,9 +253,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     edge_quadrature : bool
         The velocity terms next to sharp edges by :mod:`simcat.hydro.drift_edges` (else midpoint).
     hull_velocity : dict, optional
-        omega -> (results, velocity at the hull panel centres (p, 3, r)) from the BEM's own
-        matrix build (:func:`simcat.hydro.hull_gradient.solve_keeping_velocity`); a frequency
-        not in it has its hull's gradient evaluated here (equal to round-off).
+        omega -> (results, hull velocity) of :func:`simcat.hydro.hull_gradient.solve_keeping_velocity`
+        (a frequency not in it has its hull's gradient evaluated here; equal to round-off).
 
     Returns
     -------
@@ -285,12 +284,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     refs = np.asarray(reference_points, dtype=float)
     arm, gen_normal, wl_normal, xi, xi_wl = _kinematics(centres, normals, wl_mid, wl_face, owner, refs, n)
     # control surfaces around each body: Gauss points sized by the waves and the margin
-    n_bodies = n // 6
-    verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
-    sizes = surface_sizes(areas, omega if surface_omega is None else surface_omega, body_depth(results[0]), g,
-                          float(-verts[..., 2].min()))
-    surfaces = control_surfaces(verts, owner, n_bodies, panel_size=sizes.panel, order=drift_control.SURFACE_ORDER,
-                                hull_panel=sizes.hull, water_depth=body_depth(results[0])) if control_surface else []
+    sizes, surfaces = _control_surfaces(plain, owner, n // 6, areas, omega if surface_omega is None else surface_omega,
+                                        body_depth(results[0]), g, control_surface)
     wl_owner = owner[wl_face]
     hull_wl = _HullWaterline(mid=wl_mid, length=wl_len, owner=wl_owner, normal=normals[wl_face], xi=xi_wl)
     free, walled = _free_surfaces(surfaces, mesh, hull_wl, wl_face, sizes.free_surface)
@@ -307,8 +302,8 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
         w = float(omega[k])
         rad = [slot["rad"][d] for d in cpt_dofs]
         dif = [slot["dif"][m] for m in range(nb)]
-        phi, vel, phi_wl, cs_phi, cs_vel = _frequency_fields(solver, rad + dif, mesh, wl_mid, n_hull, cs_all,
-                                                             (hull_velocity or {}).get(w))
+        kept = (hull_velocity or {}).get(w)
+        phi, vel, phi_wl, cs_phi, cs_vel = _frequency_fields(solver, rad + dif, mesh, wl_mid, n_hull, cs_all, kept)
         kochin = drift_fields.kochin_functions(rad + dif, theta)     # every problem at once
         H_rad[k], H_dif[:, k] = kochin[:n], kochin[n:]
         for m, r in enumerate(dif):
@@ -322,13 +317,24 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
             Q[m, k] = _pinkster(P, V, W, xi, xi_wl, owner, owner[wl_face], gen_normal, wl_normal,
                                 normals, areas, wl_len, omega=w, rho=rho, g=g, edges=edges)
             Q[m, k] += static
-
             if surfaces:
                 Q_cs[m, k] = _surface_forms(surfaces, free, walled, still, hull_wl, cs_all, cs_phi, cs_vel, W, r,
                                             m, refs, omega=w, rho=rho, g=g)
     return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
                          wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)),
                          control_surface=Q_cs if control_surface else None, control_extents=_plan_extents(surfaces))
+
+
+def _control_surfaces(plain, owner: np.ndarray, n_bodies: int, areas: np.ndarray, omega: np.ndarray, depth: float,
+                      g: float, wanted: bool) -> tuple:
+    """(:class:`simcat.hydro.drift_control.SurfaceSizes`, the control surfaces (none unless
+    ``wanted``)) of the hull mesh ``plain`` for the waves of ``omega`` [rad/s]."""
+    verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
+    sizes = surface_sizes(areas, omega, depth, g, float(-verts[..., 2].min()))
+    if not wanted:
+        return sizes, []
+    return sizes, control_surfaces(verts, owner, n_bodies, panel_size=sizes.panel, order=drift_control.SURFACE_ORDER,
+                                   hull_panel=sizes.hull, water_depth=depth)
 
 
 def _plan_extents(surfaces: list) -> tuple:
