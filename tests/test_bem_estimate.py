@@ -39,24 +39,32 @@ def _case(tmp_path: Path, **hydro):
 @pytest.mark.parametrize("y", [0.0, 3.0])
 def test_the_drift_points_are_those_the_drift_operator_evaluates(tmp_path, monkeypatch, y):
     """A box with the mean drift, solved (on the axis: two planes of symmetry; off it: one):
-    the points handed to the field evaluation at each frequency are the counted ones (hull
-    centres, waterline, control surface), and the points closed under the mesh's reflections
-    are the counted ``closed``."""
+    the points handed to the field evaluation at each frequency are the counted ones (waterline
+    and control surface; the hull's velocity comes from the BEM's build), and the points closed
+    under the mesh's reflections are the counted ``closed``."""
     raw = {**BOX, "bodies": [{**BOX["bodies"][0], "position": [0.0, y, 0.0]}]}
     case = case_from_dict(raw, path=tmp_path / "est.toml")
     assert estimate_bem_cost(case).planes == (("xOz", "yOz") if y == 0.0 else ("yOz",))
     counted = drift_field_points(case)
-    seen: list[tuple[int, int]] = []
-    original = drift_fields._closed_points
+    closed: dict[int, int] = {}
+    evaluated: list[int] = []
+    original, original_fields = drift_fields._closed_points, drift_fields.green_fields
 
     def spy(points, sign, scale):
         out = original(points, sign, scale)
-        seen.append((len(points), len(out[0])))
+        closed[len(points)] = len(out[0])
         return out
 
+    def spy_fields(green, sigma, points, mesh, gf):
+        evaluated.append(len(points))
+        return original_fields(green, sigma, points, mesh, gf)
+
     monkeypatch.setattr(drift_fields, "_closed_points", spy)
+    monkeypatch.setattr(drift_fields, "green_fields", spy_fields)
     solve_case(case)
-    assert seen and all(s == (counted.points, counted.closed) for s in seen), (seen, counted)
+    # the hull's own centres are mapped to the kept build (hull_gradient), not evaluated
+    assert evaluated and all(e == counted.evaluated for e in evaluated), (evaluated, counted)
+    assert closed[counted.evaluated] == counted.closed, (closed, counted)
     assert counted.hull == 8 * 4 + 2 * 4 * 1 + 2 * 8 * 1     # bottom 8 x 4, ends 4 x 1, sides 8 x 1
     assert counted.surface > 0
 

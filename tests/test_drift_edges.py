@@ -109,7 +109,8 @@ def test_graded_meshes_keep_counts_area_and_symmetry():
 
 def test_edge_rule_leaves_a_smooth_hull_unchanged():
     """On a hemisphere (no sharp edge) the operator with the edge rule is the one without it,
-    bit for bit."""
+    to round-off (1e-12 of the largest entry: the two branches sum the same products in another
+    order)."""
     import capytaine as cpt
 
     from simcat.hydro.drift import drift_operator
@@ -128,7 +129,8 @@ def test_edge_rule_leaves_a_smooth_hull_unchanged():
                   rho=1025.0, g=9.81, control_surface=False)
     plain = drift_operator(solver, results, **common)
     edged = drift_operator(solver, results, **common, edge_quadrature=True)
-    np.testing.assert_array_equal(plain.quadratic, edged.quadratic)
+    scale = np.abs(plain.quadratic).max()
+    np.testing.assert_allclose(edged.quadratic, plain.quadratic, rtol=0.0, atol=1e-12 * scale)
 
 
 @pytest.mark.slow

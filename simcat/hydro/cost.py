@@ -438,14 +438,20 @@ class DriftPoints:
         Control-surface points: the surfaces' panel centres, their waterline points and the
         free-surface cells inside them.
     closed : int
-        All of them closed under the mesh's reflections (what the Green function is evaluated
-        at, against the reference part's panels: :func:`simcat.hydro.drift_fields.green_fields`).
+        The evaluated ones closed under the mesh's reflections (what the Green function is
+        evaluated at, against the reference part's panels:
+        :func:`simcat.hydro.drift_fields.green_fields`).
+    evaluated : int
+        The points handed to the field evaluation: the waterline and control-surface points,
+        and the hull's centres only when the BEM's build does not keep the hull's gradient
+        (:mod:`simcat.hydro.hull_gradient`).
     """
 
     hull: int
     waterline: int
     surface: int
     closed: int
+    evaluated: int
 
     @property
     def points(self) -> int:
@@ -467,32 +473,36 @@ def drift_field_points(case: Case, configuration: str | None = None) -> DriftPoi
     -------
     DriftPoints
     """
-    from . import drift, drift_fields
+    from . import drift, drift_control, drift_fields
     from .bem import _join
-    from .drift_control import control_surfaces
     from .drift_vertical import free_surface_points
+    from .hull_gradient import KEEP_GRADIENT_BYTES
 
     hulls = configuration_hulls(case, configuration)
     size = case.mesh.panel_size
-    meshes = [hull_mesh(h, panel_size=size) for h in hulls]
+    meshes = [hull_mesh(h, panel_size=size, grading=case.mesh.grading) for h in hulls]
     owner = np.concatenate([np.full(len(m.faces), i) for i, m in enumerate(meshes)])
     mesh = _join(meshes).to_capytaine(name="drift_points")
     env, spec = case.environment, case.hydrodynamics
     areas = np.asarray(mesh.faces_areas)
     wl_face, wl_mid, wl_len = drift._waterline(mesh)
-    panel = drift._surface_panel(areas, np.asarray(spec.omega, dtype=float), env.water_depth, env.g)
-    verts = np.asarray(mesh.vertices)[np.asarray(mesh.faces)]
-    surfaces = [c for c in control_surfaces(verts, owner, len(hulls), panel_size=panel,
-                                            water_depth=env.water_depth) if c is not None]
+    sizes, found = drift_control.hull_control_surfaces(mesh, owner, len(hulls), areas,
+                                                       np.asarray(spec.omega, dtype=float), env.water_depth,
+                                                       env.g, True)
     wl_owner = owner[wl_face]
     around = []
-    for c in surfaces:
+    for c in (c for c in found if c is not None):
         segments = drift._waterline_segments(mesh, wl_face, wl_mid, wl_len, wl_owner, c.body)
-        cells = free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), panel / 2, segments)[0]
+        cells = free_surface_points(c.centres.min(axis=0), c.centres.max(axis=0), sizes.free_surface, segments,
+                                    order=drift_control.FREE_SURFACE_ORDER)[0]
         around.append(np.concatenate([c.centres, c.wl_points, cells]))
     surface = sum(len(a) for a in around)
-    points = np.concatenate([np.asarray(mesh.faces_centers), wl_mid.reshape(-1, 3), *around])
     planes = predicted_planes(hulls) if case.mesh.symmetry else ()
+    # the hull's velocity comes from the BEM's own build when its gradient fits
+    # (simcat.hydro.green, one process); else the hull's centres are evaluated too
+    kept = 48 * (len(mesh.faces) / 2 ** len(planes)) ** 2 <= KEEP_GRADIENT_BYTES
+    hull_points = np.zeros((0, 3)) if kept else np.asarray(mesh.faces_centers)
+    points = np.concatenate([hull_points, wl_mid.reshape(-1, 3), *around])
     signs = [np.ones(3)]
     for plane in planes:
         flip = np.array([1.0, -1.0, 1.0]) if plane == "xOz" else np.array([-1.0, 1.0, 1.0])
@@ -501,4 +511,4 @@ def drift_field_points(case: Case, configuration: str | None = None) -> DriftPoi
     extra = len(drift_fields._closed_points(points, np.array(signs), scale)[0]) - len(points)
     n_hull = len(mesh.faces)
     return DriftPoints(hull=n_hull, waterline=len(wl_mid), surface=surface,
-                       closed=n_hull + len(wl_mid) + surface + extra)
+                       closed=len(points) + extra, evaluated=len(points))

@@ -80,9 +80,9 @@ from . import drift_control, drift_fields
 from .drift_control import (
     NAN_REASON,
     control_surface_quadratic,
-    control_surfaces,
     flux_quadratic,
-    surface_sizes,
+    hull_control_surfaces,
+    plan_extents,
     weighted_products,
 )
 from .drift_edges import EdgeRule, mesh_edge_rule, panel_average, squared_velocity
@@ -269,10 +269,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     if n != 6 * len(names):
         raise ValueError(f"mean drift needs six rigid DOFs per body (got {n} DOFs for {len(names)} bodies)")
     mesh, n_hull = body.mesh, int(body.mesh.nb_faces)
-    plain = mesh.merged() if hasattr(mesh, "merged") else mesh
-    centres = np.asarray(plain.faces_centers)
-    if not np.allclose(centres, np.asarray(mesh.faces_centers)):
-        raise RuntimeError("the merged mesh does not keep the face order")
+    plain, centres = _merged(mesh)
     normals, areas = np.asarray(plain.faces_normals), np.asarray(plain.faces_areas)
     wl_face, wl_mid, wl_len = _waterline(mesh)
     edges = mesh_edge_rule(plain) if edge_quadrature else None
@@ -284,8 +281,9 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
     refs = np.asarray(reference_points, dtype=float)
     arm, gen_normal, wl_normal, xi, xi_wl = _kinematics(centres, normals, wl_mid, wl_face, owner, refs, n)
     # control surfaces around each body: Gauss points sized by the waves and the margin
-    sizes, surfaces = _control_surfaces(plain, owner, n // 6, areas, omega if surface_omega is None else surface_omega,
-                                        body_depth(results[0]), g, control_surface)
+    wave_omega = omega if surface_omega is None else surface_omega
+    sizes, surfaces = hull_control_surfaces(plain, owner, n // 6, areas, wave_omega, body_depth(results[0]), g,
+                                            control_surface)
     wl_owner = owner[wl_face]
     hull_wl = _HullWaterline(mid=wl_mid, length=wl_len, owner=wl_owner, normal=normals[wl_face], xi=xi_wl)
     free, walled = _free_surfaces(surfaces, mesh, hull_wl, wl_face, sizes.free_surface)
@@ -322,27 +320,7 @@ def drift_operator(solver, results: list, *, omega: np.ndarray, heading: np.ndar
                                             m, refs, omega=w, rho=rho, g=g)
     return DriftOperator(quadratic=Q, theta=theta, kochin_diffraction=H_dif, kochin_radiation=H_rad,
                          wavenumber=np.asarray(dispersion(omega, body_depth(results[0]), g=g)),
-                         control_surface=Q_cs if control_surface else None, control_extents=_plan_extents(surfaces))
-
-
-def _control_surfaces(plain, owner: np.ndarray, n_bodies: int, areas: np.ndarray, omega: np.ndarray, depth: float,
-                      g: float, wanted: bool) -> tuple:
-    """(:class:`simcat.hydro.drift_control.SurfaceSizes`, the control surfaces (none unless
-    ``wanted``)) of the hull mesh ``plain`` for the waves of ``omega`` [rad/s]."""
-    verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
-    sizes = surface_sizes(areas, omega, depth, g, float(-verts[..., 2].min()))
-    if not wanted:
-        return sizes, []
-    return sizes, control_surfaces(verts, owner, n_bodies, panel_size=sizes.panel, order=drift_control.SURFACE_ORDER,
-                                   hull_panel=sizes.hull, water_depth=depth)
-
-
-def _plan_extents(surfaces: list) -> tuple:
-    """(x0, x1, y0, y1) [m] of each control surface box (its side panels' centres lie on its
-    sides), None for a body without one."""
-    return tuple(None if c is None else (float(c.centres[:, 0].min()), float(c.centres[:, 0].max()),
-                                         float(c.centres[:, 1].min()), float(c.centres[:, 1].max()))
-                 for c in surfaces)
+                         control_surface=Q_cs if control_surface else None, control_extents=plan_extents(surfaces))
 
 
 def _waterline_segments(mesh, wl_face: np.ndarray, wl_mid: np.ndarray, wl_len: np.ndarray,
@@ -356,6 +334,15 @@ def _waterline_segments(mesh, wl_face: np.ndarray, wl_mid: np.ndarray, wl_len: n
     half = 0.5 * wl_len[wl_owner == body][:, None] * tangent
     mid = wl_mid[wl_owner == body][:, :2]
     return np.stack([mid - half, mid + half], axis=1)
+
+
+def _merged(mesh) -> tuple:
+    """(the mesh merged into one, its panel centres): the face order must stay the mesh's."""
+    plain = mesh.merged() if hasattr(mesh, "merged") else mesh
+    centres = np.asarray(plain.faces_centers)
+    if not np.allclose(centres, np.asarray(mesh.faces_centers)):
+        raise RuntimeError("the merged mesh does not keep the face order")
+    return plain, centres
 
 
 def _kinematics(centres: np.ndarray, normals: np.ndarray, wl_mid: np.ndarray, wl_face: np.ndarray,

@@ -306,3 +306,23 @@ def flux_quadratic(surface: ControlSurface, P_wl: np.ndarray, V: np.ndarray, ref
     weighted = (surface.areas[:, None] * vn.conj()).T                                    # (n+1, p)
     q += -(rho / 2) * np.swapaxes((weighted @ flux.reshape(p, 6 * m)).reshape(m, 6, m), 0, 1)
     return 0.5 * (q + np.conj(np.swapaxes(q, 1, 2)))
+
+
+def hull_control_surfaces(plain, owner: np.ndarray, n_bodies: int, areas: np.ndarray, omega: np.ndarray,
+                          depth: float, g: float, wanted: bool) -> tuple:
+    """(:class:`simcat.hydro.drift_control.SurfaceSizes`, the control surfaces (none unless
+    ``wanted``)) of the hull mesh ``plain`` for the waves of ``omega`` [rad/s]."""
+    verts = np.asarray(plain.vertices)[np.asarray(plain.faces)]
+    sizes = surface_sizes(areas, omega, depth, g, float(-verts[..., 2].min()))
+    if not wanted:
+        return sizes, []
+    return sizes, control_surfaces(verts, owner, n_bodies, panel_size=sizes.panel, order=SURFACE_ORDER,
+                                   hull_panel=sizes.hull, water_depth=depth)
+
+
+def plan_extents(surfaces: list) -> tuple:
+    """(x0, x1, y0, y1) [m] of each control surface box (its side panels' centres lie on its
+    sides), None for a body without one."""
+    return tuple(None if c is None else (float(c.centres[:, 0].min()), float(c.centres[:, 0].max()),
+                                         float(c.centres[:, 1].min()), float(c.centres[:, 1].max()))
+                 for c in surfaces)
