@@ -356,3 +356,42 @@ def test_a_moored_runs_drift_is_that_of_the_moored_motions(drift, simulate, memo
     free_rao, _ = _frequency_domain(free, memo, tmp_path / "free")
     unmoored = (HEIGHT / 2) ** 2 * getattr(free_rao, DRIFT_IN_REGULAR[drift])[b, w]
     assert np.abs(unmoored - expected)[[1, 2]].max() > 0.02 * np.abs(expected)[[1, 2]].max()
+
+
+@pytest.mark.parametrize("drift", default_and_slow(["newman", "qtf"], ["newman"]))
+def test_a_moored_sweeps_drift_is_the_direct_runs(drift, memo, tmp_path) -> None:
+    """moorings x newman x sweeps (and x qtf_own): the sweep's task builds its drift force
+    from the moored RAOs as ``simcat simulate`` does (the lines' K_lin at equilibrium and
+    their dynamics): the task's drift force (the run's inputs as the task makes them) equals
+    the direct run's record to 1e-9 of its largest value (the same arithmetic; round-off),
+    the task's mean and std equal the direct run's, and the drift of the RAOs without the
+    lines (what the task took before) differs from it by more than 2 % of its sway/heave peak."""
+    from simcat.app.sweep import variant_model
+    from simcat.timedomain.recipe import RunSpec, prepare
+
+    feature = "qtf_own" if drift == "qtf" else "newman"
+    raw = raw_of(feature, "moorings", "sweeps")
+    base = "sea_qtf" if drift == "qtf" else "sea"
+    raw["sweeps"][0]["simulation"] = base
+    for sim in raw["simulations"]:           # the moored runs shorter (MoorDyn's lines)
+        sim.update(duration=40.0, ramp=10.0)
+    sweep_against_simulation(raw, memo, tmp_path, drift=True, first="a.surge")
+    p = Pipeline(case_from_dict(raw, path=tmp_path / "pair.toml"), tmp_path / "results.h5",
+                 solvers=memo.solvers())
+    with h5py.File(p.path, "r") as f:
+        direct = f[f"simulations/{base}/drift_force"][()]
+    spec = p.case.stages.sweeps[0]
+    model = variant_model(p, spec, "base")
+    run = RunSpec.of_simulation(spec.simulation, sea=spec.sea(spec.tasks()[0]),
+                                elements=model.elements, outputs=("connector_force",))
+    try:
+        task = prepare(model.system, run, discretisation=model.discretisation,
+                       mean_drift=model.mean_drift).drift
+        unmoored = prepare(p.system(), run, discretisation=model.discretisation).drift
+    finally:
+        model.elements.close()
+    assert task is not None and unmoored is not None
+    scale = np.abs(direct).max()
+    np.testing.assert_allclose(task, direct, rtol=0, atol=1e-9 * scale)
+    peak = np.abs(direct[:, [1, 2]]).max()
+    assert np.abs(unmoored - direct)[:, [1, 2]].max() > 0.02 * peak

@@ -163,3 +163,37 @@ def moored_check(p: Any, configuration: str | None = None) -> tuple[Any, Any] | 
     fd = dataclasses.replace(coupled_system(system.db, conn, system.extra_damping, system.radiation),
                              line_impedance=mooring_impedance(p, configuration), line_static=statics[1])
     return fd, moored_elements(p.case, system, p.case.stages.moorings, statics=statics)
+
+
+def moored_run(p: Any, case: Any, system: Any, elements: Any, configuration: str | None,
+               drift_force: str, *, variant: bool = False) -> tuple[Any, Any]:
+    """(the system, the elements) of a moored run, ``simcat simulate``'s and a sweep task's
+    alike: MoorDyn's lines beside ``elements`` from their static equilibrium, and, with a drift
+    force (``drift_force`` not ``"none"``), the system's drift built from the moored RAOs
+    (:func:`with_moored_drift`: the lines' K_lin there and their dynamics beyond it).
+
+    The case's own system (``variant`` False) takes the stored statics and dynamics of
+    ``configuration`` (:func:`mooring_statics`, :func:`mooring_impedance`); a sweep's variant
+    (``case`` its case, ``system`` its coupled system on the main database) solves its own
+    equilibrium against its model's C_bb + K_c, and its lines' dynamics about it (the main
+    configuration's when its offset is the main one's to 1e-9 m or rad: a variant of damping
+    alone)."""
+    specs = case.stages.moorings
+    if not variant:
+        statics = mooring_statics(p, configuration)
+        elements = moored_elements(case, system, specs, elements, statics=statics)
+        if drift_force == "none":
+            return system, elements
+        return with_moored_drift(system, statics, mooring_impedance(p, configuration)), elements
+    env = case.environment
+    systems = build_systems(specs, system.db, water_depth=env.water_depth, rho=env.rho, g=env.g)
+    own = static_equilibrium(systems, np.asarray(system.model.stiffness, dtype=float))
+    elements = moored_elements(case, system, specs, elements, statics=own)
+    if drift_force == "none":
+        return system, elements
+    impedance = mooring_impedance(p, configuration)
+    main = mooring_statics(p, p.main)
+    if impedance is not None and (main is None or not np.allclose(own[0], main[0], rtol=0.0,
+                                                                  atol=1e-9)):
+        impedance = line_impedance(systems, own[0], system.db.omega, amplitude=line_dynamics(p)[1])
+    return with_moored_drift(system, own, impedance), elements

@@ -52,13 +52,12 @@ from ..radiation.fit import RadiationFit, RadiationSpec
 from ..radiation.inert import embed_fit
 from ..radiation.statespace import RadiationStateSpace
 from ..timedomain.case import CheckSpec, SimulationSpec, check_database_headings
-from ..timedomain.mooring_system import moored_elements
 from ..timedomain.nonlinear import build_elements
 from ..timedomain.system import CoupledSystem, coupled_system
 from . import bem_error, freqstage, guards, store
 from .freqstage import FrequencyDomainRun
 from .loader import LoadedCase, Variant
-from .moorings import line_dynamics, moored_check, mooring_impedance, mooring_statics, with_moored_drift
+from .moorings import line_dynamics, moored_check, moored_run
 from .preflight import check_attachments, check_configuration, check_database, check_simulation_paths
 from .results.connectors import read_connectors, write_connectors
 from .results.file import update
@@ -518,12 +517,9 @@ class Pipeline:
                 continue
             system = self.system(spec.configuration)
             elements: Any = build_elements(element_specs, system.db) if element_specs else None
-            if mooring_specs:
-                statics = mooring_statics(self, spec.configuration)
-                elements = moored_elements(case, system, mooring_specs, elements, statics=statics)
-                system = with_moored_drift(system, statics,    # the drift of the moored RAOs
-                                           mooring_impedance(self, spec.configuration)
-                                           if spec.drift_force != "none" else None)
+            if mooring_specs:   # the lines, and the drift of the moored RAOs
+                system, elements = moored_run(self, case, system, elements, spec.configuration,
+                                              spec.drift_force)
             t0 = time.perf_counter()
             try:
                 stats = self.solvers.simulate(system, spec, self.path, nonlinear_force=elements,

@@ -54,12 +54,11 @@ from ..post.operability import SeaStateExtremes, operability_csv, sea_state_extr
 from ..post.sweeps import BASE_VARIANT, SweepSpec, SweepTask, sweep_coverage
 from ..timedomain.case import SeaSpec, SimulationSpec
 from ..timedomain.integrate import discretise
-from ..timedomain.mooring_system import moored_elements
 from ..timedomain.nonlinear import build_elements
 from ..timedomain.recipe import RunSpec, simulate
 from ..timedomain.system import CoupledSystem, coupled_system
 from . import store
-from .moorings import mooring_statics
+from .moorings import line_dynamics, moored_run
 from .results.file import update
 from .results.h5 import read_strings, replace_group, write_dataset
 from .sweeprun import TaskResult, _read_side, _run_here, _side_folder, _write_side
@@ -230,10 +229,11 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
                         f"sweep {spec.name!r}: the base simulation {sim.name!r} asks for the linear "
                         "path but the case has [[nonlinear_forces]]: set its integrator = \"general\"")
     elements = build_elements(element_specs, system.db) if element_specs else None
-    if mooring_specs:   # MoorDyn's lines, from the statics of this variant's own system
-        elements = moored_elements(case, system, mooring_specs, elements,
-                                   statics=mooring_statics(p, config) if variant == BASE_VARIANT
-                                   else None)
+    if mooring_specs:   # MoorDyn's lines, from the statics of this variant's own system, and
+        # the drift of its moored RAOs: the direct run's (simcat simulate) for the base
+        base = variant == BASE_VARIANT
+        system, elements = moored_run(p, case, system, elements, config if base else p.main,
+                                      sim.drift_force, variant=not base)
     n_extra = int(getattr(elements, "n_states", 0) or 0) if sim.integrator == "general" else 0
     disc = discretise(system.model, sim.dt, extra_states=n_extra)
     dofs = tuple(system.dof_names)
@@ -250,7 +250,10 @@ def variant_model(p: Any, spec: SweepSpec, variant: str) -> SweepModel:
         system=p.system_key(config), connectors=conn_key,
         extra_damping=[(b.name, b.extra_damping) for b in case.bodies]
         + [(g.name, g.extra_damping) for g in case.groups],
-        elements=element_specs, **({"moorings": mooring_specs} if mooring_specs else {}))
+        elements=element_specs, **({"moorings": mooring_specs} if mooring_specs else {}),
+        # the moored RAOs' drift (before: the drift of the RAOs without the lines)
+        **({"moored_drift": line_dynamics(p)} if mooring_specs and sim.drift_force != "none"
+           else {}))
     return SweepModel(variant=variant, system=system, elements=elements, discretisation=disc,
                       simulation=sim, output_names=names, output_units=units, element_names=enames,
                       key=key,
