@@ -395,3 +395,49 @@ def test_a_moored_sweeps_drift_is_the_direct_runs(drift, memo, tmp_path) -> None
     np.testing.assert_allclose(task, direct, rtol=0, atol=1e-9 * scale)
     peak = np.abs(direct[:, [1, 2]]).max()
     assert np.abs(unmoored - direct)[:, [1, 2]].max() > 0.02 * peak
+
+
+def test_a_moored_sweeps_variants_take_their_own_moored_drift(memo, tmp_path) -> None:
+    """variants x moorings x newman x sweeps: a variant's task builds its drift from its own
+    moored RAOs: the variant of damping alone (the main equilibrium, its lines' dynamics
+    reused) and the variant that ties box a to the earth (another equilibrium, the lines'
+    dynamics about it) each have the mean drift of the case with the variant's set applied
+    directly (its base model, the stored statics and dynamics) to 1e-9 of its largest value
+    (round-off: the same static solve on the same C; measured within 1e-15), not that of the
+    variant's RAOs without the lines (more than 2 % off in sway or heave)."""
+    import dataclasses
+
+    from simcat.app.sweep import variant_model
+
+    raw = raw_of("variants", "newman", "moorings", "sweeps")
+    tie = {"connectors[0].body_b": "earth"}
+    raw["variants"].append({"name": "tie", "set": tie})
+    raw["sweeps"][0]["variants"] = ["base", "damped", "tie"]
+    p = Pipeline(case_from_dict(raw, path=tmp_path / "pair.toml"), tmp_path / "results.h5",
+                 solvers=memo.solvers())
+    spec = p.case.stages.sweeps[0]
+    sets = {"damped": raw["variants"][0]["set"], "tie": tie}
+    offsets = {}
+    for name, values in sets.items():
+        model = variant_model(p, spec, name)
+        offsets[name] = model.elements.settle()
+        model.elements.close()
+        direct_raw = copy.deepcopy(raw)
+        del direct_raw["variants"], direct_raw["sweeps"][0]["variants"]
+        for key, value in values.items():        # the set, applied directly
+            table, field = key.split(".")
+            array, index = table.rstrip("]").split("[")
+            direct_raw[array][int(index)][field] = value
+        folder = tmp_path / name
+        folder.mkdir()
+        q = Pipeline(case_from_dict(direct_raw, path=folder / "pair.toml"), folder / "results.h5",
+                     solvers=memo.solvers())
+        direct = variant_model(q, q.case.stages.sweeps[0], "base")
+        direct.elements.close()
+        expected = direct.mean_drift
+        np.testing.assert_allclose(model.mean_drift, expected, rtol=0,
+                                   atol=1e-9 * np.abs(expected).max(), err_msg=name)
+        free = dataclasses.replace(model.system, drift_connectors=None, drift_impedance=None)
+        off = np.abs(free.mean_drift() - expected)[..., [1, 2, 7, 8]].max()
+        assert off > 0.02 * np.abs(expected)[..., [1, 2, 7, 8]].max(), name
+    assert np.abs(offsets["tie"] - offsets["damped"]).max() > 1e-3     # another equilibrium
