@@ -131,8 +131,7 @@ ELSEWHERE: dict[tuple[str, str], tuple[str, str]] = {
                              "same run made directly; its mean offset is the moored equilibrium; "
                              "with a drift force the task's drift is the direct run's, of the "
                              "moored RAOs, and a variant's that of its own moored RAOs (both in "
-                             "tests/test_composition_timedomain.py; before, the RAOs without the "
-                             "lines)"),
+                             "tests/test_composition_timedomain.py)"),
     ("newman", "moorings"): ("tests/test_moorings_statics.py::test_run_under_a_mean_force_starts_at_"
                              "its_equilibrium", "the run starts at the lines' equilibrium under its "
                              "mean drift and stays there (a given mean force, ramped in as the drift)"),
