@@ -17,7 +17,6 @@ names are importable from here.
 
 from __future__ import annotations
 
-import copy
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -61,6 +60,7 @@ from .casefile import Table
 from .errors import CaseError
 from .extends import record_text, resolve_extends_with_texts
 from .extends import resolve_extends as resolve_extends  # public here: simcat.case.resolve_extends
+from .extends import with_overrides as with_overrides  # public here: simcat.case.with_overrides
 
 __all__ = ["CALIBRATION_EPSILON", "CASE_NAME", "FOUNDATION_TABLES", "NO_LID", "BodySpec", "Case",
            "Configuration", "Environment", "EpsilonToCalibrate", "GapLidEpsilon", "GapLidSpec",
@@ -229,27 +229,3 @@ def read_foundation(raw: Mapping[str, Any], *, path: Path, text: str = "") -> tu
                             f"must be less than the water depth {environment.water_depth} m",
                             b.hull.draft)
     return case, top
-
-
-def with_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
-    """A deep copy of a parsed case with dotted-key ``overrides`` applied.
-
-    Keys look like ``"connectors[0].joint_stiffness"`` or ``"bodies[1].mass"``; they must name
-    an existing entry. Used by variants and sweeps.
-    """
-    out = copy.deepcopy(dict(raw))
-    for dotted, value in overrides.items():
-        node: Any = out
-        parts = dotted.replace("]", "").replace("[", ".").split(".")
-        for j, p in enumerate(parts):
-            last = j == len(parts) - 1
-            key: Any = int(p) if p.isdigit() else p
-            try:
-                if last:
-                    node[key]  # noqa: B018 - the key must exist
-                    node[key] = value
-                else:
-                    node = node[key]
-            except (KeyError, IndexError, TypeError):
-                raise KeyError(dotted) from None
-    return out

@@ -12,6 +12,10 @@ resolved when the case is read (:func:`resolve_extends`, called by :func:`simcat
 - everything else the parent has comes along, ``[frequency_domain]`` and ``[[variants]]``
   included: they only matter to the frequency-domain stage (each variant then also has the
   child's tables, e.g. its moorings).
+- ``set = {"connectors[0].axial_stiffness" = 1.0e13, ...}`` (top level, only in a case that
+  ``extends``): dotted keys of the merged case changed after the merge, each naming an entry
+  that exists (:func:`with_overrides`, as a variant's ``set``): the way to change one key of an
+  inherited array entry, which the child's own ``[[...]]`` entries cannot (they are appended).
 
 :attr:`simcat.case.Case.raw` is the resolved mapping (no ``extends`` key); :attr:`simcat.case.Case.text` (the results
 file's ``case_toml``) is the child's text followed by each parent's text under a comment line
@@ -103,14 +107,53 @@ def _resolve(raw: Mapping[str, Any], folder: Path, file: str, chain: tuple[Path,
                       (*chain, _identity(parent_path)), texts)
     merged = {k: v for k, v in parent.items() if k not in NOT_INHERITED}
     for key, child_value in raw.items():
-        if key == "extends":
+        if key in ("extends", "set"):
             continue
         child_value = copy.deepcopy(child_value)
         if isinstance(child_value, list) and isinstance(merged.get(key), list):
             merged[key] = merged[key] + child_value      # arrays of tables: appended
         else:
             merged[key] = child_value                    # tables (and scalars): replaced
-    return merged
+    return _apply_set(merged, raw.get("set"), file)
+
+
+def _apply_set(merged: dict[str, Any], overrides: Any, file: str) -> dict[str, Any]:
+    """``merged`` with the child's top-level ``set`` (dotted keys) applied."""
+    if overrides is None:
+        return merged
+    if not isinstance(overrides, Mapping) or not overrides:
+        raise CaseError(file, "set", "must be a table of dotted keys of the case and their values",
+                        overrides)
+    try:
+        return with_overrides(merged, overrides)
+    except KeyError as exc:
+        raise CaseError(file, f"set.{exc.args[0]}", "names no entry of the case it extends",
+                        overrides[exc.args[0]]) from None
+
+
+def with_overrides(raw: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """A deep copy of a parsed case with dotted-key ``overrides`` applied.
+
+    Keys look like ``"connectors[0].joint_stiffness"`` or ``"bodies[1].mass"``; they must name
+    an existing entry (else KeyError naming the dotted key). Used by variants, sweeps and a
+    child case's ``set``.
+    """
+    out = copy.deepcopy(dict(raw))
+    for dotted, value in overrides.items():
+        node: Any = out
+        parts = dotted.replace("]", "").replace("[", ".").split(".")
+        for j, p in enumerate(parts):
+            last = j == len(parts) - 1
+            key: Any = int(p) if p.isdigit() else p
+            try:
+                if last:
+                    node[key]  # noqa: B018 - the key must exist
+                    node[key] = value
+                else:
+                    node = node[key]
+            except (KeyError, IndexError, TypeError):
+                raise KeyError(dotted) from None
+    return out
 
 
 def record_text(text: str, parents: list[tuple[str, str]]) -> str:

@@ -162,3 +162,54 @@ def test_inherited_variants_keep_naming_the_beams() -> None:
     rigid = variants["rigid"].case.raw["connectors"]
     assert [c["joints"][0]["rotational_stiffness"][0] for c in rigid[:2]] == [1.0e12, 1.0e12]
     assert variants["hinged_EI_1e16"].case.raw["connectors"][1]["bending_stiffness"] == 1.0e16
+
+
+def test_set_changes_inherited_entries_after_the_merge(tmp_path) -> None:
+    """A child's top-level ``set`` changes one key of an inherited array entry (which its own
+    ``[[connectors]]`` could only append to) and of its own appended entry, nothing else."""
+    _write(tmp_path, "base.toml", BASE)
+    child = _write(tmp_path, "child.toml", 'extends = "base.toml"\n'
+                   'set = {"connectors[0].stiffness" = [3.0e4, 3.0e4, 0.0, 0.0, 0.0, 2.0e6], '
+                   '"connectors[1].point" = [6.0, 0.0, -0.5], "mesh.panel_size" = 2.5}\n'
+                   + SPRING_B)
+    case = load_case(child)
+    a, b = case.raw["connectors"]
+    assert a["stiffness"] == [3.0e4, 3.0e4, 0.0, 0.0, 0.0, 2.0e6] and a["name"] == "spring_a"
+    assert b["point"] == [6.0, 0.0, -0.5] and b["stiffness"][0] == 2.0e4
+    assert case.mesh.panel_size == 2.5 and case.mesh.lid is True      # [mesh] itself inherited
+    assert "set" not in case.raw
+    parent = load_case(tmp_path / "base.toml")
+    assert parent.raw["connectors"][0]["stiffness"][0] == 1.0e4        # the parent unchanged
+
+
+@pytest.mark.parametrize(("head", "key", "match"), [
+    ('extends = "base.toml"\nset = {"connectors[4].stiffness" = 1.0}\n',
+     "set.connectors[4].stiffness", "names no entry"),
+    ('extends = "base.toml"\nset = {"mesh.panel_sise" = 1.0}\n', "set.mesh.panel_sise",
+     "names no entry"),
+    ('extends = "base.toml"\nset = 3\n', "set", "must be a table"),
+    ('set = {"mesh.panel_size" = 1.0}\n', "set", "not a known table"),   # no extends: no set
+])
+def test_bad_set_names_file_key_and_value(tmp_path, head: str, key: str, match: str) -> None:
+    _write(tmp_path, "base.toml", BASE)
+    child = _write(tmp_path, "child.toml", head + ("" if "extends" in head else BASE))
+    with pytest.raises(CaseError, match=match) as info:
+        load_case(child)
+    assert info.value.file == str(child) and info.value.key == key
+    assert f"child.toml: {key}:" in str(info.value)
+    given = tomllib.loads(head)["set"]
+    if "extends" in head:      # the unknown top-level key (no extends) is named without its value
+        assert info.value.value == (given[key[4:]] if key.startswith("set.") else given)
+
+
+def test_beams_timedomain_case_sets_its_beams_softer() -> None:
+    """The shipped time-domain case changes only the beams' section stiffness of its parent."""
+    case = load_case(CASES / "twin_barges_beams_timedomain.toml")
+    parent = load_case(CASES / "twin_barges_beams.toml")
+    for child_beam, parent_beam in zip(case.raw["connectors"][:2], parent.raw["connectors"],
+                                       strict=True):
+        assert child_beam["axial_stiffness"] == parent_beam["axial_stiffness"] / 100
+        for key in ("bending_stiffness", "torsional_stiffness"):
+            assert child_beam[key] == parent_beam[key] / 100
+        rest = {k: v for k, v in child_beam.items() if not k.endswith("_stiffness")}
+        assert rest == {k: v for k, v in parent_beam.items() if not k.endswith("_stiffness")}
