@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import tomllib
 
@@ -13,7 +14,7 @@ from timedomain_synthetic import synthetic_system
 
 from simcat.app.cli import main
 from simcat.app.loader import case_from_dict, load_case
-from simcat.case import resolve_extends
+from simcat.case import resolve_extends, with_overrides
 from simcat.errors import CaseError, KeyedError
 from simcat.timedomain.case import SeaSpec
 
@@ -27,8 +28,11 @@ def test_timedomain_cases_extend_their_originals(name: str) -> None:
     nothing else."""
     own = tomllib.loads((CASES / f"{name}_timedomain.toml").read_text())
     assert own["extends"] == f"{name}.toml"
-    assert set(own) - {"hydrodynamics"} == {"extends", "name", "description", "connectors",
-                                            "check", "radiation", "simulations"}
+    assert set(own) - {"hydrodynamics", "set"} == {"extends", "name", "description", "connectors",
+                                                   "check", "radiation", "simulations"}
+    # set: only the beams' section stiffness (the time domain's precision, docs/timedomain.md)
+    assert all(re.fullmatch(r"connectors\[\d\]\.(axial|bending|torsional)_stiffness", k)
+               for k in own.get("set", {}))
     original = load_case(CASES / f"{name}.toml").raw
     td = load_case(CASES / f"{name}_timedomain.toml").raw
     assert set(td) - set(original) <= {"connectors", "check", "radiation", "simulations"}
@@ -46,7 +50,7 @@ def test_timedomain_cases_extend_their_originals(name: str) -> None:
         assert refine[:len(refine0)] == refine0                   # the original's grid, plus
         finest = min(r["step"] for r in refine0) if refine0 else np.inf
         assert refine[len(refine0):] and all(r["step"] < finest for r in refine[len(refine0):])
-    beams = original.get("connectors", [])
+    beams = with_overrides(original, own.get("set", {})).get("connectors", [])
     assert td["connectors"][:len(beams)] == beams      # appended: the beams keep their indices
     springs = td["connectors"][len(beams):]
     assert len(springs) == 2 and all(c["type"] == "spring" and "body_b" not in c
