@@ -54,6 +54,10 @@ def _rows(table: str) -> list[tuple[str, bool]]:
 # (2026-12-14, docs/radiation.md) and motion_accuracy 0.01, all 122 lines passed on two BEM
 # databases of three and one line was at 1.44 % (1 %) on the third; with the case's 0.007 all
 # 122 passed on all three (closest 0.48-0.51 %), so their whole check is asserted as well.
+# The beams' cases (2026-12-22, after the roll damping was corrected): all 254 lines each, closest
+# the beams' horizontal force realisation 1.85 % (hinged) and 1.53 % (rigid) of 2 %, once their
+# case had 3000-s regular records, the grid refined at 1.02-1.07 rad/s and beams 100x softer
+# (docs/timedomain.md: what failed before and why).
 @pytest.mark.slow
 @CASES_CHECKED
 def test_variance_and_realisation_pass_on_shipped_cases(name, overrides, tmp_path_factory) -> None:
