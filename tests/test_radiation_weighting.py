@@ -87,14 +87,8 @@ def test_response_metric_predicts_the_motion_change(single_db) -> None:
     zs = -db.omega[:, None, None] ** 2 * system[0] - 1j * db.omega[:, None, None] * system[1] \
         + system[2]
     y0, y1 = (np.einsum("wij,whj->whi", zs, x) for x in (x0, x1))
-    # a load is measured against itself only above the load 5 % of the largest motion in
-    # each DOF would cause through its row (translations and rotations x the arm one kind)
-    kind = np.where([nm.endswith(("roll", "pitch", "yaw")) for nm in db.dof_names],
-                    max(10.0, *(np.linalg.norm(b.reference_point) for b in db.bodies)), 1.0)
-    reach = (np.abs(zs) / kind).sum(axis=2)                                  # (nw, n)
-    motion_floor = 0.05 * (np.abs(x0) * kind).max(axis=2, keepdims=True) * reach[:, None]
-    for out0, out1, p, low in ((x0, x1, pred[..., :n], 0.0), (y0, y1, pred[..., n:], motion_floor)):
-        big = (np.abs(out0) >= 0.05 * np.abs(out0).max(axis=2, keepdims=True)) & (np.abs(out0) >= low)
+    for out0, out1, p in ((x0, x1, pred[..., :n]), (y0, y1, pred[..., n:])):
+        big = np.abs(out0) >= 0.05 * np.abs(out0).max(axis=2, keepdims=True)   # where s = |x|
         rel = (out1 - out0) / np.abs(out0).clip(1e-300)
         err = np.abs(p.conj() - rel)[big]
         assert err.max() < 1e-3 * np.abs(rel[big]).max()

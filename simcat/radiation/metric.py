@@ -22,39 +22,12 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
     e = (j, k) (one term when j = k). s_hi = max(|x_hi|, ``floor`` x the largest motion of its
     kind at that frequency and heading), translations and rotations times an arm (the largest
     distance of a body from the origin, >= 10 m) being one kind: the error of each significant
-    motion relative to itself, of a small one relative to the large ones. A free floater's
-    surge, sway and yaw (no restoring) need nothing more: dx / x = i omega H dK there, finite.
+    motion relative to itself, of a small one relative to the large ones.
 
-    With ``system``, its loads on the bodies, y = Z_s x with Z_s = -omega^2 M_s - i omega B_s
-    + K_s (the connectors' and moorings' forces, reduced to the DOFs), are outputs too
-    (nr = 2 nh n rather than nh n), scaled alike (forces and moments over the arm): a beam
-    between two bodies carries their relative motion, which a small error of each motion can
-    change much more. A load's s is the largest of |y_hi|, ``floor`` x the largest load of its
-    kind, and the load ``floor`` x the largest motion of its kind in every DOF would cause,
-    floor x max_j |x_hj| a_j x sum_j |Z_s,ij| / a_j (a = the arm for rotations, else 1): a load
-    that vanishes with its motions (a roll damper's in head seas, a fender's between barges
-    moving alike) is measured against the loads significant motions cause, as its motion is,
-    not against itself when it is the largest load there (that gave figures of 40 and more).
-
-    Parameters
-    ----------
-    omega : ndarray (nw,)
-        Frequencies [rad/s].
-    db : HydroDB
-        Mass, hydrostatic stiffness, excitation (headings) and bodies of the motions.
-    added_mass, damping : ndarray (nw, n, n)
-        A(omega) [kg, kg m, kg m^2] and B(omega) [kg/s, ...] of the motions.
-    system : (mass, damping, stiffness) (n, n) each, optional
-        What the case adds (connectors, moorings, extra damping) [kg.., kg/s.., N/m..].
-    floor : float
-        Share of the largest motion (load) of its kind below which an output's error is
-        measured against that share.
-
-    Returns
-    -------
-    ndarray (nw, nr, ne) complex
-        W [s/kg, s/(kg m), ...]: rows (heading, output), outputs the n motions and, with a
-        ``system`` that is not zero, its n loads; |W dK| is a share of s (dimensionless).
+    With ``system``, its loads on the bodies, y = (-omega^2 M_s - i omega B_s + K_s) x (the
+    connectors' and moorings' forces, reduced to the DOFs), are outputs too (nr = 2 nh n rather
+    than nh n), scaled alike (forces and moments over the arm): a beam between two bodies
+    carries their relative motion, which a small error of each motion can change much more.
     """
     n = db.n_dof
     m = np.asarray(db.mass_matrix, float)
@@ -71,10 +44,9 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
     x = np.einsum("wij,hwj->whi", h, force)                       # (nw, nh, n)
     arm = max([10.0, *(float(np.linalg.norm(bd.reference_point)) for bd in db.bodies)])
     rot = np.array([nm.rsplit(".", 1)[-1] in ("roll", "pitch", "yaw") for nm in db.dof_names])
-    kind = np.where(rot, arm, 1.0)                                 # (n,): m per unit of the DOF
-    size = np.abs(x) * kind
+    size = np.abs(x) * np.where(rot, arm, 1.0)
     top = size.max(axis=2, keepdims=True)
-    scale = np.maximum(size, floor * top).clip(1e-300) / kind
+    scale = np.maximum(size, floor * top).clip(1e-300) / np.where(rot, arm, 1.0)
     iu, ju = np.triu_indices(n)
     coef = h[:, None, :, iu] * x[:, :, None, ju]                  # H_ij x_k  (nw, nh, n, ne)
     off = iu != ju
@@ -83,13 +55,9 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
     if system is not None and np.any([np.any(mat) for mat in system]):
         zs = -w**2 * system[0] - 1j * w * system[1] + system[2]      # (nw, n, n)
         y = np.einsum("wij,whj->whi", zs, x)
-        size = np.abs(y) / kind
-        # the load floor motions would cause: floor x the largest motion of its kind in each
-        # DOF through the system's row (N; a load whose motions vanish by symmetry is then
-        # measured against it, not against itself when it is the largest load there)
-        reach = (np.abs(zs) / kind).sum(axis=2) / kind                 # (nw, n) N/m
-        floors = np.maximum(floor * size.max(axis=2, keepdims=True), floor * top * reach[:, None, :])
-        sizes.append(np.maximum(size, floors).clip(1e-300) * kind)
+        size = np.abs(y) / np.where(rot, arm, 1.0)
+        top = size.max(axis=2, keepdims=True)
+        sizes.append(np.maximum(size, floor * top).clip(1e-300) * np.where(rot, arm, 1.0))
         coefs.append(np.einsum("wij,whje->whie", zs, coef))
     coef = np.concatenate(coefs, axis=2)
     scale = np.concatenate(sizes, axis=2)
