@@ -188,7 +188,7 @@ def pairs(rows: list, k: int) -> None:
 
 def margins() -> dict:
     """The cylinder's control-surface drift at 1.5 rad/s (512 panels) with three box margins."""
-    import simcat.hydro.drift as drift_module
+    import simcat.hydro.drift_control as drift_module
 
     global OMEGA
     keep, OMEGA = OMEGA, np.array([1.5])
