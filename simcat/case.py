@@ -44,6 +44,7 @@ from .case_bodies import (
 )
 from .case_hydro import (
     CALIBRATION_EPSILON,
+    GRADINGS,
     Environment,
     GapLidSpec,
     HydroSpec,
@@ -62,7 +63,7 @@ from .extends import record_text, resolve_extends_with_texts
 from .extends import resolve_extends as resolve_extends  # public here: simcat.case.resolve_extends
 from .extends import with_overrides as with_overrides  # public here: simcat.case.with_overrides
 
-__all__ = ["CALIBRATION_EPSILON", "CASE_NAME", "FOUNDATION_TABLES", "NO_LID", "BodySpec", "Case",
+__all__ = ["CALIBRATION_EPSILON", "CASE_NAME", "FOUNDATION_TABLES", "GRADINGS", "NO_LID", "BodySpec", "Case",
            "Configuration", "Environment", "EpsilonToCalibrate", "GapLidEpsilon", "GapLidSpec",
            "GivenEpsilon", "GroupSpec", "HingeModeSpec", "Hull", "HydroSpec", "MeshSpec", "ModeSpec",
            "NoLid", "StagesT", "WaveProbe", "mode_label", "parse_gap_mode", "read_foundation",
