@@ -17,7 +17,7 @@ STAGE_VERSIONS: dict[str, int] = {
     "hydro": 4,
     "connectors": 1,
     "freqdomain": 4,
-    "radiation": 4,
+    "radiation": 5,
     "waves": 1,
     "timedomain": 7,
     "post": 1,

@@ -287,7 +287,9 @@ def realise(db: HydroDB, spec: RadiationSpec, band: FitBand, tg: FitTargets,
         raise FitError(f"unstable radiation model: max Re(pole) = {eig.real.max():.3g}")
     fe, te = tg.errors(model)
     if tg.metric is None:
-        tg = replace(tg, metric=response_metric(band.omega, db, band.am, band.bd, system))
+        # a peak-weighted fit's figure only (its fit never used it): loads floored by the
+        # loads significant motions cause (response_metric's load_floor)
+        tg = replace(tg, metric=response_metric(band.omega, db, band.am, band.bd, system, load_floor=True))
     # the criterion is the frequency error (the BEM's K(t) carries the quadrature of unresolved
     # peaks: it is reported, no sharper reference); with the response weighting the motions decide
     failing = tuple(nm for nm, f, sg in zip(tg.entry_names, fe, significant, strict=True)

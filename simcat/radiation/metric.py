@@ -11,7 +11,7 @@ from ..hydro.database import HydroDB
 
 def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damping: np.ndarray,
                     system: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, *,
-                    floor: float = 0.05) -> np.ndarray:
+                    floor: float = 0.05, load_floor: bool = False) -> np.ndarray:
     """W(omega) (nw, nr, ne): the relative motion (and load) errors an error of K^ causes.
 
     With H = [-omega^2 (M + A) - i omega B + C]^-1 (``system`` added) and the motions
@@ -28,6 +28,16 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
     connectors' and moorings' forces, reduced to the DOFs), are outputs too (nr = 2 nh n rather
     than nh n), scaled alike (forces and moments over the arm): a beam between two bodies
     carries their relative motion, which a small error of each motion can change much more.
+    A load's s is max(|y_hi|, ``floor`` x the largest load of its kind).
+
+    ``load_floor``: a load's s is also at least the load ``floor`` x the largest motion of its
+    kind in every DOF would cause, floor x max_j |x_hj| a_j x sum_j |Z_s,ij| / a_j (a = the arm
+    for rotations, else 1), so that a load vanishing with its motions (a roll damper's in head
+    seas) is measured as its motion is, not against itself when it is the largest load there
+    (that gave a reported motion error of 4069 % on cases/catamaran_tow.toml). The report of a
+    peak-weighted fit uses it; the response-weighted fit keeps the default, which its objective
+    and its target were measured with (the other floor stopped validate's two-box fit at 1.24 %
+    motion error where this one reaches 0.70 %).
     """
     n = db.n_dof
     m = np.asarray(db.mass_matrix, float)
@@ -56,8 +66,16 @@ def response_metric(omega: np.ndarray, db: HydroDB, added_mass: np.ndarray, damp
         zs = -w**2 * system[0] - 1j * w * system[1] + system[2]      # (nw, n, n)
         y = np.einsum("wij,whj->whi", zs, x)
         size = np.abs(y) / np.where(rot, arm, 1.0)
-        top = size.max(axis=2, keepdims=True)
-        sizes.append(np.maximum(size, floor * top).clip(1e-300) * np.where(rot, arm, 1.0))
+        floors = floor * size.max(axis=2, keepdims=True)
+        if load_floor:
+            # the load floor motions would cause: floor x the largest motion of its kind in each
+            # DOF through the system's row (a load whose motions vanish by symmetry, a roll
+            # damper's in head seas, is then measured against it, not against itself when it is
+            # the largest load there)
+            kind = np.where(rot, arm, 1.0)
+            reach = (np.abs(zs) / kind).sum(axis=2) / kind                 # (nw, n) N/m
+            floors = np.maximum(floors, floor * top * reach[:, None, :])
+        sizes.append(np.maximum(size, floors).clip(1e-300) * np.where(rot, arm, 1.0))
         coefs.append(np.einsum("wij,whje->whie", zs, coef))
     coef = np.concatenate(coefs, axis=2)
     scale = np.concatenate(sizes, axis=2)
