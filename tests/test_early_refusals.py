@@ -186,3 +186,24 @@ def test_sweep_variants_with_other_outputs_are_refused_on_load(change, shown, tm
     assert shown in message and message.endswith("(got ['base', 'other'])"), message
     raw["variants"][0]["set"] = {"connectors[0].stiffness": [1e5, 1e5, 1e5, 0.0, 0.0, 0.0]}
     assert case_from_dict(raw, path=path).stages.sweeps[0].variants == ("base", "other")
+
+
+def test_a_moored_drift_on_another_configuration_is_refused_naming_it(tmp_path) -> None:
+    """The lines' statics and the moored RAOs a drift force needs are solved for the main
+    configuration only: a moored simulation with a drift force on another configuration took
+    the drift without the lines (on the composition pair: its mean drift 98-100 % of the largest
+    off the main configuration's), so it is refused on load, naming the simulation's key and
+    value; the same entry without a drift force, or on the main configuration, loads."""
+    raw = _raw("moorings", integrator="general", drift_force="newman", configuration="again")
+    raw["configurations"] = [{"name": "pair", "members": ["a", "b"]},
+                             {"name": "again", "members": ["a", "b"]}]
+    raw["hydrodynamics"]["mean_drift"] = True
+    path = tmp_path / "case.toml"
+    message = _message(raw, path)
+    assert message.startswith(f"{path}: simulations[1].configuration: simulation 'late' "), message
+    assert "drift_force = 'newman'" in message and "('pair')" in message, message
+    assert FORBIDS["moorings"] in message and message.endswith("(got 'again')"), message
+    for change in ({"drift_force": "none"}, {"configuration": "pair"}):
+        ok = copy.deepcopy(raw)
+        ok["simulations"][1].update(change)
+        case_from_dict(ok, path=tmp_path / "ok.toml")

@@ -286,6 +286,15 @@ def check_simulation_paths(case: LoadedCase) -> None:
                             "the probe records are synthesised from the linear system's probe "
                             f"RAOs, which a run with {cause[0]} does not follow: leave wave_probes "
                             "out of it", spec.wave_probes)
+        main = case.configurations[0].name if case.configurations else None
+        if (stages.moorings and spec.drift_force != "none" and spec.configuration is not None
+                and spec.configuration != main):
+            raise CaseError(file, f"simulations[{i}].configuration", f"simulation {spec.name!r} "
+                            f"with drift_force = {spec.drift_force!r} on a configuration other than "
+                            f"the main one ({main!r}) in a case with {cause[0]}: the lines' statics "
+                            "and the moored RAOs its drift needs are solved for the main "
+                            "configuration only; run it on the main configuration",
+                            spec.configuration)
 
 
 def sweep_outputs(case: LoadedCase, index: int) -> tuple[list[str], list[str], list[str]]:
