@@ -76,7 +76,8 @@ WORKS: dict[tuple[str, str], str] = {
     ("configurations", "variants"): "the variant's motions on the main configuration equal those "
     "without the second configuration, as do the base's",
     ("configurations", "moorings"): "the main configuration's motions (with the lines' stiffness) "
-    "equal those without the second configuration; the second has its six DOFs, finite",
+    "equal those without the second configuration; the second has its six DOFs, finite; a moored "
+    "simulation with a drift force on the second is refused on load (tests/test_early_refusals.py)",
     # tests/test_composition_bem.py: a group's database is the transform of its hulls'
     ("group", "gap_lid"): _GROUP_IS_HULLS.format("the lid"),
     ("group", "probes"): _GROUP_IS_HULLS.format("the probes") + _PROBES_TOO,
