@@ -23,12 +23,9 @@ ROPE = LineType(diameter=0.1, mass_per_length=10.0, ea=5e7, damping_ratio=0.8, c
                 cd_axial=0.2, ca_axial=0.0)
 
 
-def test_check_with_taut_lines_passes_and_needs_their_stiffness() -> None:
-    """The synthetic pair on four taut ropes (0.5 % short of their chords), beam sea of
-    0.5 m at 9.2 s: every line of the check (MoorDyn's TD against the RAO with K_lin) within
-    the check's tolerances (1 %, 2 deg; measured 2e-4); the same TD amplitudes against the
-    RAO without K_lin miss by more than 2 % (measured 5.4 % in surge): the lines count."""
-    system, _, case = _moored_synthetic()
+def taut_ropes() -> list[MooringSpec]:
+    """Four :data:`ROPE` lines, two on each body of the synthetic pair, 0.5 % short of their
+    chords (anchors 100 m deep, 100 m fore and aft of the fairleads)."""
     lines = []
     for body, y in (("b1", -34.0), ("b2", 34.0)):
         for sx in (1, -1):
@@ -36,6 +33,16 @@ def test_check_with_taut_lines_passes_and_needs_their_stiffness() -> None:
             lines.append(MooringSpec(name=f"{body}{sx:+d}", kind="line", body="earth", point=a,
                                      body_b=body, point_b=f, line_type=ROPE,
                                      length=0.995 * float(np.linalg.norm(f - a)), segments=10))
+    return lines
+
+
+def test_check_with_taut_lines_passes_and_needs_their_stiffness() -> None:
+    """The synthetic pair on four taut ropes (0.5 % short of their chords), beam sea of
+    0.5 m at 9.2 s: every line of the check (MoorDyn's TD against the RAO with K_lin) within
+    the check's tolerances (1 %, 2 deg; measured 2e-4); the same TD amplitudes against the
+    RAO without K_lin miss by more than 2 % (measured 5.4 % in surge): the lines count."""
+    system, _, case = _moored_synthetic()
+    lines = taut_ropes()
     element = moored_elements(case, system, tuple(lines))
     conn = copy.copy(system.connectors)
     conn.stiffness = conn.stiffness + element.stiffness

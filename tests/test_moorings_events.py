@@ -11,14 +11,13 @@ import dataclasses
 
 import numpy as np
 import pytest
-from test_moorings_check import ROPE
+from test_moorings_check import taut_ropes
 from test_moorings_statics import _moored_synthetic
 
 from simcat.timedomain import recipe
 from simcat.timedomain.events_moored import with_lines
 from simcat.timedomain.integrate import simulate_general
 from simcat.timedomain.mooring_system import CombinedForce, moored_elements
-from simcat.timedomain.moorings import MooringSpec
 from simcat.timedomain.nonlinear import ElementSpec, build_elements
 from simcat.timedomain.recipe import RunSpec, prepare
 from simcat.waves import regular_wave
@@ -30,13 +29,7 @@ DURATION, RAMP = 120.0, 30.0
 
 def _setup(gap: float):
     system, _, case = _moored_synthetic()
-    lines = []
-    for body, y in (("b1", -34.0), ("b2", 34.0)):
-        for sx in (1, -1):
-            a, f = np.array([sx * 120.0, y, -100.0]), np.array([sx * 20.0, y, -2.0])
-            lines.append(MooringSpec(name=f"{body}{sx:+d}", kind="line", body="earth", point=a,
-                                     body_b=body, point_b=f, line_type=ROPE,
-                                     length=0.995 * float(np.linalg.norm(f - a)), segments=10))
+    lines = taut_ropes()
     # a fender on the bodies' inner sides (y = -24 and +24 m), along +y from b1 to b2; the
     # relative sway in this sea is about 0.3 m, so a gap of 0.2 m closes once a period
     fender = ElementSpec(name="fender", kind="contact", body="b1", point=np.array([0.0, -24.0, 0.0]),
